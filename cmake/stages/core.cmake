@@ -1,0 +1,7 @@
+# Stage: core (exceptions, atomic files, logger, image type) -- owned by the foundation.
+list(APPEND CGAL_VASC_SOURCES
+  src/core/atomic_file.cpp
+  src/core/logger.cpp
+  src/image/any_image.cpp)
+list(APPEND CGAL_VASC_TEST_SOURCES
+  test/core/test_core.cpp)
