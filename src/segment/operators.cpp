@@ -1,0 +1,409 @@
+// The point and 3x3x3 operators of section 2: normalise, crop range, contrast (eq. 2),
+// binarize (eq. 3), blur (eq. 4, normalised), statistical filter; Dice.
+#include <cgal_vasc/segment/binarize.h>
+#include <cgal_vasc/segment/blur.h>
+#include <cgal_vasc/segment/contrast.h>
+#include <cgal_vasc/segment/crop.h>
+#include <cgal_vasc/segment/normalize.h>
+#include <cgal_vasc/segment/segment.h>
+#include <cgal_vasc/segment/statistical_filter.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <type_traits>
+#include <vector>
+
+namespace cgal_vasc::segment {
+
+using image::Image_f;
+using image::Image_geometry;
+using image::Index3;
+using image::Label_image;
+
+namespace {
+constexpr double pi = 3.14159265358979323846;
+
+void check_finite_values(const Image_f& im, const char* what) {
+  const float* d = im.data();
+  const std::size_t n = im.size();
+  bool ok = true;
+  for (std::size_t v = 0; v < n; ++v)
+    ok &= std::isfinite(d[v]);
+  if (!ok)
+    for (std::size_t v = 0; v < n; ++v)
+      if (!std::isfinite(d[v]))
+        throw Invalid_input(std::string(what) + ": voxel " + std::to_string(v) + " is NaN or infinite");
+}
+
+double percentile_of(const Image_f& im, double pct) {
+  // exact order statistic on a copy (nth_element, linear time)
+  std::vector<float> v(im.values());
+  const double pos = std::clamp(pct, 0.0, 100.0) / 100.0 * double(v.size() - 1);
+  const std::size_t k = std::size_t(pos);
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  const double lo = v[k];
+  if (k + 1 >= v.size())
+    return lo;
+  const double hi = *std::min_element(v.begin() + std::ptrdiff_t(k) + 1, v.end());
+  return lo + (pos - double(k)) * (hi - lo);
+}
+
+Image_f apply_window(const Image_f& im, double lo, double hi) {
+  Image_f out(im.geometry());
+  const float* s = im.data();
+  float* d = out.data();
+  const std::size_t n = im.size();
+  if (!(hi > lo)) { // constant image: all zero
+    std::fill(d, d + n, 0.0f);
+    return out;
+  }
+  const float a = float(lo), scale = float(1.0 / (hi - lo));
+  for (std::size_t v = 0; v < n; ++v) {
+    const float x = (s[v] - a) * scale;
+    d[v] = x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x);
+  }
+  return out;
+}
+} // namespace
+
+// --- normalise -------------------------------------------------------------------------------------------
+std::pair<double, double> normalize_window(const Image_f& im, const Normalize_parameters& p) {
+  if (im.empty())
+    throw Invalid_input("normalise: the image is empty");
+  check_finite_values(im, "normalise");
+  switch (p.mode) {
+  case Normalize_mode::data_range: {
+    const float* d = im.data();
+    float lo = d[0], hi = d[0];
+    for (std::size_t v = 1; v < im.size(); ++v) {
+      lo = std::min(lo, d[v]);
+      hi = std::max(hi, d[v]);
+    }
+    return {lo, hi};
+  }
+  case Normalize_mode::window:
+    if (!(std::isfinite(p.low) && std::isfinite(p.high) && p.high > p.low))
+      throw Invalid_input("normalise: window needs finite low < high, got [" + std::to_string(p.low) + ", " +
+                          std::to_string(p.high) + "]");
+    return {p.low, p.high};
+  case Normalize_mode::percentiles:
+    if (!(p.low_percentile >= 0 && p.high_percentile <= 100 && p.low_percentile < p.high_percentile))
+      throw Invalid_input("normalise: percentiles need 0 <= low < high <= 100");
+    return {percentile_of(im, p.low_percentile), percentile_of(im, p.high_percentile)};
+  case Normalize_mode::type_range:
+    throw Invalid_input("normalise: the type range needs the stored voxel type (read the image as Any_image)");
+  }
+  return {0, 1};
+}
+
+Image_f normalize(const Image_f& im, const Normalize_parameters& p) {
+  const auto [lo, hi] = normalize_window(im, p);
+  return apply_window(im, lo, hi);
+}
+
+Image_f normalize(const image::Any_image& any, const Normalize_parameters& p) {
+  Image_f real = image::to_float(any);
+  if (p.mode != Normalize_mode::type_range)
+    return normalize(real, p);
+  check_finite_values(real, "normalise");
+  double tmin = 0, tmax = 1;
+  std::visit(
+      [&](const auto& im) {
+        using T = typename std::decay_t<decltype(im)>::value_type;
+        if constexpr (std::is_floating_point_v<T>) {
+          tmin = 0;
+          tmax = 1; // a float image's "type range" is taken to be [0, 1]
+        } else {
+          tmin = double(std::numeric_limits<T>::min());
+          tmax = double(std::numeric_limits<T>::max());
+        }
+      },
+      any.stored);
+  double lo = any.slope * tmin + any.intercept, hi = any.slope * tmax + any.intercept;
+  if (lo > hi)
+    std::swap(lo, hi);
+  return apply_window(real, lo, hi);
+}
+
+// --- crop ----------------------------------------------------------------------------------------------
+void crop_index_range(const Image_geometry& g, const Crop_box& box, Index3& lo, Index3& hi) {
+  for (int c = 0; c < 3; ++c)
+    if (!std::isfinite(box.low[c]) || !std::isfinite(box.high[c]))
+      throw Invalid_input("crop: the box is not finite");
+  double l[3], h[3];
+  if (box.units == Crop_box::Units::voxels) {
+    for (int c = 0; c < 3; ++c) {
+      if (box.low[c] > box.high[c])
+        throw Invalid_input("crop: voxel box low > high along axis " + std::to_string(c));
+      l[c] = std::ceil(box.low[c] - 1e-9);
+      h[c] = std::floor(box.high[c] + 1e-9);
+    }
+  } else {
+    for (int c = 0; c < 3; ++c) {
+      l[c] = std::numeric_limits<double>::infinity();
+      h[c] = -l[c];
+    }
+    for (int corner = 0; corner < 8; ++corner) {
+      const image::Vec3 w{(corner & 1) ? box.high[0] : box.low[0], (corner & 2) ? box.high[1] : box.low[1],
+                          (corner & 4) ? box.high[2] : box.low[2]};
+      const image::Vec3 ijk = g.world_to_index(w);
+      for (int c = 0; c < 3; ++c) {
+        l[c] = std::min(l[c], ijk[c]);
+        h[c] = std::max(h[c], ijk[c]);
+      }
+    }
+    for (int c = 0; c < 3; ++c) {
+      l[c] = std::ceil(l[c] - 1e-9);
+      h[c] = std::floor(h[c] + 1e-9);
+    }
+  }
+  std::int64_t L[3], H[3];
+  for (int c = 0; c < 3; ++c) {
+    const double n = double(g.dims[std::size_t(c)]);
+    const double a = std::max(l[c], 0.0), b = std::min(h[c], n - 1);
+    if (a > b)
+      throw Invalid_input("crop: the box [" + std::to_string(l[c]) + ", " + std::to_string(h[c]) +
+                          "] (voxels) misses the image along axis " + std::to_string(c) + " (0.." +
+                          std::to_string(g.dims[std::size_t(c)] - 1) + ")");
+    L[c] = std::int64_t(a);
+    H[c] = std::int64_t(b);
+  }
+  lo = {L[0], L[1], L[2]};
+  hi = {H[0], H[1], H[2]};
+}
+
+// --- contrast (eq. 2) ----------------------------------------------------------------------------------
+double contrast_value(double i0) {
+  const double theta = (i0 - 0.5) * pi;
+  const double s = i0 + 0.5 * (0.5 * (std::sin(theta) + 1.0) - i0);
+  return std::clamp(s, 0.0, 1.0);
+}
+
+void contrast(Image_f& im, const Contrast_parameters& p) {
+  if (p.iterations < 0)
+    throw Invalid_input("contrast: iterations must be >= 0, got " + std::to_string(p.iterations));
+  float* d = im.data();
+  const std::size_t n = im.size();
+  const int iters = p.iterations;
+  const float c1 = 1.0f, c3 = -1.0f / 6, c5 = 1.0f / 120, c7 = -1.0f / 5040, c9 = 1.0f / 362880,
+              c11 = -1.0f / 39916800;
+  const float fpi = float(pi);
+  for (std::size_t v = 0; v < n; ++v) {
+    float x = d[v];
+    x = x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x);
+    for (int t = 0; t < iters; ++t) {
+      const float th = (x - 0.5f) * fpi;
+      const float t2 = th * th;
+      const float s = th * (c1 + t2 * (c3 + t2 * (c5 + t2 * (c7 + t2 * (c9 + t2 * c11)))));
+      // I* = I0 + 1/2 (1/2 (sin + 1) - I0) = I0 / 2 + (sin + 1) / 4
+      float y = 0.5f * x + 0.25f * (s + 1.0f);
+      x = y < 0.0f ? 0.0f : (y > 1.0f ? 1.0f : y);
+    }
+    d[v] = x;
+  }
+}
+
+// --- binarize (eq. 3) ----------------------------------------------------------------------------------
+Label_image binarize(const Image_f& im, const Binarize_parameters& p) {
+  if (std::isnan(p.i_min) || std::isnan(p.i_max) || p.i_min > p.i_max)
+    throw Invalid_input("binarize: needs I_min <= I_max, got [" + std::to_string(p.i_min) + ", " +
+                        std::to_string(p.i_max) + "]");
+  Label_image out(im.geometry());
+  const float lo = float(p.i_min), hi = float(p.i_max);
+  const float* s = im.data();
+  std::uint8_t* d = out.data();
+  const std::size_t n = im.size();
+  for (std::size_t v = 0; v < n; ++v)
+    d[v] = std::uint8_t((s[v] >= lo) & (s[v] <= hi));
+  return out;
+}
+
+// --- blur (eq. 4, normalised) ---------------------------------------------------------------------------
+namespace {
+// out = (box27 + faces6 + (c - 1) I) / (32 + c), replicated borders. Row-wise passes:
+// A = 3-tap sum along i; B = 3-row sum of A along j; out row = 3-plane sum of B along k + faces.
+Image_f blur_impl(const Image_f& im, double centre) {
+  const double total = 32.0 + centre;
+  if (!(total > 0) || !std::isfinite(centre))
+    throw Invalid_input("blur: centre weight must be finite and > -32, got " + std::to_string(centre));
+  const auto& g = im.geometry();
+  const std::size_t nx = g.nx(), ny = g.ny(), nz = g.nz(), plane = nx * ny;
+  Image_f out(g);
+  if (im.empty())
+    return out;
+  std::vector<float> A(im.size()), B(im.size());
+  const float* I = im.data();
+  for (std::size_t r = 0; r < ny * nz; ++r) {
+    const float* s = I + r * nx;
+    float* a = A.data() + r * nx;
+    if (nx == 1) {
+      a[0] = 3 * s[0];
+      continue;
+    }
+    a[0] = 2 * s[0] + s[1];
+    for (std::size_t i = 1; i + 1 < nx; ++i)
+      a[i] = s[i - 1] + s[i] + s[i + 1];
+    a[nx - 1] = s[nx - 2] + 2 * s[nx - 1];
+  }
+  for (std::size_t k = 0; k < nz; ++k)
+    for (std::size_t j = 0; j < ny; ++j) {
+      const float* am = A.data() + k * plane + (j > 0 ? j - 1 : 0) * nx;
+      const float* a0 = A.data() + k * plane + j * nx;
+      const float* ap = A.data() + k * plane + (j + 1 < ny ? j + 1 : j) * nx;
+      float* b = B.data() + k * plane + j * nx;
+      for (std::size_t i = 0; i < nx; ++i)
+        b[i] = am[i] + a0[i] + ap[i];
+    }
+  const float w = float(1.0 / total), cm1 = float(centre - 1.0);
+  std::vector<float> faces_i(nx);
+  for (std::size_t k = 0; k < nz; ++k) {
+    const std::size_t km = k > 0 ? k - 1 : 0, kp = k + 1 < nz ? k + 1 : k;
+    for (std::size_t j = 0; j < ny; ++j) {
+      const std::size_t jm = j > 0 ? j - 1 : 0, jp = j + 1 < ny ? j + 1 : j;
+      const float* bm = B.data() + km * plane + j * nx;
+      const float* b0 = B.data() + k * plane + j * nx;
+      const float* bp = B.data() + kp * plane + j * nx;
+      const float* s = I + k * plane + j * nx;
+      const float* sjm = I + k * plane + jm * nx;
+      const float* sjp = I + k * plane + jp * nx;
+      const float* skm = I + km * plane + j * nx;
+      const float* skp = I + kp * plane + j * nx;
+      float* o = out.data() + k * plane + j * nx;
+      // i-neighbours with replicated borders
+      if (nx == 1)
+        faces_i[0] = 2 * s[0];
+      else {
+        faces_i[0] = s[0] + s[1];
+        for (std::size_t i = 1; i + 1 < nx; ++i)
+          faces_i[i] = s[i - 1] + s[i + 1];
+        faces_i[nx - 1] = s[nx - 2] + s[nx - 1];
+      }
+      for (std::size_t i = 0; i < nx; ++i)
+        o[i] = (bm[i] + b0[i] + bp[i] + faces_i[i] + sjm[i] + sjp[i] + skm[i] + skp[i] + cm1 * s[i]) * w;
+    }
+  }
+  return out;
+}
+} // namespace
+
+Image_f blur(const Image_f& im, const Blur_parameters& p) { return blur_impl(im, p.centre_weight); }
+
+Image_f blur(const Label_image& labels, const Blur_parameters& p) {
+  Image_f f(labels.geometry());
+  for (std::size_t v = 0; v < labels.size(); ++v)
+    f[v] = labels[v] ? 1.0f : 0.0f;
+  return blur_impl(f, p.centre_weight);
+}
+
+// --- statistical filter --------------------------------------------------------------------------------
+namespace {
+// cnt = number of nonzero 6-neighbours of each voxel of the 0/1 image `b` (outside = 0).
+void count6(const std::uint8_t* b, std::uint8_t* cnt, std::size_t nx, std::size_t ny, std::size_t nz,
+            const std::uint8_t* zero_row) {
+  const std::size_t plane = nx * ny;
+  for (std::size_t k = 0; k < nz; ++k)
+    for (std::size_t j = 0; j < ny; ++j) {
+      const std::uint8_t* s = b + k * plane + j * nx;
+      const std::uint8_t* sjm = j > 0 ? s - nx : zero_row;
+      const std::uint8_t* sjp = j + 1 < ny ? s + nx : zero_row;
+      const std::uint8_t* skm = k > 0 ? s - plane : zero_row;
+      const std::uint8_t* skp = k + 1 < nz ? s + plane : zero_row;
+      std::uint8_t* c = cnt + k * plane + j * nx;
+      for (std::size_t i = 0; i < nx; ++i)
+        c[i] = std::uint8_t(sjm[i] + sjp[i] + skm[i] + skp[i]);
+      if (nx > 1) {
+        c[0] = std::uint8_t(c[0] + s[1]);
+        for (std::size_t i = 1; i + 1 < nx; ++i)
+          c[i] = std::uint8_t(c[i] + s[i - 1] + s[i + 1]);
+        c[nx - 1] = std::uint8_t(c[nx - 1] + s[nx - 2]);
+      }
+    }
+}
+} // namespace
+
+Label_image count_white_neighbours(const Label_image& labels) {
+  const auto& g = labels.geometry();
+  Label_image b(g), cnt(g);
+  for (std::size_t v = 0; v < labels.size(); ++v)
+    b[v] = labels[v] ? 1 : 0;
+  std::vector<std::uint8_t> zero(g.nx(), 0);
+  count6(b.data(), cnt.data(), g.nx(), g.ny(), g.nz(), zero.data());
+  return cnt;
+}
+
+Statistical_filter_statistics statistical_filter(Label_image& labels, const Statistical_filter_parameters& p) {
+  auto check = [](int t, const char* name) {
+    if (t < 0 || t > 7)
+      throw Invalid_input(std::string("statistical filter: ") + name + " must be in 0..7, got " + std::to_string(t));
+  };
+  check(p.fill_more_than, "fill threshold");
+  check(p.remove_fewer_than, "remove threshold");
+  check(p.bridge_at_least, "bridge threshold");
+  if (p.iterations < 0)
+    throw Invalid_input("statistical filter: iterations must be >= 0");
+  Statistical_filter_statistics st;
+  if (labels.empty())
+    return st;
+  const auto& g = labels.geometry();
+  const std::size_t n = labels.size();
+  std::uint8_t* b = labels.data();
+  for (std::size_t v = 0; v < n; ++v)
+    b[v] = b[v] ? 1 : 0;
+  std::vector<std::uint8_t> cnt(n), zero(g.nx(), 0);
+  for (int it = 0; it < p.iterations; ++it) {
+    if (p.step1) {
+      count6(b, cnt.data(), g.nx(), g.ny(), g.nz(), zero.data());
+      const std::uint8_t t = std::uint8_t(p.fill_more_than);
+      std::size_t changed = 0;
+      for (std::size_t v = 0; v < n; ++v) {
+        const std::uint8_t turn = std::uint8_t((b[v] == 0) & (cnt[v] > t));
+        changed += turn;
+        b[v] = std::uint8_t(b[v] | turn);
+      }
+      st.filled += changed;
+    }
+    if (p.step2) {
+      count6(b, cnt.data(), g.nx(), g.ny(), g.nz(), zero.data());
+      const std::uint8_t t = std::uint8_t(p.remove_fewer_than);
+      std::size_t changed = 0;
+      for (std::size_t v = 0; v < n; ++v) {
+        const std::uint8_t turn = std::uint8_t((b[v] != 0) & (cnt[v] < t));
+        changed += turn;
+        b[v] = std::uint8_t(b[v] & ~turn);
+      }
+      st.removed += changed;
+    }
+    if (p.step3) {
+      count6(b, cnt.data(), g.nx(), g.ny(), g.nz(), zero.data());
+      const std::uint8_t t = std::uint8_t(p.bridge_at_least);
+      std::size_t changed = 0;
+      for (std::size_t v = 0; v < n; ++v) {
+        const std::uint8_t turn = std::uint8_t((b[v] == 0) & (cnt[v] >= t));
+        changed += turn;
+        b[v] = std::uint8_t(b[v] | turn);
+      }
+      st.bridged += changed;
+    }
+  }
+  return st;
+}
+
+// --- Dice ------------------------------------------------------------------------------------------------
+double dice(const Label_image& a, const Label_image& b) {
+  if (a.dims() != b.dims())
+    throw Invalid_input("dice: the label images have different dimensions");
+  std::size_t na = 0, nb = 0, both = 0;
+  for (std::size_t v = 0; v < a.size(); ++v) {
+    const bool x = a[v] != 0, y = b[v] != 0;
+    na += x;
+    nb += y;
+    both += x && y;
+  }
+  if (na + nb == 0)
+    return 1.0;
+  return 2.0 * double(both) / double(na + nb);
+}
+
+} // namespace cgal_vasc::segment
