@@ -158,7 +158,10 @@ std::string gzip_decompress(std::string_view data, const std::string& what, std:
     const auto* p = reinterpret_cast<const unsigned char*>(data.data() + data.size() - 4);
     const std::uint64_t isize = std::uint64_t(p[0]) | std::uint64_t(p[1]) << 8 | std::uint64_t(p[2]) << 16 |
                                 std::uint64_t(p[3]) << 24;
-    out.resize(static_cast<std::size_t>(std::min<std::uint64_t>(std::max<std::uint64_t>(isize, 1), max_size)));
+    // A truncated or corrupt file has garbage there: never trust it beyond deflate's best ratio
+    // (about 1032:1), so that a bad file cannot make us allocate gigabytes up front.
+    const std::uint64_t bound = std::uint64_t(data.size()) * 1032 + 1024;
+    out.resize(static_cast<std::size_t>(std::min({std::max<std::uint64_t>(isize, 1), bound, max_size})));
   }
   std::size_t in_pos = 0, out_pos = 0;
   while (in_pos < data.size()) {
