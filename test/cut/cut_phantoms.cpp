@@ -1,0 +1,115 @@
+// Procedural phantoms of the cut tests (the heavy CGAL instantiations live here, once).
+#include "cut/cut_phantoms.h"
+
+#include <CGAL/Complex_2_in_triangulation_3.h>
+#include <CGAL/IO/facets_in_complex_2_to_triangle_mesh.h>
+#include <CGAL/Implicit_surface_3.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Surface_mesh_default_triangulation_3.h>
+#include <CGAL/make_surface_mesh.h>
+
+#include <cmath>
+
+namespace cgal_vasc::test {
+
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+Surface_mesh open_tube(double r, double z0, double z1, int n_theta, int n_z) {
+  Surface_mesh m;
+  std::vector<std::vector<Surface_mesh::Vertex_index>> ring(n_z + 1);
+  for (int j = 0; j <= n_z; ++j)
+    for (int i = 0; i < n_theta; ++i) {
+      const double t = 2 * M_PI * (i + 0.5 * (j % 2)) / n_theta;
+      ring[j].push_back(m.add_vertex(Point_3(r * std::cos(t), r * std::sin(t), z0 + (z1 - z0) * j / n_z)));
+    }
+  for (int j = 0; j < n_z; ++j)
+    for (int i = 0; i < n_theta; ++i) {
+      const int i1 = (i + 1) % n_theta;
+      auto a = ring[j][i], b = ring[j][i1], c = ring[j + 1][i1], d = ring[j + 1][i];
+      if (j % 2 == 0) { // upper ring shifted by half a step: split so that triangles are near-equilateral
+        m.add_face(a, b, d);
+        m.add_face(b, c, d);
+      } else {
+        m.add_face(a, b, c);
+        m.add_face(a, c, d);
+      }
+    }
+  return m;
+}
+
+namespace {
+using Tr = CGAL::Surface_mesh_default_triangulation_3;
+using C2t3 = CGAL::Complex_2_in_triangulation_3<Tr>;
+using GT = Tr::Geom_traits;
+
+struct Capsules {
+  std::vector<Vessel_segment> segs;
+  GT::FT operator()(const GT::Point_3& p) const {
+    double best = 1e300;
+    for (const auto& s : segs) {
+      const double ax = s.b.x() - s.a.x(), ay = s.b.y() - s.a.y(), az = s.b.z() - s.a.z();
+      const double px = p.x() - s.a.x(), py = p.y() - s.a.y(), pz = p.z() - s.a.z();
+      const double t = std::clamp((ax * px + ay * py + az * pz) / (ax * ax + ay * ay + az * az), 0.0, 1.0);
+      const double dx = px - t * ax, dy = py - t * ay, dz = pz - t * az;
+      best = std::min(best, std::sqrt(dx * dx + dy * dy + dz * dz) - s.r);
+    }
+    return best;
+  }
+};
+} // namespace
+
+Surface_mesh capsule_union(const std::vector<Vessel_segment>& segments, double edge) {
+  Capsules f{segments};
+  // bounding sphere centred at the first segment's start (inside the union)
+  const GT::Point_3 c(segments[0].a.x(), segments[0].a.y(), segments[0].a.z());
+  double R = 0;
+  for (const auto& s : segments)
+    R = std::max({R, std::sqrt(CGAL::squared_distance(s.a, segments[0].a)) + s.r,
+                  std::sqrt(CGAL::squared_distance(s.b, segments[0].a)) + s.r});
+  R *= 1.2;
+  Tr tr;
+  C2t3 c2t3(tr);
+  CGAL::Implicit_surface_3<GT, Capsules> surface(f, GT::Sphere_3(c, R * R), 1e-6);
+  CGAL::Surface_mesh_default_criteria_3<Tr> criteria(25.0, edge, edge * 0.05);
+  CGAL::make_surface_mesh(c2t3, surface, criteria, CGAL::Manifold_tag());
+  Surface_mesh m;
+  CGAL::facets_in_complex_2_to_triangle_mesh(c2t3, m);
+  if (!PMP::is_outward_oriented(m))
+    PMP::reverse_face_orientations(m);
+  return m;
+}
+
+std::vector<Vessel_segment> y_segments(double trunk_length, double branch_length, double r_trunk, double r_branch,
+                                       double angle_deg) {
+  const double a = angle_deg * M_PI / 180;
+  const Point_3 o(0, 0, 0);
+  return {Vessel_segment{o, Point_3(0, 0, -trunk_length), r_trunk},
+          Vessel_segment{o, Point_3(branch_length * std::sin(a), 0, branch_length * std::cos(a)), r_branch},
+          Vessel_segment{o, Point_3(-branch_length * std::sin(a), 0, branch_length * std::cos(a)), r_branch}};
+}
+
+bool self_intersects(const Surface_mesh& mesh) { return PMP::does_self_intersect(mesh); }
+
+bool is_closed_manifold_outward(const Surface_mesh& mesh) {
+  if (!CGAL::is_closed(mesh) || !CGAL::is_triangle_mesh(mesh))
+    return false;
+  // non-manifold vertex: more than one fan of faces around it (the fan misses some halfedges)
+  std::vector<std::size_t> incident(mesh.num_vertices(), 0), fan(mesh.num_vertices(), 0);
+  for (auto h : mesh.halfedges())
+    ++incident[mesh.target(h)];
+  for (auto v : mesh.vertices())
+    for (auto h : mesh.halfedges_around_target(mesh.halfedge(v))) {
+      (void)h;
+      ++fan[v];
+    }
+  for (auto v : mesh.vertices())
+    if (incident[v] != fan[v])
+      return false;
+  return PMP::is_outward_oriented(mesh);
+}
+
+double enclosed_volume(const Surface_mesh& mesh) { return PMP::volume(mesh); }
+
+} // namespace cgal_vasc::test
