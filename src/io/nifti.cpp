@@ -216,8 +216,10 @@ Any_image read_nifti(const std::filesystem::path& path) {
     const double n = std::sqrt(affine[c] * affine[c] + affine[3 + c] * affine[3 + c] + affine[6 + c] * affine[6 + c]);
     spacing[c] = n;
     for (int r = 0; r < 3; ++r)
-      direction[3 * r + c] = n > 0 ? affine[3 * r + c] / n : (r == c ? 1.0 : 0.0);
+      direction[3 * r + c] = (n > 0 ? affine[3 * r + c] / n : (r == c ? 1.0 : 0.0)) + 0.0; // no -0
   }
+  for (double& o : origin)
+    o += 0.0;
   if (!(std::isfinite(slope) && std::isfinite(intercept)) || slope == 0.0) {
     slope = 1.0;
     intercept = 0.0;
