@@ -3,6 +3,26 @@
 list(APPEND CGAL_VASC_SOURCES
   src/volume/boundary.cpp
   src/volume/check_volume_mesh.cpp
+  src/volume/isolated_run.cpp
+  src/volume/test_surfaces.cpp
   src/volume/volume_quality.cpp)
 list(APPEND CGAL_VASC_TEST_SOURCES
-  test/volume/test_check_volume.cpp)
+  test/volume/test_check_volume.cpp
+  test/volume/test_volume_meshers.cpp)
+
+# TetGen (AGPL) in its own target, linked into vasc and the tests through CGAL_VASC_EXTRA_LIBS.
+if(CGAL_VASC_WITH_TETGEN)
+  find_path(TETGEN_INCLUDE_DIR tetgen.h)
+  find_library(TETGEN_LIBRARY NAMES tet)
+  if(TETGEN_INCLUDE_DIR AND TETGEN_LIBRARY)
+    add_library(cgal_vasc_tetgen STATIC src/volume/tetgen/tetgen_mesher.cpp)
+    target_include_directories(cgal_vasc_tetgen PRIVATE ${TETGEN_INCLUDE_DIR})
+    target_compile_definitions(cgal_vasc_tetgen PRIVATE TETLIBRARY PUBLIC CGAL_VASC_HAVE_TETGEN=1)
+    target_link_libraries(cgal_vasc_tetgen PUBLIC cgal_vasc_default ${TETGEN_LIBRARY})
+    target_compile_options(cgal_vasc_tetgen PRIVATE -Wall -Wextra)
+    list(APPEND CGAL_VASC_EXTRA_LIBS cgal_vasc_tetgen)
+    message(STATUS "cgal_vasc: TetGen adapter enabled (${TETGEN_LIBRARY})")
+  else()
+    message(STATUS "cgal_vasc: TetGen not found (Debian: libtet1.5-dev): the TetGen adapter is not built")
+  endif()
+endif()

@@ -167,51 +167,73 @@ void check_conformity(const Volume_mesh& mesh, const std::vector<char>& valid_fa
       ++r.identical_faces;
   }
 
-  // 2. Split: every boundary face inside the input triangle nearest to its centroid.
+  // 2. Split: every boundary face inside the input triangle nearest to its centroid, or (when the
+  // mesher merged coplanar input triangles into one facet, as TetGen does without -M) inside the
+  // union of coplanar input triangles: points just inside each corner lie on input triangles in
+  // whose planes the whole face lies. Coverage: the areas agree.
   AABB_input_tree tree(faces(input).first, faces(input).second, input);
   tree.accelerate_distance_queries();
   std::vector<long double> covered(input.number_of_faces(), 0.0L);
   auto to_point = [&](std::uint32_t i) { return Point_3(mesh.points[i][0], mesh.points[i][1], mesh.points[i][2]); };
+  auto unit_normal = [&](Surface_mesh::Face_index face, Point_3& a, Point_3& b, Point_3& c) {
+    const auto h = input.halfedge(face);
+    a = input.point(input.source(h));
+    b = input.point(input.target(h));
+    c = input.point(input.target(input.next(h)));
+    Vector_3 n = CGAL::cross_product(b - a, c - a);
+    const double len = std::sqrt(n.squared_length());
+    return len > 0.0 ? n / len : Vector_3(0, 0, 0);
+  };
+  Neumaier_sum boundary_area, input_area;
+  bool per_triangle = true;
   for (std::size_t f = 0; f < mesh.boundary_faces.size(); ++f) {
     if (!valid_face[f])
       continue;
     const auto& bf = mesh.boundary_faces[f];
-    const Point_3 p0 = to_point(bf[0]), p1 = to_point(bf[1]), p2 = to_point(bf[2]);
-    const Point_3 centroid = CGAL::centroid(p0, p1, p2);
-    const auto hit = tree.closest_point_and_primitive(centroid);
-    const auto face = hit.second;
-    const auto h = input.halfedge(face);
-    const Point_3& a = input.point(input.source(h));
-    const Point_3& b = input.point(input.target(h));
-    const Point_3& c = input.point(input.target(input.next(h)));
+    const Point_3 p[3] = {to_point(bf[0]), to_point(bf[1]), to_point(bf[2])};
+    const Point_3 centroid = CGAL::centroid(p[0], p[1], p[2]);
+    const Vector_3 face_normal = CGAL::cross_product(p[1] - p[0], p[2] - p[0]);
+    const long double area = 0.5L * std::sqrt((long double)face_normal.squared_length());
+    const auto face = tree.closest_point_and_primitive(centroid).second;
     if (has_input_labels && !mesh.boundary_labels.empty() && r.label_array_size_ok &&
         input_labels.first[face] != mesh.boundary_labels[f])
       ++r.label_mismatches;
-    Vector_3 n = CGAL::cross_product(b - a, c - a);
-    const double n_len = std::sqrt(n.squared_length());
-    if (!(n_len > 0.0)) {
-      ++r.faces_outside_input;
-      continue;
-    }
-    n = n / n_len;
-    bool inside = true;
-    for (const Point_3* p : {&p0, &p1, &p2}) {
-      const double off = std::abs((*p - a) * n);
-      r.max_plane_distance_rel = std::max(r.max_plane_distance_rel, diagonal > 0 ? off / diagonal : off);
-      if (off > tol)
-        inside = false;
-      const Point_3* corners[3] = {&a, &b, &c};
-      for (int e = 0; e < 3; ++e) {
+    Point_3 a, b, c;
+    const Vector_3 n = unit_normal(face, a, b, c);
+    auto in_plane = [&](const Vector_3& normal, const Point_3& origin) {
+      bool ok = normal != CGAL::NULL_VECTOR;
+      for (const auto& q : p) {
+        const double off = std::abs((q - origin) * normal);
+        r.max_plane_distance_rel = std::max(r.max_plane_distance_rel, diagonal > 0 ? off / diagonal : off);
+        ok = ok && off <= tol;
+      }
+      return ok;
+    };
+    bool inside_one = in_plane(n, a);
+    const Point_3* corners[3] = {&a, &b, &c};
+    for (const auto& q : p)
+      for (int e = 0; e < 3 && inside_one; ++e) {
         const Point_3& u = *corners[e];
         const Point_3& w = *corners[(e + 1) % 3];
-        const double len = std::sqrt((w - u).squared_length());
-        const double side = CGAL::cross_product(w - u, *p - u) * n / len; // > 0 inside
-        if (side < -tol)
-          inside = false;
+        const double side = CGAL::cross_product(w - u, q - u) * n / std::sqrt((w - u).squared_length());
+        if (side < -tol) // > 0 inside
+          inside_one = false;
       }
+    bool on_surface = inside_one;
+    if (!inside_one && n != CGAL::NULL_VECTOR) {
+      on_surface = true;
+      for (const auto& q : p) {
+        const Point_3 sample = q + 1e-3 * (centroid - q);
+        const auto hit = tree.closest_point_and_primitive(sample);
+        Point_3 a2, b2, c2;
+        const Vector_3 n2 = unit_normal(hit.second, a2, b2, c2);
+        if (std::sqrt(CGAL::squared_distance(sample, hit.first)) > tol || !in_plane(n2, a2))
+          on_surface = false;
+      }
+      if (on_surface)
+        ++r.faces_across_input_edges;
     }
-    const Vector_3 face_normal = CGAL::cross_product(p1 - p0, p2 - p0);
-    if (!inside) {
+    if (!on_surface) {
       ++r.faces_outside_input;
       continue;
     }
@@ -219,15 +241,25 @@ void check_conformity(const Volume_mesh& mesh, const std::vector<char>& valid_fa
       ++r.reversed_faces;
       continue;
     }
-    covered[std::size_t(face)] += 0.5L * std::sqrt((long double)face_normal.squared_length());
+    boundary_area.add(area);
+    if (inside_one)
+      covered[std::size_t(face)] += area;
+    else
+      per_triangle = false;
   }
   for (auto f : input.faces()) {
     const auto h = input.halfedge(f);
     const double area = std::sqrt(CGAL::squared_area(input.point(input.source(h)), input.point(input.target(h)),
                                                      input.point(input.target(input.next(h)))));
-    if (std::abs(double(covered[std::size_t(f)]) - area) > prm.coverage_tolerance_rel * area)
+    input_area.add(area);
+    if (per_triangle && std::abs(double(covered[std::size_t(f)]) - area) > prm.coverage_tolerance_rel * area)
       ++r.uncovered_input_faces;
   }
+  r.coverage_difference_rel = input_area.value() > 0
+                                  ? double(std::abs(boundary_area.value() - input_area.value()) / input_area.value())
+                                  : 1.0;
+  if (!(r.coverage_difference_rel <= prm.coverage_tolerance_rel) && r.uncovered_input_faces == 0)
+    r.uncovered_input_faces = 1;
 
   // 3. Vertex-sampled two-sided distance (always measured).
   double d2 = 0.0;
@@ -283,8 +315,10 @@ void check_conformity(const Volume_mesh& mesh, const std::vector<char>& valid_fa
   std::ostringstream d;
   d << to_string(r.conformity) << " (required: " << to_string(prm.conformity) << "): " << r.identical_faces
     << " of " << valid_faces << " boundary faces are input triangles (" << r.input_faces << " input triangles), "
-    << r.faces_outside_input << " outside every input triangle, " << r.reversed_faces << " reversed, "
-    << r.uncovered_input_faces << " input triangles not covered, max off-plane " << fmt(r.max_plane_distance_rel)
+    << r.faces_outside_input << " off the input surface, " << r.faces_across_input_edges
+    << " across edges of coplanar input triangles, " << r.reversed_faces << " reversed, "
+    << r.uncovered_input_faces << " input triangles not covered (area difference "
+    << fmt(r.coverage_difference_rel) << "), max off-plane " << fmt(r.max_plane_distance_rel)
     << " of the diagonal, distance boundary->input " << fmt(r.max_distance_to_input) << " mm, input->boundary "
     << fmt(r.max_distance_to_boundary) << " mm";
   if (prm.conformity == Conformity_requirement::approximate)
@@ -699,6 +733,8 @@ std::string to_json(const Volume_check_report& r, int indent) {
     j["faces_outside_input"] = r.faces_outside_input;
     j["reversed_faces"] = r.reversed_faces;
     j["uncovered_input_faces"] = r.uncovered_input_faces;
+    j["faces_across_input_edges"] = r.faces_across_input_edges;
+    j["coverage_difference_rel"] = r.coverage_difference_rel;
     j["label_mismatches"] = r.label_mismatches;
     j["max_plane_distance_rel"] = r.max_plane_distance_rel;
     j["max_distance_to_input"] = r.max_distance_to_input;

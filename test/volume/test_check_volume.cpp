@@ -108,6 +108,24 @@ TEST_CASE("check_volume_mesh: conformity identical, split and approximating", "[
   CHECK(split.label_mismatches == 0);
   CHECK_FALSE(check_volume_mesh(fine, coarse.mesh, need_identical).passed("conformity"));
 
+  // Input whose squares are split along the other diagonal: boundary faces straddle coplanar
+  // input triangles (what TetGen does when it merges coplanar facets): still "split".
+  Surface_mesh mirrored = coarse.mesh;
+  for (auto v : mirrored.vertices())
+    mirrored.point(v) = Point_3(2.0 - mirrored.point(v).x(), mirrored.point(v).y(), mirrored.point(v).z());
+  CGAL::Polygon_mesh_processing::reverse_face_orientations(mirrored);
+  {
+    auto labels = mirrored.property_map<Surface_mesh::Face_index, int>(face_label_property).first;
+    for (auto f : mirrored.faces())
+      labels[f] = labels[f] == 2 ? 3 : (labels[f] == 3 ? 2 : labels[f]);
+  }
+  auto across = check_volume_mesh(fine, mirrored);
+  INFO(to_text(across));
+  CHECK(across.passed());
+  CHECK(across.conformity == Conformity::split);
+  CHECK(across.faces_across_input_edges > 0);
+  CHECK(across.coverage_difference_rel < 1e-12);
+
   // Shifted input: not conforming; accepted only as an approximation within the shift.
   Surface_mesh shifted = coarse.mesh;
   for (auto v : shifted.vertices())

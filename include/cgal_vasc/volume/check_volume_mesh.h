@@ -32,8 +32,9 @@ enum class Conformity_requirement {
 enum class Conformity {
   not_checked,   ///< no input surface given
   identical,     ///< same triangles (same points, same orientation)
-  split,         ///< every boundary face lies in the plane of an input triangle and inside it, and
-                 ///< the boundary faces inside each input triangle cover its area
+  split,         ///< every boundary face lies in the plane of an input triangle and inside it (or
+                 ///< inside a union of coplanar input triangles, when the mesher merged them), with
+                 ///< the same orientation, and the boundary covers the input's area
   approximating, ///< neither: vertex-sampled distances are reported
 };
 
@@ -111,7 +112,9 @@ struct Volume_check_report {
   std::size_t identical_faces = 0;          ///< boundary faces that are input faces
   std::size_t faces_outside_input = 0;      ///< boundary faces not inside any input triangle
   std::size_t reversed_faces = 0;           ///< inside an input triangle but facing the other way
+  std::size_t faces_across_input_edges = 0; ///< on the surface, inside coplanar input triangles merged
   std::size_t uncovered_input_faces = 0;    ///< input triangles whose area is not covered
+  double coverage_difference_rel = 0.0;     ///< |area(boundary on input) - area(input)| / area(input)
   std::size_t label_mismatches = 0;         ///< boundary label != input triangle's label
   double max_plane_distance_rel = 0.0;      ///< largest off-plane distance / input diagonal (split)
   double max_distance_to_input = 0.0;       ///< mm, boundary vertices -> input surface

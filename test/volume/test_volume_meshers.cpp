@@ -1,0 +1,230 @@
+// Tests of the test surfaces and of the volume meshers (TetGen, CGAL Mesh_3): every mesh they
+// produce on the phantoms must pass check_volume_mesh.
+#include "test_support.h"
+
+#include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/volume/boundary.h>
+#include <cgal_vasc/volume/check_volume_mesh.h>
+#include <cgal_vasc/volume/isolated_run.h>
+#include <cgal_vasc/volume/test_surfaces.h>
+#include <cgal_vasc/volume/volume_quality.h>
+#ifdef CGAL_VASC_HAVE_TETGEN
+#include <cgal_vasc/volume/tetgen_mesher.h>
+#endif
+
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/boost/graph/Euler_operations.h>
+#include <CGAL/boost/graph/helpers.h>
+
+#include <set>
+
+using namespace cgal_vasc;
+using namespace cgal_vasc::volume;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+namespace {
+constexpr double pi = 3.14159265358979323846;
+
+std::set<int> labels_of(const Surface_mesh& m) {
+  std::set<int> out;
+  const auto l = m.property_map<Surface_mesh::Face_index, int>(face_label_property);
+  REQUIRE(l.second);
+  for (auto f : m.faces())
+    out.insert(l.first[f]);
+  return out;
+}
+
+void require_valid_surface(const Surface_mesh& m) {
+  REQUIRE(CGAL::is_triangle_mesh(m));
+  REQUIRE(CGAL::is_closed(m));
+  REQUIRE(PMP::is_outward_oriented(m));
+  REQUIRE_FALSE(PMP::does_self_intersect(m));
+}
+} // namespace
+
+TEST_CASE("test surfaces: closed, outward, labelled, volumes near the analytic ones", "[volume]") {
+  const auto sphere = make_sphere_surface(2.0, 3);
+  require_valid_surface(sphere.mesh);
+  CHECK(sphere.mesh.number_of_faces() == 20 * 64);
+  CHECK(enclosed_volume(sphere.mesh) == Approx(4.0 / 3.0 * pi * 8.0).epsilon(0.01));
+  CHECK(labels_of(sphere.mesh) == std::set<int>{1});
+
+  const auto cylinder = make_capped_cylinder(1.5, 6.0, 32);
+  require_valid_surface(cylinder.mesh);
+  CHECK(labels_of(cylinder.mesh) == std::set<int>{1, 2, 3});
+  CHECK(enclosed_volume(cylinder.mesh) == Approx(pi * 1.5 * 1.5 * 6.0).epsilon(0.01));
+  const auto l = cylinder.mesh.property_map<Surface_mesh::Face_index, int>(face_label_property).first;
+  for (auto f : cylinder.mesh.faces())
+    if (l[f] != 1)
+      for (auto v : CGAL::vertices_around_face(cylinder.mesh.halfedge(f), cylinder.mesh))
+        CHECK(cylinder.mesh.point(v).z() == (l[f] == 2 ? 0.0 : 6.0)); // caps exactly planar
+
+  const auto y = make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 32);
+  require_valid_surface(y.mesh);
+  CHECK(labels_of(y.mesh) == std::set<int>{1, 2, 3, 4});
+  const double cylinders = pi * (5.0 + 2 * 0.64 * 5.0);
+  CHECK(enclosed_volume(y.mesh) > 0.8 * cylinders);
+  CHECK(enclosed_volume(y.mesh) < 1.3 * cylinders);
+
+  CHECK_THROWS_AS(make_sphere_surface(-1.0, 2), Invalid_input);
+  CHECK_THROWS_AS(make_capped_cylinder(1.0, 0.0, 16), Invalid_input);
+  CHECK_THROWS_AS(make_capped_cylinder(1.0, 1.0, 3), Invalid_input);
+
+  // Voxelisation: the voxel count times the voxel volume approaches the enclosed volume.
+  const auto image = voxelize_surface(cylinder.mesh, 0.1);
+  std::size_t inside = 0;
+  for (auto v : image.values())
+    inside += v != 0;
+  CHECK(double(inside) * 1e-3 == Approx(enclosed_volume(cylinder.mesh)).epsilon(0.03));
+}
+
+TEST_CASE("isolated run: payload, exceptions, crash and time limit", "[volume]") {
+  auto ok = run_isolated([] { return std::string("hello"); }, 10.0);
+  CHECK(ok.status == Isolated_result::Status::finished);
+  CHECK(ok.exit_code == 0);
+  CHECK(ok.payload == "hello");
+  CHECK(ok.peak_rss_bytes > 0);
+  auto thrown = run_isolated([]() -> std::string { throw Invalid_input("bad thing"); }, 10.0);
+  CHECK(thrown.exit_code == 2);
+  CHECK(thrown.message == "bad thing");
+  auto crash = run_isolated([]() -> std::string { std::abort(); }, 10.0);
+  CHECK(crash.status == Isolated_result::Status::crashed);
+  auto hang = run_isolated([]() -> std::string { for (;;) ::pause(); }, 0.3);
+  CHECK(hang.status == Isolated_result::Status::timed_out);
+  CHECK(hang.seconds < 5.0);
+
+  Volume_mesh m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  m.tetrahedra = {{0, 1, 2, 3}};
+  m.boundary_faces = extract_boundary_faces(m.tetrahedra);
+  m.boundary_labels = {1, 2, 3, 4};
+  m.regions = {7};
+  m.label_names = {{1, "wall"}, {2, "inlet"}};
+  const auto back = deserialize_volume_mesh(serialize_volume_mesh(m));
+  CHECK(back.points == m.points);
+  CHECK(back.tetrahedra == m.tetrahedra);
+  CHECK(back.boundary_faces == m.boundary_faces);
+  CHECK(back.boundary_labels == m.boundary_labels);
+  CHECK(back.regions == m.regions);
+  CHECK(back.label_names == m.label_names);
+  const std::string bytes = serialize_volume_mesh(m);
+  CHECK_THROWS_AS(deserialize_volume_mesh(bytes.substr(0, bytes.size() - 3)), Format_error);
+}
+
+#ifdef CGAL_VASC_HAVE_TETGEN
+TEST_CASE("tetgen: -Y keeps the surface; conforming, labelled, volume exact to 1e-9", "[volume]") {
+  const std::vector<std::pair<std::string, Labelled_surface<>>> cases = {
+      {"sphere", make_sphere_surface(2.0, 3)},
+      {"cylinder", make_capped_cylinder(1.0, 5.0, 24)},
+      {"y-bifurcation", make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24)}};
+  for (const auto& [name, surface] : cases) {
+    INFO(name);
+    for (bool keep : {true, false}) {
+      INFO("keep_surface " << keep);
+      Tetgen_parameters p;
+      p.keep_surface = keep;
+      p.target_edge_length = 0.4;
+      Tetgen_statistics s;
+      const Volume_mesh mesh = tetgen_mesh(surface, p, &s);
+      Check_volume_parameters c;
+      c.conformity = keep ? Conformity_requirement::identical : Conformity_requirement::conforming;
+      const auto r = check_volume_mesh(mesh, surface.mesh, c);
+      INFO(to_text(r));
+      CHECK(r.passed());
+      CHECK(r.volume_difference_rel <= 1e-9);
+      CHECK(r.cells_volume == Approx(enclosed_volume(surface.mesh)).epsilon(1e-9));
+      CHECK(r.unlabelled_faces == 0);
+      CHECK(s.unlabelled_faces == 0);
+      CHECK(r.faces_per_label.size() == labels_of(surface.mesh).size());
+      if (keep) {
+        CHECK(r.conformity == Conformity::identical);
+        CHECK(s.surface_kept);
+        CHECK(s.switches.find('Y') != std::string::npos);
+      }
+      CHECK(mesh.tetrahedra.size() > 1000);
+      CHECK(s.peak_memory_bytes > 0);
+      const auto q = volume_quality(mesh);
+      CHECK(q.degenerate_tetrahedra == 0);
+      CHECK(q.min_dihedral > 0.0);
+    }
+  }
+}
+
+TEST_CASE("tetgen: size, size function, regions, in-process", "[volume]") {
+  const auto surface = make_capped_cylinder(1.0, 4.0, 24);
+  Tetgen_parameters p;
+  p.target_edge_length = 0.5;
+  const auto coarse = tetgen_mesh(surface, p);
+  p.target_edge_length = 0.25;
+  const auto fine = tetgen_mesh(surface, p);
+  CHECK(fine.tetrahedra.size() > 4 * coarse.tetrahedra.size());
+
+  // A size function: fine near z = 4, coarse near z = 0.
+  Tetgen_parameters graded;
+  graded.size_function = [](const Point_3& x) { return 0.15 + 0.15 * (4.0 - x.z()); };
+  graded.region_seeds = {{Point_3(0, 0, 2), 5}};
+  graded.isolate = false;
+  const auto g = tetgen_mesh(surface, graded);
+  const auto gr = check_volume_mesh(g, surface.mesh);
+  INFO(to_text(gr));
+  REQUIRE(gr.passed());
+  std::size_t top = 0, bottom = 0;
+  for (const auto& t : g.tetrahedra) {
+    const double z = (g.points[t[0]][2] + g.points[t[1]][2] + g.points[t[2]][2] + g.points[t[3]][2]) / 4;
+    if (z > 3.0)
+      ++top;
+    else if (z < 1.0)
+      ++bottom;
+  }
+  CHECK(top > 3 * bottom);
+  REQUIRE(g.regions.size() == g.tetrahedra.size());
+  CHECK(std::all_of(g.regions.begin(), g.regions.end(), [](int r) { return r == 5; }));
+}
+
+TEST_CASE("tetgen: bad input and hangs give clear errors", "[volume][bad-input]") {
+  // Two overlapping spheres in one surface: self-intersecting.
+  Labelled_surface<> two = make_sphere_surface(1.0, 2);
+  const auto other = make_sphere_surface(1.0, 2, Point_3(0.5, 0.2, 0.1));
+  {
+    std::vector<Surface_mesh::Vertex_index> map;
+    for (auto v : other.mesh.vertices())
+      map.push_back(two.mesh.add_vertex(other.mesh.point(v)));
+    auto l = face_labels(two.mesh);
+    for (auto f : other.mesh.faces()) {
+      std::vector<Surface_mesh::Vertex_index> vs;
+      for (auto v : CGAL::vertices_around_face(other.mesh.halfedge(f), other.mesh))
+        vs.push_back(map[std::size_t(v)]);
+      l[two.mesh.add_face(vs)] = 1;
+    }
+  }
+  try {
+    tetgen_mesh(two);
+    FAIL("no exception");
+  } catch (const Invalid_input& e) {
+    CHECK(std::string(e.what()).find("self-intersect") != std::string::npos);
+  }
+  // Open surface.
+  Labelled_surface<> open = make_sphere_surface(1.0, 1);
+  CGAL::Euler::remove_face(open.mesh.halfedge(*open.mesh.faces().begin()), open.mesh);
+  CHECK_THROWS_AS(tetgen_mesh(open), Invalid_input);
+  // Label 0.
+  Labelled_surface<> unlabelled = make_sphere_surface(1.0, 1);
+  face_labels(unlabelled.mesh)[*unlabelled.mesh.faces().begin()] = 0;
+  CHECK_THROWS_AS(tetgen_mesh(unlabelled), Invalid_input);
+  // Bad parameters.
+  Tetgen_parameters bad;
+  bad.max_radius_edge_ratio = 0.5;
+  CHECK_THROWS_AS(tetgen_mesh(make_sphere_surface(1.0, 1), bad), Invalid_input);
+  // A time limit far too short for the work: killed, with a message saying so.
+  Tetgen_parameters slow;
+  slow.target_edge_length = 0.02;
+  slow.time_limit = 0.2;
+  try {
+    tetgen_mesh(make_sphere_surface(1.0, 3), slow);
+    FAIL("no exception");
+  } catch (const Algorithm_failure& e) {
+    CHECK(std::string(e.what()).find("did not finish within") != std::string::npos);
+  }
+}
+#endif
