@@ -1,0 +1,7 @@
+# Stage: surface (tessellation, topology repair, surface checks) -- engineer "surface", issue 3.
+list(APPEND CGAL_VASC_SOURCES
+  src/surface/tessellate_direct.cpp
+  src/surface/triangle_soup.cpp
+  src/surface/check_surface.cpp)
+list(APPEND CGAL_VASC_TEST_SOURCES
+  test/surface/test_surface.cpp)
