@@ -44,6 +44,11 @@ using Tr = CGAL::Surface_mesh_default_triangulation_3;
 using C2t3 = CGAL::Complex_2_in_triangulation_3<Tr>;
 using GT = Tr::Geom_traits;
 
+struct Implicit {
+  const std::function<double(const Point_3&)>* f;
+  GT::FT operator()(const GT::Point_3& p) const { return (*f)(Point_3(p.x(), p.y(), p.z())); }
+};
+
 struct Capsules {
   std::vector<Vessel_segment> segs;
   GT::FT operator()(const GT::Point_3& p) const {
@@ -59,6 +64,20 @@ struct Capsules {
   }
 };
 } // namespace
+
+Surface_mesh mesh_implicit(const std::function<double(const Point_3&)>& f, const Point_3& centre, double radius,
+                           double edge) {
+  Tr tr;
+  C2t3 c2t3(tr);
+  CGAL::Implicit_surface_3<GT, Implicit> surface(Implicit{&f}, GT::Sphere_3(GT::Point_3(centre.x(), centre.y(), centre.z()), radius * radius), 1e-6);
+  CGAL::Surface_mesh_default_criteria_3<Tr> criteria(25.0, edge, edge * 0.05);
+  CGAL::make_surface_mesh(c2t3, surface, criteria, CGAL::Manifold_tag());
+  Surface_mesh m;
+  CGAL::facets_in_complex_2_to_triangle_mesh(c2t3, m);
+  if (!PMP::is_outward_oriented(m))
+    PMP::reverse_face_orientations(m);
+  return m;
+}
 
 Surface_mesh capsule_union(const std::vector<Vessel_segment>& segments, double edge) {
   Capsules f{segments};

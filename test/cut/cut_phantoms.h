@@ -5,6 +5,7 @@
 #include <cgal_vasc/core/mesh_types.h>
 
 #include <array>
+#include <functional>
 #include <vector>
 
 namespace cgal_vasc::test {
@@ -22,6 +23,11 @@ Surface_mesh open_tube(double r, double z0, double z1, int n_theta, int n_z);
 /// Closed outward surface of the union of capsules (segments with hemispherical ends), meshed by
 /// CGAL's Surface_mesher with about `edge` mm edges. A capsule: one segment; a Y: three.
 Surface_mesh capsule_union(const std::vector<Vessel_segment>& segments, double edge);
+
+/// Closed outward surface of {f < 0} inside the ball (centre, radius), meshed by CGAL's
+/// Surface_mesher with about `edge` mm edges.
+Surface_mesh mesh_implicit(const std::function<double(const Point_3&)>& f, const Point_3& centre, double radius,
+                           double edge);
 
 /// A symmetric Y: trunk along -z from the origin, two branches at +-angle_deg from +z.
 std::vector<Vessel_segment> y_segments(double trunk_length, double branch_length, double r_trunk, double r_branch,

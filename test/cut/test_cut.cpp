@@ -9,6 +9,7 @@
 #include <cgal_vasc/cut/cut_surface.h>
 #include <cgal_vasc/cut/geodesic_distance.h>
 #include <cgal_vasc/cut/labels.h>
+#include <cgal_vasc/phantom/phantom.h>
 
 #include <fstream>
 #include <map>
@@ -415,4 +416,56 @@ TEST_CASE("labels: a malformed sidecar is refused with the file and field named"
     CHECK(std::string(e.what()).find("d.json") != std::string::npos);
     CHECK(std::string(e.what()).find("labels[0]") != std::string::npos);
   }
+}
+
+TEST_CASE("geodesic cut: the carotid Y phantom cut near its three ends, against its analytic end axes", "[cut]") {
+  phantom::Y_bifurcation y;
+  const auto bx = y.bounds();
+  const Point_3 c(y.parameters().bifurcation[0], y.parameters().bifurcation[1], y.parameters().bifurcation[2]);
+  double R = 0;
+  for (int k = 0; k < 3; ++k)
+    R = std::max({R, std::abs(bx.min[k] - c[k]), std::abs(bx.max[k] - c[k])});
+  Labelled_surface<Surface_mesh> s;
+  s.mesh = test::mesh_implicit([&](const Point_3& p) { return y.signed_distance({p.x(), p.y(), p.z()}); }, c,
+                               R * 1.8, 0.5);
+  const double size = bbox_size(s.mesh);
+  const auto branches = y.branches();
+  REQUIRE(branches.size() == 3);
+  // the open ends: the common carotid's start (inlet), the internal and external carotids' ends
+  const std::vector<phantom::Vessel_end> ends{branches[0].start, branches[1].end, branches[2].end};
+  for (const auto& e : ends) {
+    const Vector_3 dir(e.direction[0], e.direction[1], e.direction[2]);
+    const Vector_3 perp = std::abs(dir.y()) < 0.9 ? CGAL::cross_product(dir, Vector_3(0, 1, 0)) : CGAL::cross_product(dir, Vector_3(1, 0, 0));
+    // a click on the wall, three diameters in from the flat end
+    const Point_3 at = Point_3(e.point[0], e.point[1], e.point[2]) - 6.0 * e.radius * dir +
+                       e.radius * perp / std::sqrt(perp.squared_length());
+    auto r = cut_by_geodesic_contour(s, at, std::nullopt);
+    INFO(e.name << ": normal angle " << angle_deg(r.plane.normal, dir) << " deg");
+    CHECK(angle_deg(r.plane.normal, dir) < 5.0);
+    CHECK(r.plane.normal * dir > 0);
+  }
+  cap_holes(s);
+  order_cap_labels(s);
+  CHECK(label_set(s) == std::set<int>{1, 2, 3, 4});
+  const auto caps = caps_of(s);
+  for (const auto& [id, g] : caps) {
+    const phantom::Vessel_end* best = nullptr;
+    double bd = 1e300;
+    for (const auto& e : ends) {
+      const double d = CGAL::squared_distance(Point_3(e.point[0], e.point[1], e.point[2]), g.centroid);
+      if (d < bd) {
+        bd = d;
+        best = &e;
+      }
+    }
+    const Vector_3 dir(best->direction[0], best->direction[1], best->direction[2]);
+    INFO("cap " << id << " (" << best->name << ") area " << g.area << " vs " << M_PI * best->radius * best->radius
+                << ", angle " << angle_deg(g.normal, dir) << ", planarity " << g.planarity);
+    CHECK(g.planarity < 1e-9 * size);
+    CHECK(angle_deg(g.normal, dir) < 5.0);
+    CHECK(g.area == Approx(M_PI * best->radius * best->radius).epsilon(0.02));
+  }
+  CHECK(s.names.at(2) == "inlet");
+  CHECK(test::is_closed_manifold_outward(s.mesh));
+  CHECK_FALSE(test::self_intersects(s.mesh));
 }
