@@ -1,6 +1,7 @@
 # Stage: io (images) -- compression, byte order, image readers/writers, PNG, MIP, info.
 list(APPEND CGAL_VASC_SOURCES
   src/io/compression.cpp
+  src/io/data_source.cpp
   src/io/image_io.cpp
   src/io/nifti.cpp
   src/io/metaimage.cpp

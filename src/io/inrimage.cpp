@@ -6,6 +6,7 @@
 
 #include <cgal_vasc/core/atomic_file.h>
 #include <cgal_vasc/io/compression.h>
+#include <cgal_vasc/io/internal/data_source.h>
 
 #include <map>
 
@@ -18,7 +19,8 @@ constexpr std::string_view inr_end = "##}\n";
 
 Any_image read_inrimage(const std::filesystem::path& path) {
   const std::string what = "'" + path.string() + "'";
-  const std::string bytes = gunzip_if_needed(read_file_bytes(path), what);
+  Data_source source(path, 1 << 16);
+  const std::string_view bytes = source.head();
   if (bytes.compare(0, inr_magic.size(), inr_magic) != 0)
     throw Format_error(what + ": not an INRIMAGE-4 file (wrong magic: expected '#INRIMAGE-4#{')");
   const std::size_t end = bytes.find(inr_end);
@@ -105,11 +107,15 @@ Any_image read_inrimage(const std::filesystem::path& path) {
   }
   const Image_geometry g = checked_geometry(dims, spacing, origin, {1, 0, 0, 0, 1, 0, 0, 0, 1}, what);
   const std::uint64_t need = data_bytes(g, type);
-  if (bytes.size() < header_length || bytes.size() - header_length < need)
+  if (header_length + need > source.max_content_size())
     throw Format_error(what + ": truncated: the voxel data needs " + std::to_string(need) + " bytes after the " +
                        std::to_string(header_length) + "-byte header, the file has " +
-                       std::to_string(bytes.size() > header_length ? bytes.size() - header_length : 0));
-  return image_from_bytes(type, g, std::string_view(bytes).substr(header_length), order);
+                       (source.size_known() ? std::to_string(source.size() > header_length ? source.size() - header_length : 0)
+                                            : std::string("less")));
+  Any_image im = allocate_image(type, g);
+  source.read(header_length, static_cast<std::size_t>(need), voxel_data(im), what);
+  to_native_in_place(voxel_data(im), g.voxel_count(), voxel_size(type), order);
+  return im;
 }
 
 void write_inrimage(const std::filesystem::path& path, const Any_image& input, const Image_write_options& options) {

@@ -8,10 +8,12 @@
 
 #include <cgal_vasc/core/atomic_file.h>
 #include <cgal_vasc/io/compression.h>
+#include <cgal_vasc/io/internal/data_source.h>
 
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <memory>
 
 namespace cgal_vasc::io::internal {
 
@@ -63,7 +65,8 @@ std::string orientation_code(const Mat3& d) {
 
 Any_image read_metaimage(const std::filesystem::path& path) {
   const std::string what = "'" + path.string() + "'";
-  const std::string bytes = read_file_bytes(path);
+  Data_source source(path, 1 << 20);
+  const std::string_view bytes = source.head();
   std::map<std::string, std::string> keys; // lower-case key -> value
   std::size_t pos = 0;
   std::size_t data_start = std::string::npos;
@@ -72,7 +75,7 @@ Any_image read_metaimage(const std::filesystem::path& path) {
     std::size_t eol = bytes.find('\n', pos);
     if (eol == std::string::npos)
       eol = bytes.size();
-    const std::string_view line = trim(std::string_view(bytes).substr(pos, eol - pos));
+    const std::string_view line = trim(bytes.substr(pos, eol - pos));
     pos = std::min(bytes.size(), eol + 1);
     if (line.empty())
       continue;
@@ -188,14 +191,13 @@ Any_image read_metaimage(const std::filesystem::path& path) {
   const Image_geometry g = checked_geometry(dims, spacing, origin, direction, what);
   const std::uint64_t need = data_bytes(g, type);
 
-  // Where the voxel data lives.
+  // Where the voxel data lives: after the header (LOCAL) or in another file.
   const std::string& file = keys["elementdatafile"];
-  std::string external;
-  std::string_view data;
+  std::unique_ptr<Data_source> external;
+  Data_source* data = &source;
+  std::uint64_t offset = data_start;
   std::string data_name = what;
-  if (lower(file) == "local") {
-    data = std::string_view(bytes).substr(data_start);
-  } else {
+  if (lower(file) != "local") {
     if (lower(file) == "list" || file.find('%') != std::string::npos)
       throw Format_error(what + ": ElementDataFile '" + file + "' (one file per slice) is not supported");
     std::filesystem::path data_path = file;
@@ -205,54 +207,69 @@ Any_image read_metaimage(const std::filesystem::path& path) {
     std::error_code ec;
     if (!std::filesystem::exists(data_path, ec))
       throw Io_error(what + ": its data file '" + data_path.string() + "' (ElementDataFile) does not exist");
-    external = read_file_bytes(data_path);
-    data = external;
+    external = std::make_unique<Data_source>(data_path, 1 << 16);
+    if (external->gzip())
+      throw Format_error(data_name + ": gzip-compressed data files are not MetaImage (use CompressedData = True)");
+    data = external.get();
+    offset = 0;
   }
+  const std::uint64_t available = data->size() - std::min(data->size(), offset);
   if (header_skip == -1) { // data at the end of the file
     if (compressed)
       throw Format_error(what + ": HeaderSize = -1 cannot be used with CompressedData");
-    if (data.size() < need)
-      throw Format_error(data_name + ": truncated: " + std::to_string(data.size()) + " bytes for " +
+    if (available < need)
+      throw Format_error(data_name + ": truncated: " + std::to_string(available) + " bytes for " +
                          std::to_string(need) + " bytes of voxel data");
-    data = data.substr(data.size() - static_cast<std::size_t>(need));
+    offset = data->size() - need;
   } else if (header_skip > 0) {
-    if (std::uint64_t(header_skip) > data.size())
+    if (std::uint64_t(header_skip) > available)
       throw Format_error(data_name + ": HeaderSize " + std::to_string(header_skip) + " is beyond the end of the data");
-    data = data.substr(static_cast<std::size_t>(header_skip));
+    offset += std::uint64_t(header_skip);
   } else if (header_skip < 0) {
     throw Format_error(what + ": HeaderSize = " + std::to_string(header_skip) + " is invalid");
   }
+  const std::uint64_t rest = data->size() - offset;
 
   if (!binary) {
+    if (rest > (std::uint64_t(1) << 36))
+      throw Resource_error(data_name + ": ASCII data of " + std::to_string(rest) + " bytes is too large");
+    std::string text(static_cast<std::size_t>(rest), '\0');
+    data->read(offset, text.size(), text.data(), data_name);
     Any_image im = allocate_image(type, g);
     std::size_t p = 0;
-    parse_ascii_values(data, p, g.voxel_count(), type, voxel_data(im), data_name);
+    parse_ascii_values(text, p, g.voxel_count(), type, voxel_data(im), data_name);
     return im;
   }
   if (compressed) {
+    std::uint64_t csize = rest;
     if (const auto* cs = get("compresseddatasize")) {
       const std::int64_t c = parse_int(*cs, what, "CompressedDataSize");
-      if (c <= 0 || std::uint64_t(c) > data.size())
+      if (c <= 0 || std::uint64_t(c) > rest)
         throw Format_error(data_name + ": truncated: CompressedDataSize is " + std::to_string(c) + " but " +
-                           std::to_string(data.size()) + " bytes follow the header");
-      data = data.substr(0, static_cast<std::size_t>(c));
+                           std::to_string(rest) + " bytes follow the header");
+      csize = std::uint64_t(c);
     }
     // Deflate cannot compress better than about 1032:1: refuse absurd claims before allocating.
-    if (need / 1032 > data.size() + 64)
-      throw Format_error(data_name + ": inconsistent header: " + std::to_string(data.size()) +
+    if (need / 1032 > csize + 64)
+      throw Format_error(data_name + ": inconsistent header: " + std::to_string(csize) +
                          " compressed bytes cannot hold DimSize " + std::to_string(dims[0]) + "x" +
                          std::to_string(dims[1]) + "x" + std::to_string(dims[2]) + " (" + std::to_string(need) +
                          " bytes)");
+    std::string z(static_cast<std::size_t>(csize), '\0');
+    data->read(offset, z.size(), z.data(), data_name);
     Any_image im = allocate_image(type, g);
-    zlib_decompress_into(data, voxel_data(im), static_cast<std::size_t>(need), data_name);
+    zlib_decompress_into(z, voxel_data(im), static_cast<std::size_t>(need), data_name);
     to_native_in_place(voxel_data(im), g.voxel_count(), voxel_size(type), order);
     return im;
   }
-  if (data.size() < need)
+  if (rest < need)
     throw Format_error(data_name + ": truncated: the voxel data needs " + std::to_string(need) + " bytes (DimSize " +
                        std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) +
-                       ", " + *et + "), the file has " + std::to_string(data.size()));
-  return image_from_bytes(type, g, data, order);
+                       ", " + *et + "), the file has " + std::to_string(rest));
+  Any_image im = allocate_image(type, g);
+  data->read(offset, static_cast<std::size_t>(need), voxel_data(im), data_name);
+  to_native_in_place(voxel_data(im), g.voxel_count(), voxel_size(type), order);
+  return im;
 }
 
 void write_metaimage(const std::filesystem::path& path, const Any_image& input, const Image_write_options& options) {

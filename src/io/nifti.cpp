@@ -9,6 +9,7 @@
 
 #include <cgal_vasc/core/atomic_file.h>
 #include <cgal_vasc/io/compression.h>
+#include <cgal_vasc/io/internal/data_source.h>
 
 #include <cmath>
 #include <cstring>
@@ -116,7 +117,8 @@ bool is_orthonormal(const Mat3& m) {
 
 Any_image read_nifti(const std::filesystem::path& path) {
   const std::string what = "'" + path.string() + "'";
-  std::string bytes = gunzip_if_needed(read_file_bytes(path), what);
+  Data_source source(path, 1 << 16);
+  const std::string_view bytes = source.head();
   if (bytes.size() < header_size)
     throw Format_error(what + ": truncated NIfTI header (" + std::to_string(bytes.size()) + " of 348 bytes)");
   Endian order = Endian::little;
@@ -229,15 +231,18 @@ Any_image read_nifti(const std::filesystem::path& path) {
   if (!std::isfinite(vox_offset) || vox_offset < double(header_size) || vox_offset != std::floor(vox_offset))
     throw Format_error(what + ": inconsistent header: vox_offset " + format_number(vox_offset) +
                        " is not an integer of at least 348");
-  if (vox_offset > double(bytes.size()))
-    throw Format_error(what + ": inconsistent header: vox_offset " + format_number(vox_offset) +
-                       " is beyond the end of the data (" + std::to_string(bytes.size()) + " bytes)");
   const auto start = static_cast<std::size_t>(vox_offset);
   const std::uint64_t need = data_bytes(g, type);
-  if (bytes.size() - start < need)
+  if (source.size_known() && vox_offset > double(source.size()))
+    throw Format_error(what + ": inconsistent header: vox_offset " + format_number(vox_offset) +
+                       " is beyond the end of the data (" + std::to_string(source.size()) + " bytes)");
+  if (start + need > source.max_content_size())
     throw Format_error(what + ": truncated: the voxel data needs " + std::to_string(need) + " bytes after offset " +
-                       std::to_string(start) + ", the file has " + std::to_string(bytes.size() - start));
-  Any_image im = image_from_bytes(type, g, std::string_view(bytes).substr(start), order);
+                       std::to_string(start) + (source.size_known() ? ", the file has " + std::to_string(source.size() - start)
+                                                                    : ", more than the compressed file can hold"));
+  Any_image im = allocate_image(type, g);
+  source.read(start, static_cast<std::size_t>(need), voxel_data(im), what);
+  to_native_in_place(voxel_data(im), g.voxel_count(), voxel_size(type), order);
   im.slope = slope;
   im.intercept = intercept;
   return im;

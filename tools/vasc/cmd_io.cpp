@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <ctime>
 #include <unistd.h>
 
 namespace {
@@ -251,8 +252,163 @@ void setup_convert(CLI::App& app) {
   app.callback([o] { run_convert(*o); });
 }
 
+
+// ------------------------------------------------------------------------------------ vasc bench io
+struct Bench_options {
+  std::string sizes = "256x256x128,512x512x256";
+  std::string type = "int16";
+  int repeats = 3;
+  std::string folder;
+};
+
+/// CPU seconds of this process (robust to other jobs sharing the machine, unlike wall time;
+/// the work is single-threaded and reads from the page cache).
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+template <class F>
+double best_seconds(int repeats, F&& f) {
+  double best = 1e300;
+  for (int r = 0; r < repeats; ++r) {
+    const double start = cpu_seconds();
+    f();
+    best = std::min(best, cpu_seconds() - start);
+  }
+  return std::max(best, 1e-9);
+}
+
+/// A synthetic angiography-like volume: dark noisy background, bright tubes (compresses like CT).
+template <class T>
+image::Image<T> bench_image(std::size_t nx, std::size_t ny, std::size_t nz) {
+  image::Image_geometry g;
+  g.dims = {nx, ny, nz};
+  g.spacing = {0.7, 0.7, 1.0};
+  image::Image<T> im(g);
+  std::uint32_t state = 12345;
+  for (std::size_t k = 0; k < nz; ++k)
+    for (std::size_t j = 0; j < ny; ++j)
+      for (std::size_t i = 0; i < nx; ++i) {
+        state = state * 1664525u + 1013904223u;
+        const double dx = double(i) - 0.5 * double(nx) - 20 * std::sin(double(k) * 0.05);
+        const double dy = double(j) - 0.5 * double(ny);
+        const double r2 = dx * dx + dy * dy;
+        const double v = 40.0 + double(state >> 28) + (r2 < 100.0 ? 300.0 : 0.0);
+        im(i, j, k) = static_cast<T>(v);
+      }
+  return im;
+}
+
+template <class T>
+void run_bench_typed(const Bench_options& o, const std::vector<std::array<std::size_t, 3>>& sizes, const fs::path& dir) {
+  std::cout << "vasc bench io: read speed of each format vs references measured in the same run\n"
+            << "(CPU time of this process, best of " << o.repeats << "; MB = 1e6 bytes of voxel data; the ratio column compares with the\n"
+            << "reference named in it: 'copy' = memcpy of the voxels, 'file' = reading the raw file's bytes,\n"
+            << "'inflate' = zlib-inflating the same compressed bytes into memory)\n\n";
+  for (const auto& d : sizes) {
+    const image::Image<T> im = bench_image<T>(d[0], d[1], d[2]);
+    const double mb = double(im.size() * sizeof(T)) / 1e6;
+    std::vector<T> copy(im.size());
+    const double t_copy = best_seconds(o.repeats, [&] { std::memcpy(copy.data(), im.data(), im.size() * sizeof(T)); });
+    io::Image_write_options plain;
+    plain.compress = false;
+    io::write_image(dir / "bench_raw.mha", im, plain);
+    const double t_file = best_seconds(o.repeats, [&] { (void)cgal_vasc::read_file_bytes(dir / "bench_raw.mha"); });
+    const std::string raw(reinterpret_cast<const char*>(im.data()), im.size() * sizeof(T));
+    const std::string z = io::zlib_compress(raw);
+    const std::string gz = io::gzip_compress(raw);
+    const double t_inflate = best_seconds(o.repeats, [&] { (void)io::zlib_decompress(z, raw.size(), "bench"); });
+    const double t_gunzip = best_seconds(o.repeats, [&] { (void)io::gzip_decompress(gz, "bench"); });
+    std::printf("%zux%zux%zu %s (%.1f MB): copy %.0f MB/s, file read %.0f MB/s, zlib inflate %.0f MB/s, gunzip %.0f MB/s\n",
+                d[0], d[1], d[2], o.type.c_str(), mb, mb / t_copy, mb / t_file, mb / t_inflate, mb / t_gunzip);
+    struct Variant {
+      const char* name;
+      const char* file;
+      bool compress;
+      io::Vti_encoding encoding;
+      bool ascii;
+      int reference; // 0 copy... 1 file, 2 inflate, 3 gunzip
+    };
+    const Variant variants[] = {{".nii", "b.nii", false, io::Vti_encoding::appended_raw, false, 1},
+                                {".nii.gz", "b.nii.gz", false, io::Vti_encoding::appended_raw, false, 3},
+                                {".mha raw", "b_raw.mha", false, io::Vti_encoding::appended_raw, false, 1},
+                                {".mha zlib", "b.mha", true, io::Vti_encoding::appended_raw, false, 2},
+                                {".mhd + .raw", "b.mhd", false, io::Vti_encoding::appended_raw, false, 1},
+                                {".inr", "b.inr", false, io::Vti_encoding::appended_raw, false, 1},
+                                {".inr.gz", "b.inr.gz", false, io::Vti_encoding::appended_raw, false, 3},
+                                {".vtk binary", "b.vtk", false, io::Vti_encoding::appended_raw, false, 1},
+                                {".vti appended raw", "b_raw.vti", false, io::Vti_encoding::appended_raw, false, 1},
+                                {".vti appended zlib", "b_z.vti", true, io::Vti_encoding::appended_raw, false, 2},
+                                {".vti base64 zlib", "b_b64.vti", true, io::Vti_encoding::inline_base64, false, 2}};
+    const double refs[] = {t_copy, t_file, t_inflate, t_gunzip};
+    const char* ref_names[] = {"copy", "file", "inflate", "gunzip"};
+    std::printf("  %-20s %10s %10s %10s  %s\n", "format", "write MB/s", "read MB/s", "file MB", "read / reference");
+    for (const auto& v : variants) {
+      io::Image_write_options w;
+      w.compress = v.compress;
+      w.vti_encoding = v.encoding;
+      w.vtk_ascii = v.ascii;
+      const fs::path file = dir / v.file;
+      const double t_write = best_seconds(1, [&] { io::write_image(file, im, w); });
+      const double t_read = best_seconds(o.repeats, [&] { (void)io::read_image(file); });
+      const double size = double(fs::file_size(file)) / 1e6;
+      std::printf("  %-20s %10.0f %10.0f %10.1f  %.2f of %s\n", v.name, mb / t_write, mb / t_read, size,
+                  refs[v.reference] / t_read, ref_names[v.reference]);
+    }
+    std::printf("\n");
+  }
+}
+
+void run_bench(const Bench_options& o) {
+  std::vector<std::array<std::size_t, 3>> sizes;
+  std::string list = o.sizes;
+  std::replace(list.begin(), list.end(), ',', ' ');
+  std::istringstream in(list);
+  for (std::string item; in >> item;) {
+    std::array<std::size_t, 3> d{};
+    char x1 = 0, x2 = 0;
+    std::istringstream one(item);
+    if (!(one >> d[0] >> x1 >> d[1] >> x2 >> d[2]) || x1 != 'x' || x2 != 'x' || d[0] * d[1] * d[2] == 0 ||
+        d[0] * d[1] * d[2] > (std::size_t(1) << 30))
+      throw Invalid_input("--sizes: '" + item + "' is not NXxNYxNZ (at most 2^30 voxels)");
+    sizes.push_back(d);
+  }
+  fs::path dir = o.folder.empty() ? fs::temp_directory_path() / ("vasc_bench_io_" + std::to_string(::getpid())) : fs::path(o.folder);
+  fs::create_directories(dir);
+  struct Cleanup {
+    fs::path p;
+    bool owned;
+    ~Cleanup() {
+      if (owned) {
+        std::error_code ec;
+        fs::remove_all(p, ec);
+      }
+    }
+  } cleanup{dir, o.folder.empty()};
+  if (o.type == "int16")
+    run_bench_typed<std::int16_t>(o, sizes, dir);
+  else if (o.type == "float")
+    run_bench_typed<float>(o, sizes, dir);
+  else if (o.type == "uint8")
+    run_bench_typed<std::uint8_t>(o, sizes, dir);
+  else
+    throw Invalid_input("--type: '" + o.type + "' is not int16, float or uint8");
+}
+
+void setup_bench(CLI::App& app) {
+  auto o = std::make_shared<Bench_options>();
+  app.add_option("--sizes", o->sizes, "Comma-separated image sizes NXxNYxNZ (voxels)");
+  app.add_option("--type", o->type, "Voxel type: int16, float or uint8");
+  app.add_option("--repeats", o->repeats, "Timed repetitions (the best is reported)")->check(CLI::Range(1, 100));
+  app.add_option("--folder", o->folder, "Folder for the temporary files (default: a fresh one under /tmp, removed)");
+  app.callback([o] { run_bench(*o); });
+}
+
 } // namespace
 
 VASC_COMMAND("info", 10, "Print an image's grid, placement, voxel type and value statistics", setup_info);
 VASC_COMMAND("mip", 11, "Maximum-intensity projections of an image (and labels) as one PNG", setup_mip);
 VASC_COMMAND("convert", 12, "Convert an image between NIfTI, MetaImage, INRIMAGE, VTK and VTI", setup_convert);
+VASC_COMMAND("bench io", 10, "Read/write speed of every image format beside memcpy, file read and zlib", setup_bench);
