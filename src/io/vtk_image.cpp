@@ -8,6 +8,7 @@
 
 #include <cgal_vasc/core/atomic_file.h>
 #include <cgal_vasc/io/compression.h>
+#include <cgal_vasc/io/internal/data_source.h>
 
 #include <algorithm>
 #include <cctype>
@@ -48,9 +49,14 @@ const char* legacy_name(Voxel_type t) {
   return "";
 }
 
+/// Thrown when parsing only the head of a file ran past its end: parse the whole file instead.
+struct Need_more {};
+
 class Legacy_cursor {
 public:
-  Legacy_cursor(std::string_view text, std::string what) : m_text(text), m_what(std::move(what)) {}
+  Legacy_cursor(std::string_view text, std::string what, bool partial)
+      : m_text(text), m_what(std::move(what)), m_partial(partial) {}
+  bool partial() const { return m_partial; }
 
   std::string_view line() {
     const std::size_t eol = m_text.find('\n', m_pos);
@@ -62,6 +68,8 @@ public:
   /// Next blank-separated token, empty at the end of the data.
   std::string_view token() {
     skip_blanks();
+    if (m_partial && m_pos + 64 >= m_text.size())
+      throw Need_more{};
     const std::size_t b = m_pos;
     while (m_pos < m_text.size() && !is_blank(m_text[m_pos]))
       ++m_pos;
@@ -88,6 +96,8 @@ public:
   }
   /// The next `n` bytes of binary data, bounds-checked.
   std::string_view binary(std::uint64_t n, const std::string& array) {
+    if (m_partial && n > m_text.size() - m_pos)
+      throw Need_more{};
     if (n > m_text.size() - m_pos)
       throw Format_error(m_what + ": truncated: array '" + array + "' needs " + std::to_string(n) +
                          " bytes of binary data, " + std::to_string(m_text.size() - m_pos) + " remain");
@@ -115,6 +125,7 @@ private:
   std::string_view m_text;
   std::size_t m_pos = 0;
   std::string m_what;
+  bool m_partial = false;
 };
 
 const Legacy_type& legacy_type(std::string_view name, const std::string& what) {
@@ -156,10 +167,12 @@ std::uint64_t checked_product(std::int64_t a, std::int64_t b, const std::string&
 
 } // namespace
 
-Any_image read_vtk_legacy(const std::filesystem::path& path) {
-  const std::string what = "'" + path.string() + "'";
-  const std::string bytes = read_file_bytes(path);
-  Legacy_cursor c(bytes, what);
+namespace {
+
+/// Parses `text` (the whole file, or only its head when `partial`: then Need_more is thrown if
+/// the parse runs past it). The chosen binary array is read from `source` straight into the image.
+Any_image parse_vtk_legacy(std::string_view text, bool partial, Data_source& source, const std::string& what) {
+  Legacy_cursor c(text, what, partial);
   const std::string_view first = c.line();
   if (first.rfind("# vtk DataFile Version", 0) != 0)
     throw Format_error(what + ": not a VTK legacy file (wrong magic: the first line is not '# vtk DataFile Version')");
@@ -318,15 +331,42 @@ Any_image read_vtk_legacy(const std::filesystem::path& path) {
     Any_image im;
     if (binary) {
       c.next_line();
-      const std::string_view data = c.binary(points * t.size, name);
-      im = image_from_bytes(*t.type, g, data, Endian::big);
+      const std::uint64_t offset = c.position(), need = points * t.size;
+      if (offset > source.size() || source.size() - offset < need)
+        throw Format_error(what + ": truncated: array '" + name + "' needs " + std::to_string(need) +
+                           " bytes of binary data, " + std::to_string(source.size() - std::min(source.size(), offset)) +
+                           " remain");
+      im = allocate_image(*t.type, g);
+      source.read(offset, static_cast<std::size_t>(need), voxel_data(im), what);
+      to_native_in_place(voxel_data(im), points, t.size, Endian::big);
     } else {
+      if (c.partial())
+        throw Need_more{};
       im = allocate_image(*t.type, g);
       parse_ascii_values(c.text(), c.position(), points, *t.type, voxel_data(im), what + " array '" + name + "'");
     }
     return im;
   }
+  if (c.partial())
+    throw Need_more{};
   throw Format_error(what + ": no one-component POINT_DATA array (SCALARS or FIELD) to read as the image");
+}
+
+} // namespace
+
+Any_image read_vtk_legacy(const std::filesystem::path& path) {
+  const std::string what = "'" + path.string() + "'";
+  Data_source source(path, 1 << 20);
+  if (source.gzip())
+    throw Format_error(what + ": not a VTK legacy file (wrong magic: gzip data)");
+  if (!source.head_is_all()) {
+    try {
+      return parse_vtk_legacy(source.head(), true, source, what);
+    } catch (const Need_more&) {
+    }
+  }
+  const std::string bytes = source.all(what);
+  return parse_vtk_legacy(bytes, false, source, what);
 }
 
 void write_vtk_legacy(const std::filesystem::path& path, const Any_image& input, const Image_write_options& options) {

@@ -635,6 +635,23 @@ TEST_CASE("bad input and attribute skipping: VTK legacy", "[io][bad-input]") {
     write_text(dir / "cut.vtk", b.substr(0, b.size() - 4));
     require_refused<Format_error>(dir / "cut.vtk", "truncated");
   }
+  // A large binary file whose first array (vectors, 6 MB) does not fit in the reader's first
+  // read: the reader falls back to the whole file and still finds the scalars after it.
+  {
+    std::string b = head + "BINARY\nDATASET STRUCTURED_POINTS\nDIMENSIONS 100 100 50\nSPACING 1 1 1\n"
+                           "ORIGIN 0 0 0\nPOINT_DATA 500000\nVECTORS v float\n";
+    b.append(500000 * 12, '\x01');
+    b += "\nSCALARS s short 1\nLOOKUP_TABLE default\n";
+    for (int i = 0; i < 500000; ++i)
+      io::append_value(b, std::int16_t(i % 1000 - 500), io::Endian::big);
+    write_text(dir / "big.vtk", b);
+    const Any_image big_any = io::read_image(dir / "big.vtk");
+    const auto& big = as<std::int16_t>(big_any);
+    CHECK(big[0] == -500);
+    CHECK(big[499999] == 499);
+    write_text(dir / "big_cut.vtk", b.substr(0, b.size() - 10));
+    require_refused<Format_error>(dir / "big_cut.vtk", "truncated");
+  }
   write_text(dir / "magic.vtk", "# not vtk\n" + grid);
   require_refused<Format_error>(dir / "magic.vtk", "magic");
   write_text(dir / "poly.vtk", head + "ASCII\nDATASET POLYDATA\nPOINTS 0 float\n");
