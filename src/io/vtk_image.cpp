@@ -639,11 +639,69 @@ void read_binary_block(std::string_view bytes, bool compressed, std::size_t word
   }
 }
 
+/// Same, for raw appended data read from the file at `offset` (only the voxels' bytes are read,
+/// straight into `out` when uncompressed).
+void read_binary_block(Data_source& source, std::uint64_t offset, bool compressed, std::size_t word, Endian order,
+                       void* out, std::uint64_t need, const std::string& what) {
+  const std::uint64_t size = source.size();
+  auto fetch = [&](std::uint64_t at, std::uint64_t n, void* dst, const char* part) {
+    if (at > size || size - at < n)
+      throw Format_error(what + ": truncated: the " + part + " needs " + std::to_string(n) + " bytes at offset " +
+                         std::to_string(at) + ", the file has " + std::to_string(size));
+    source.read(at, static_cast<std::size_t>(n), dst, what);
+  };
+  if (!compressed) {
+    std::string header(word, '\0');
+    fetch(offset, word, header.data(), "block header");
+    const std::uint64_t n = header_word(header, 0, word, order, what + " (block header)");
+    if (n != need)
+      throw Format_error(what + ": inconsistent header: the data block holds " + std::to_string(n) +
+                         " bytes, the extent needs " + std::to_string(need));
+    fetch(offset + word, need, out, "voxel data");
+    return;
+  }
+  std::string block(3 * word, '\0');
+  fetch(offset, 3 * word, block.data(), "compression header");
+  const std::uint64_t blocks = header_word(block, 0, word, order, what + " (compression header)");
+  if (blocks > size / word)
+    throw Format_error(what + ": truncated: the compression header announces " + std::to_string(blocks) + " blocks");
+  block.resize(static_cast<std::size_t>((3 + blocks) * word));
+  fetch(offset + 3 * word, blocks * word, block.data() + 3 * word, "compression header");
+  std::uint64_t total = 0;
+  for (std::uint64_t b = 0; b < blocks; ++b)
+    total += header_word(block, static_cast<std::size_t>(3 + b), word, order, what);
+  if (total > size)
+    throw Format_error(what + ": truncated: the compressed blocks (" + std::to_string(total) +
+                       " bytes) extend beyond the file");
+  const std::size_t header_size = block.size();
+  block.resize(header_size + static_cast<std::size_t>(total));
+  fetch(offset + header_size, total, block.data() + header_size, "compressed data");
+  read_binary_block(block, true, word, order, out, need, what);
+}
+
 } // namespace
 
 Any_image read_vti(const std::filesystem::path& path) {
   const std::string what = "'" + path.string() + "'";
-  const std::string bytes = read_file_bytes(path);
+  Data_source source(path, 1 << 20);
+  if (source.gzip())
+    throw Format_error(what + ": not a VTK XML file (wrong magic: gzip data)");
+  std::string whole_text;
+  std::string_view bytes = source.head();
+  // Raw appended data past the first read is fetched from the file on demand; anything else
+  // (inline or base64 data) needs the whole text.
+  bool raw_partial = false;
+  if (!source.head_is_all()) {
+    const std::size_t a = bytes.find("<AppendedData");
+    const std::size_t close = a == std::string_view::npos ? a : bytes.find('>', a);
+    raw_partial = close != std::string_view::npos &&
+                  bytes.substr(a, close - a).find("encoding=\"raw\"") != std::string_view::npos &&
+                  bytes.find('_', close) != std::string_view::npos;
+    if (!raw_partial) {
+      whole_text = source.all(what);
+      bytes = whole_text;
+    }
+  }
   const std::size_t appended_tag = bytes.find("<AppendedData");
   const std::string_view xml = std::string_view(bytes).substr(0, appended_tag);
 
@@ -760,6 +818,7 @@ Any_image read_vti(const std::filesystem::path& path) {
 
   // Appended data section.
   std::string_view appended;
+  std::uint64_t appended_start = 0, appended_size = 0;
   bool appended_base64 = false;
   if (appended_tag != std::string::npos) {
     std::size_t apos = appended_tag;
@@ -771,7 +830,9 @@ Any_image read_vti(const std::filesystem::path& path) {
     const std::size_t underscore = bytes.find('_', at.end);
     if (underscore == std::string::npos)
       throw Format_error(what + ": truncated: no '_' starts the appended data");
-    appended = std::string_view(bytes).substr(underscore + 1);
+    appended = bytes.substr(underscore + 1);
+    appended_start = underscore + 1;
+    appended_size = raw_partial ? source.size() - appended_start : appended.size();
     if (appended_base64) {
       const std::size_t close = appended.find("</AppendedData>");
       if (close != std::string_view::npos)
@@ -812,7 +873,7 @@ Any_image read_vti(const std::filesystem::path& path) {
     const std::string aw = what + " DataArray '" + array_name + "'";
     const std::string format = array->tag.get("format") ? *array->tag.get("format") : "ascii";
     const std::string_view content =
-        std::string_view(bytes).substr(array->content_begin, array->content_end - array->content_begin);
+        bytes.substr(array->content_begin, array->content_end - array->content_begin);
     if (format == "ascii") {
       std::size_t cp = 0;
       parse_ascii_values(content, cp, count, type, dst, aw);
@@ -827,15 +888,17 @@ Any_image read_vti(const std::filesystem::path& path) {
       if (!off)
         throw Format_error(aw + ": appended DataArray without offset");
       const std::int64_t o = parse_int(*off, what, "DataArray offset");
-      if (o < 0 || std::uint64_t(o) >= appended.size())
+      if (o < 0 || std::uint64_t(o) >= appended_size)
         throw Format_error(aw + ": inconsistent header: offset " + std::to_string(o) +
-                           " is beyond the appended data (" + std::to_string(appended.size()) + " bytes)");
+                           " is beyond the appended data (" + std::to_string(appended_size) + " bytes)");
       if (appended_base64) {
         const auto next = std::upper_bound(all_offsets.begin(), all_offsets.end(), std::uint64_t(o));
         const std::size_t end = next == all_offsets.end() ? appended.size()
                                                           : static_cast<std::size_t>(std::min<std::uint64_t>(*next, appended.size()));
         const std::string decoded = base64_decode(appended.substr(static_cast<std::size_t>(o), end - std::size_t(o)), aw);
         read_binary_block(decoded, compressed, word, order, dst, need, aw);
+      } else if (raw_partial) {
+        read_binary_block(source, appended_start + std::uint64_t(o), compressed, word, order, dst, need, aw);
       } else {
         read_binary_block(appended.substr(static_cast<std::size_t>(o)), compressed, word, order, dst, need, aw);
       }

@@ -351,6 +351,28 @@ TEMPLATE_TEST_CASE("round trip: every writer keeps values and geometry", "[io][r
     CHECK(entry.path().filename().string().find(".partial") == std::string::npos);
 }
 
+TEST_CASE("round trip: files larger than the readers' first read (data fetched from the file)", "[io][round-trip]") {
+  test::Temp_dir dir("imageio_big");
+  Image_geometry g = test_geometry(true);
+  g.dims = {128, 96, 40}; // 1.9 MB of float32: beyond the 1 MiB first read
+  const auto im = random_image<float>(g, 41);
+  for (bool compress : {false, true}) {
+    io::Image_write_options o;
+    o.compress = compress;
+    o.vti_block_size = 1 << 18;
+    for (const char* name : {"big.vti", "big.mha", "big.nii", "big.nii.gz"})
+      check_round_trip(dir / name, im, o, std::string(name).find(".nii") != std::string::npos ? 1e-7 : 0.0);
+    const std::string bytes = read_text(dir / "big.vti");
+    write_text(dir / "big_cut.vti", bytes.substr(0, bytes.size() - 1000));
+    require_refused<Format_error>(dir / "big_cut.vti", "truncated");
+  }
+  Image_geometry straight = test_geometry(false);
+  straight.dims = g.dims;
+  const auto im2 = random_image<std::int16_t>(straight, 43);
+  for (const char* name : {"big.vtk", "big.inr", "big.inr.gz"})
+    check_round_trip(dir / name, im2, {}, 0.0);
+}
+
 TEST_CASE("round trip: rescale, qform path, gz detection, multi-piece vti", "[io][round-trip]") {
   test::Temp_dir dir("imageio_rt2");
   Image_geometry g = test_geometry(true);
