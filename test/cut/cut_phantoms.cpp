@@ -6,7 +6,6 @@
 #include <CGAL/Implicit_surface_3.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
-#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh_default_triangulation_3.h>
 #include <CGAL/make_surface_mesh.h>
 
@@ -107,26 +106,6 @@ std::vector<Vessel_segment> y_segments(double trunk_length, double branch_length
   return {Vessel_segment{o, Point_3(0, 0, -trunk_length), r_trunk},
           Vessel_segment{o, Point_3(branch_length * std::sin(a), 0, branch_length * std::cos(a)), r_branch},
           Vessel_segment{o, Point_3(-branch_length * std::sin(a), 0, branch_length * std::cos(a)), r_branch}};
-}
-
-bool self_intersects(const Surface_mesh& mesh) { return PMP::does_self_intersect(mesh); }
-
-bool is_closed_manifold_outward(const Surface_mesh& mesh) {
-  if (!CGAL::is_closed(mesh) || !CGAL::is_triangle_mesh(mesh))
-    return false;
-  // non-manifold vertex: more than one fan of faces around it (the fan misses some halfedges)
-  std::vector<std::size_t> incident(mesh.num_vertices(), 0), fan(mesh.num_vertices(), 0);
-  for (auto h : mesh.halfedges())
-    ++incident[mesh.target(h)];
-  for (auto v : mesh.vertices())
-    for (auto h : mesh.halfedges_around_target(mesh.halfedge(v))) {
-      (void)h;
-      ++fan[v];
-    }
-  for (auto v : mesh.vertices())
-    if (incident[v] != fan[v])
-      return false;
-  return PMP::is_outward_oriented(mesh);
 }
 
 double enclosed_volume(const Surface_mesh& mesh) { return PMP::volume(mesh); }

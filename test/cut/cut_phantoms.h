@@ -34,8 +34,6 @@ std::vector<Vessel_segment> y_segments(double trunk_length, double branch_length
                                        double angle_deg);
 
 /// Exact-predicate checks.
-bool self_intersects(const Surface_mesh& mesh);
-bool is_closed_manifold_outward(const Surface_mesh& mesh);
 double enclosed_volume(const Surface_mesh& mesh);
 
 } // namespace cgal_vasc::test

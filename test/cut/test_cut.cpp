@@ -10,6 +10,7 @@
 #include <cgal_vasc/cut/geodesic_distance.h>
 #include <cgal_vasc/cut/labels.h>
 #include <cgal_vasc/phantom/phantom.h>
+#include <cgal_vasc/surface/check_surface.h>
 
 #include <fstream>
 #include <map>
@@ -23,6 +24,13 @@ namespace {
 
 using V = Surface_mesh::Vertex_index;
 using F = Surface_mesh::Face_index;
+
+/// Closed, 2-manifold, outward, no self-intersection (exact predicates), no degenerate face.
+void check_valid_closed(const Surface_mesh& m) {
+  const auto report = surface::check_surface(m);
+  INFO(surface::to_text(report));
+  CHECK(report.valid());
+}
 
 double angle_deg(const Vector_3& a, const Vector_3& b) {
   const double c = std::abs(a * b) / std::sqrt(a.squared_length() * b.squared_length());
@@ -119,8 +127,7 @@ void check_capped_y(const Labelled_surface<Surface_mesh>& s, double max_angle_de
     // outward: the cap normal points away from the vessel body (towards the removed end)
     CHECK(g.normal * best->axis() > 0);
   }
-  CHECK(test::is_closed_manifold_outward(s.mesh));
-  CHECK_FALSE(test::self_intersects(s.mesh));
+  check_valid_closed(s.mesh);
 }
 
 } // namespace
@@ -177,8 +184,7 @@ TEST_CASE("cap: an open tube gets two planar caps, closed, of the analytic volum
   CHECK(label_set(s) == std::set<int>{1, 2, 3});
   CHECK(s.names.at(2) == "inlet");
   CHECK(s.names.at(3) == "outlet_1");
-  CHECK(test::is_closed_manifold_outward(s.mesh));
-  CHECK_FALSE(test::self_intersects(s.mesh));
+  check_valid_closed(s.mesh);
   // the 40-gon inscribed in the circle
   const double polygon_area = 0.5 * 40 * r * r * std::sin(2 * M_PI / 40);
   CHECK(test::enclosed_volume(s.mesh) == Approx(M_PI * r * r * L).epsilon(0.01));
@@ -214,8 +220,7 @@ TEST_CASE("plane + box cut: only the branch inside the box is cut, then capped",
   CHECK(max_z_pos <= 9.0 + 1e-12);
   auto stats = cap_holes(s);
   CHECK(stats.capped == 1);
-  CHECK(test::is_closed_manifold_outward(s.mesh));
-  CHECK_FALSE(test::self_intersects(s.mesh));
+  check_valid_closed(s.mesh);
 }
 
 TEST_CASE("geodesic cut: a Y cut at its three ends gives one wall and three planar caps", "[cut]") {
@@ -289,8 +294,7 @@ TEST_CASE("auto-ends: an open tube is cut at N diameters from each open loop", "
   CHECK(zmin == Approx(4.0).margin(0.3));
   CHECK(zmax == Approx(16.0).margin(0.3));
   cap_holes(s);
-  CHECK(test::is_closed_manifold_outward(s.mesh));
-  CHECK_FALSE(test::self_intersects(s.mesh));
+  check_valid_closed(s.mesh);
   CHECK_THROWS_AS(cut_vessel_ends(s, 0.0), Invalid_input);
 }
 
@@ -317,8 +321,7 @@ TEST_CASE("cut near a node (Fig. 9): vertices near the plane are snapped, no sli
   }
   CHECK(min_gap > 0.1 * 0.26 * 0.5);
   cap_holes(t);
-  CHECK(test::is_closed_manifold_outward(t.mesh));
-  CHECK_FALSE(test::self_intersects(t.mesh));
+  check_valid_closed(t.mesh);
 }
 
 TEST_CASE("cut: bad input is refused and leaves the surface untouched", "[cut][bad-input]") {
@@ -345,8 +348,7 @@ TEST_CASE("cut: the same result at scale 1e-3 and 1e3", "[cut]") {
     CHECK(stats.cut == 2);
     cap_holes(s);
     order_cap_labels(s);
-    CHECK(test::is_closed_manifold_outward(s.mesh));
-    CHECK_FALSE(test::self_intersects(s.mesh));
+    check_valid_closed(s.mesh);
     for (const auto& [id, g] : caps_of(s)) {
       CHECK(g.planarity < 1e-9 * 20 * scale);
       CHECK(g.area == Approx(M_PI * scale * scale).epsilon(0.02));
@@ -466,6 +468,5 @@ TEST_CASE("geodesic cut: the carotid Y phantom cut near its three ends, against 
     CHECK(g.area == Approx(M_PI * best->radius * best->radius).epsilon(0.02));
   }
   CHECK(s.names.at(2) == "inlet");
-  CHECK(test::is_closed_manifold_outward(s.mesh));
-  CHECK_FALSE(test::self_intersects(s.mesh));
+  check_valid_closed(s.mesh);
 }
