@@ -4,6 +4,7 @@
 #include <CGAL/Complex_2_in_triangulation_3.h>
 #include <CGAL/IO/facets_in_complex_2_to_triangle_mesh.h>
 #include <CGAL/Implicit_surface_3.h>
+#include <CGAL/Polygon_mesh_processing/IO/polygon_mesh_io.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Surface_mesh_default_triangulation_3.h>
@@ -109,5 +110,14 @@ std::vector<Vessel_segment> y_segments(double trunk_length, double branch_length
 }
 
 double enclosed_volume(const Surface_mesh& mesh) { return PMP::volume(mesh); }
+
+Surface_mesh read_cgal_surface(const std::string& path) {
+  Surface_mesh m;
+  if (!CGAL::Polygon_mesh_processing::IO::read_polygon_mesh(path, m))
+    throw std::runtime_error("cannot read " + path);
+  if (CGAL::is_closed(m) && !PMP::is_outward_oriented(m)) // VMTK's aorta-surface.stl is inward
+    PMP::reverse_face_orientations(m);
+  return m;
+}
 
 } // namespace cgal_vasc::test

@@ -37,3 +37,9 @@ std::vector<Vessel_segment> y_segments(double trunk_length, double branch_length
 double enclosed_volume(const Surface_mesh& mesh);
 
 } // namespace cgal_vasc::test
+
+namespace cgal_vasc::test {
+/// Reads an .stl/.off/.ply/.obj surface with CGAL's reader (soup repaired and oriented; a closed
+/// surface is turned outward).
+Surface_mesh read_cgal_surface(const std::string& path);
+} // namespace cgal_vasc::test

@@ -470,3 +470,26 @@ TEST_CASE("geodesic cut: the carotid Y phantom cut near its three ends, against 
   CHECK(s.names.at(2) == "inlet");
   check_valid_closed(s.mesh);
 }
+
+TEST_CASE("real data: VMTK aorta surface, every end cut at one diameter and capped", "[cut][real-data]") {
+  Labelled_surface<Surface_mesh> s;
+  s.mesh = test::read_cgal_surface(test::shared_data("vmtk-aorta-mra/aorta-surface.stl").string());
+  REQUIRE(s.mesh.number_of_faces() > 10000);
+  const auto before = surface::check_surface(s.mesh, surface::Check_parameters{false, true});
+  INFO("input: " << surface::to_text(before, true));
+  auto stats = cut_vessel_ends(s, 1.0);
+  INFO("ends " << stats.ends.size() << ", cut " << stats.cut << ", too short " << stats.branch_too_short
+               << ", not separating " << stats.not_separating << ", overlapping " << stats.overlaps_previous);
+  CHECK(stats.cut >= 3);
+  auto caps = cap_holes(s);
+  CHECK(caps.capped == stats.cut);
+  order_cap_labels(s);
+  check_valid_closed(s.mesh);
+  // one label per opening, planar caps
+  CHECK(label_set(s).size() == 1 + stats.cut);
+  const double size = bbox_size(s.mesh);
+  for (const auto& [id, g] : caps_of(s)) {
+    INFO("cap " << id << " area " << g.area << " planarity " << g.planarity);
+    CHECK(g.planarity < 1e-9 * size);
+  }
+}
