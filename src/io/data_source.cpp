@@ -177,6 +177,15 @@ void Data_source::read(std::uint64_t offset, std::size_t n, void* out_void, cons
                        ", the inflated data has " + std::to_string(m_gz->produced));
 }
 
+void Data_source::finish(const std::string& what) {
+  if (!m_gzip)
+    return;
+  std::vector<char> scratch(std::size_t(1) << 16);
+  while (!m_gz->ended)
+    m_gz->pull(scratch.data(), scratch.size());
+  (void)what;
+}
+
 std::string Data_source::all(const std::string& what) {
   if (m_head_is_all)
     return m_head;

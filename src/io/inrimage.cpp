@@ -114,6 +114,7 @@ Any_image read_inrimage(const std::filesystem::path& path) {
                                             : std::string("less")));
   Any_image im = allocate_image(type, g);
   source.read(header_length, static_cast<std::size_t>(need), voxel_data(im), what);
+  source.finish(what);
   to_native_in_place(voxel_data(im), g.voxel_count(), voxel_size(type), order);
   return im;
 }

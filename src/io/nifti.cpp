@@ -242,6 +242,7 @@ Any_image read_nifti(const std::filesystem::path& path) {
                                                                     : ", more than the compressed file can hold"));
   Any_image im = allocate_image(type, g);
   source.read(start, static_cast<std::size_t>(need), voxel_data(im), what);
+  source.finish(what);
   to_native_in_place(voxel_data(im), g.voxel_count(), voxel_size(type), order);
   im.slope = slope;
   im.intercept = intercept;

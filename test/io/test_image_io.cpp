@@ -538,6 +538,15 @@ TEST_CASE("bad input: NIfTI", "[io][bad-input]") {
   std::string gz = read_text(dir / "good.nii.gz");
   write_text(dir / "cut.nii.gz", gz.substr(0, gz.size() - 10));
   require_refused<Format_error>(dir / "cut.nii.gz", "truncated");
+  {
+    std::string crc = gz;
+    crc[crc.size() - 6] ^= 0x01; // the CRC-32 in the trailer: the deflate data still decodes
+    write_text(dir / "crc.nii.gz", crc);
+    require_refused<Format_error>(dir / "crc.nii.gz");
+    std::string garbage = gz + "JUNK";
+    write_text(dir / "junk.nii.gz", garbage);
+    require_refused<Format_error>(dir / "junk.nii.gz", "trailing garbage");
+  }
   gz[gz.size() / 2] ^= 0x5a;
   write_text(dir / "flip.nii.gz", gz);
   require_refused<Format_error>(dir / "flip.nii.gz");

@@ -42,6 +42,11 @@ public:
   /// \throw Format_error "<what>: truncated ..." if the content ends before offset + n.
   void read(std::uint64_t offset, std::size_t n, void* out, const std::string& what);
 
+  /// \brief For gzip files, inflates what remains after the last read() so that zlib checks the
+  /// CRC-32 and length of every member (a flipped bit that still decodes is caught here).
+  /// \throw Format_error on a bad CRC, truncation or trailing garbage.
+  void finish(const std::string& what);
+
   /// \brief The whole content (reads the rest of the file; for the text formats).
   std::string all(const std::string& what);
 
