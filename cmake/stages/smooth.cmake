@@ -1,0 +1,4 @@
+# Stage: smooth (section 3.2: Taubin lambda|mu + sphere-neighbour term, Laplacian, constraints).
+list(APPEND CGAL_VASC_SOURCES src/smooth/smooth_surface.cpp src/smooth/surface_file.cpp)
+list(APPEND CGAL_VASC_COMMAND_SOURCES tools/vasc/cmd_smooth.cpp)
+list(APPEND CGAL_VASC_TEST_SOURCES test/smooth/test_smooth.cpp)

@@ -1,0 +1,253 @@
+// Tests of the surface improvement (section 3.5): guards on hand-built configurations, the
+// real aorta surface (smoothed, then improved), labels on a capped cylinder, the tool.
+#include "test_support.h"
+
+#include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/improve/improve_surface.h>
+#include <cgal_vasc/quality/quality.h>
+#include <cgal_vasc/smooth/internal/surface_file.h>
+#include <cgal_vasc/smooth/smooth_surface.h>
+
+#include <cmath>
+
+using namespace cgal_vasc;
+using improve::Collapse_result;
+using improve::Swap_result;
+
+namespace {
+
+using VI = Surface_mesh::Vertex_index;
+
+// Two triangles (a, b, c) and (b, a, d) sharing edge a-b.
+Surface_mesh pair_of_triangles(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
+  Surface_mesh m;
+  auto va = m.add_vertex(a), vb = m.add_vertex(b), vc = m.add_vertex(c), vd = m.add_vertex(d);
+  m.add_face(va, vb, vc);
+  m.add_face(vb, va, vd);
+  return m;
+}
+
+Surface_mesh::Halfedge_index edge_ab(const Surface_mesh& m) { return m.halfedge(VI(0), VI(1)); }
+
+// Largest angle between the normal of every face and the normal the same face index had before.
+double max_normal_turn(const Surface_mesh& before, const Surface_mesh& after) {
+  double worst = 0;
+  for (auto f : after.faces()) {
+    auto n = [&](const Surface_mesh& m) {
+      auto h = m.halfedge(f);
+      return CGAL::normal(m.point(m.source(h)), m.point(m.target(h)), m.point(m.target(m.next(h))));
+    };
+    const auto n0 = n(before), n1 = n(after);
+    const double c = (n0 * n1) / std::sqrt(n0.squared_length() * n1.squared_length());
+    worst = std::max(worst, std::acos(std::max(-1.0, std::min(1.0, c))) * 180 / 3.14159265358979323846);
+  }
+  return worst;
+}
+
+} // namespace
+
+TEST_CASE("improve: diagonal swap guards (Figures 7c, 8b, 8c)", "[improve]") {
+  SECTION("a swap that lowers the maximum angle is done") {
+    // Flat rhombus with a long diagonal a-b: swapping to the short one lowers the max angle.
+    Surface_mesh m = pair_of_triangles({0, 0, 0}, {4, 0, 0}, {2, 1, 0}, {2, -1, 0});
+    improve::internal::Improve_state<Surface_mesh> s(m, 10.0);
+    const double before = quality::measure_quality(m).max_angle.max;
+    CHECK(improve::swap_edge_guarded(s, edge_ab(m), 0.01) == Swap_result::swapped);
+    CHECK(quality::measure_quality(m).max_angle.max < before);
+    CHECK_FALSE(m.halfedge(VI(0), VI(1)).is_valid());
+  }
+  SECTION("a swap in a non-convex quad would invert an element (Figure 8b)") {
+    // d lies so that the quad a, d, b, c is not convex at a: the new diagonal c-d leaves it.
+    Surface_mesh m = pair_of_triangles({0, 0, 0}, {4, 0, 0}, {-1, 0.5, 0}, {-1, -0.5, 0});
+    improve::internal::Improve_state<Surface_mesh> s(m, 10.0);
+    const auto r = improve::swap_edge_guarded(s, edge_ab(m), 0.01);
+    CHECK((r == Swap_result::would_invert || r == Swap_result::not_better));
+    // Force the comparison: a configuration that would improve the angle but inverts.
+    Surface_mesh m2 = pair_of_triangles({0, 0, 0}, {1, 0, 0}, {-0.2, 0.1, 0}, {-0.2, -0.1, 0});
+    improve::internal::Improve_state<Surface_mesh> s2(m2, 10.0);
+    const auto r2 = improve::swap_edge_guarded(s2, edge_ab(m2), 0.0);
+    CHECK((r2 == Swap_result::would_invert || r2 == Swap_result::not_better));
+    CHECK(m2.halfedge(VI(0), VI(1)).is_valid()); // untouched
+  }
+  SECTION("a swap across a ridge turns the normals (Figure 8c)") {
+    // Rhombus folded by 40 degrees along the long diagonal: swapping changes the shape.
+    const double h = std::tan(20 * 3.14159265358979323846 / 180);
+    Surface_mesh m = pair_of_triangles({0, 0, 0}, {4, 0, 0}, {2, 1, h}, {2, -1, h});
+    improve::internal::Improve_state<Surface_mesh> s(m, 10.0);
+    CHECK(improve::swap_edge_guarded(s, edge_ab(m), 0.01) == Swap_result::normal_turn);
+    CHECK(m.halfedge(VI(0), VI(1)).is_valid());
+    improve::internal::Improve_state<Surface_mesh> loose(m, 60.0);
+    CHECK(improve::swap_edge_guarded(loose, edge_ab(m), 0.01) == Swap_result::swapped);
+  }
+  SECTION("never across two labels, never on a border edge") {
+    Surface_mesh m = pair_of_triangles({0, 0, 0}, {4, 0, 0}, {2, 1, 0}, {2, -1, 0});
+    auto labels = face_labels(m);
+    labels[Surface_mesh::Face_index(1)] = 2;
+    improve::internal::Improve_state<Surface_mesh> s(m, 10.0);
+    CHECK(improve::swap_edge_guarded(s, edge_ab(m), 0.01) == Swap_result::label_boundary);
+    CHECK(improve::swap_edge_guarded(s, m.halfedge(VI(1), VI(2)), 0.01) == Swap_result::border_edge);
+  }
+}
+
+TEST_CASE("improve: collapse guards (Figures 7a, 8a) and the link condition", "[improve]") {
+  SECTION("link condition: an edge of a tetrahedron cannot collapse") {
+    Surface_mesh m;
+    auto a = m.add_vertex(Point_3(0, 0, 0)), b = m.add_vertex(Point_3(1, 0, 0)), c = m.add_vertex(Point_3(0, 1, 0)),
+         d = m.add_vertex(Point_3(0, 0, 1));
+    m.add_face(a, c, b);
+    m.add_face(a, b, d);
+    m.add_face(a, d, c);
+    m.add_face(b, c, d);
+    improve::internal::Improve_state<Surface_mesh> s(m, 90.0 - 1e-9);
+    CHECK(improve::collapse_edge_guarded(s, a, b, {0.5, 0, 0}) == Collapse_result::link_condition);
+    CHECK(num_faces(m) == 4);
+  }
+  SECTION("a collapse that folds the surface is refused, one that is flat is done") {
+    Surface_mesh m = smooth::internal::make_icosphere(2, 1.0);
+    improve::internal::Improve_state<Surface_mesh> s(m, 10.0);
+    // Collapse an edge to a point far outside the sphere: normals turn.
+    const auto h = *m.halfedges().begin();
+    const auto u = m.source(h), v = m.target(h);
+    const auto far = improve::collapse_edge_guarded(s, u, v, {5, 5, 5});
+    CHECK((far == Collapse_result::normal_turn || far == Collapse_result::would_invert));
+    CHECK(m.halfedge(u, v).is_valid());
+    // A flat fan: collapsing a short interior edge to its midpoint is harmless.
+    Surface_mesh f;
+    std::vector<VI> ring;
+    auto centre = f.add_vertex(Point_3(0, 0, 0));
+    auto near = f.add_vertex(Point_3(0.01, 0, 0));
+    for (int k = 0; k < 8; ++k)
+      ring.push_back(f.add_vertex(Point_3(std::cos(k * 0.785398), std::sin(k * 0.785398), 0)));
+    for (int k = 0; k < 8; ++k) {
+      const auto p = ring[k], q = ring[(k + 1) % 8];
+      if (k == 0 || k == 7)
+        f.add_face(near, p, q);
+      else
+        f.add_face(centre, p, q);
+    }
+    f.add_face(centre, near, ring[1]);
+    f.add_face(centre, ring[7], near);
+    REQUIRE(num_faces(f) == 10);
+    improve::internal::Improve_state<Surface_mesh> sf(f, 10.0);
+    // centre and near are interior; ring vertices are on the border.
+    const auto flat = improve::collapse_edge_guarded(sf, centre, near, {0.005, 0, 0});
+    INFO("flat fan collapse: " << improve::to_string(flat));
+    CHECK(flat == Collapse_result::collapsed);
+    CHECK(f.number_of_faces() == 8);
+  }
+  SECTION("labels: no collapse of an edge between two labels, none merging two fixed vertices") {
+    Surface_mesh m = pair_of_triangles({0, 0, 0}, {4, 0, 0}, {2, 1, 0}, {2, -1, 0});
+    auto labels = face_labels(m);
+    labels[Surface_mesh::Face_index(1)] = 2;
+    improve::internal::Improve_state<Surface_mesh> s(m, 10.0);
+    CHECK(improve::collapse_edge_guarded(s, VI(0), VI(1), {2, 0, 0}) == Collapse_result::label_boundary);
+    Surface_mesh same = pair_of_triangles({0, 0, 0}, {4, 0, 0}, {2, 1, 0}, {2, -1, 0});
+    improve::internal::Improve_state<Surface_mesh> s2(same, 10.0);
+    CHECK(improve::collapse_edge_guarded(s2, VI(0), VI(1), {2, 0, 0}) == Collapse_result::constrained);
+    CHECK(improve::collapse_edge_guarded(s2, VI(1), VI(2), {2, 0, 0}) == Collapse_result::border_edge);
+    CHECK(num_faces(same) == 2);
+  }
+}
+
+TEST_CASE("improve: needles and small elements are collapsed on a sphere", "[improve]") {
+  Surface_mesh m = smooth::internal::make_icosphere(4, 10.0);
+  // Make needles: move some vertices very close to a neighbour (along the surface).
+  std::size_t moved = 0;
+  for (auto v : m.vertices()) {
+    if (v.idx() % 37 != 0)
+      continue;
+    const auto w = m.source(m.halfedge(v));
+    const Point_3 p = m.point(v), q = m.point(w);
+    m.point(v) = p + 0.97 * (q - p);
+    ++moved;
+  }
+  const auto q0 = quality::measure_quality(m);
+  REQUIRE(q0.max_angle.max > 150);
+  const Surface_mesh before = m;
+  improve::Improve_parameters p;
+  p.keep_garbage = true;
+  const auto st = improve::improve_surface(m, p);
+  INFO(improve::to_string(st));
+  CHECK(st.collapses() > 0);
+  CHECK(max_normal_turn(before, m) <= 10.0 + 1e-9);
+  m.collect_garbage();
+  const auto q1 = quality::measure_quality(m);
+  CHECK(q1.closed);
+  CHECK(q1.non_manifold_vertices == 0);
+  CHECK_FALSE(q1.self_intersecting);
+  CHECK(q1.degenerate == 0);
+  CHECK(q1.max_angle.p95 <= q0.max_angle.p95);
+  CHECK(q1.max_angle.mean < q0.max_angle.mean);
+  CHECK(q1.min_angle.min > q0.min_angle.min);
+  (void)moved;
+}
+
+TEST_CASE("improve: the smoothed real aorta surface (VMTK aorta-surface.stl)", "[improve][real-data]") {
+  auto s = smooth::internal::read_surface_file(test::shared_data("vmtk-aorta-mra/aorta-surface.stl"));
+  // VMTK's surface is a marching-cubes iso-surface with very uneven edges (0.0004 to 1.9 mm): the
+  // paper's 1/d weights fold its slivers (section 3.2 warns that the smoothing suits the uniform
+  // edges of direct tessellation); uniform weights smooth it without folds (doc/smooth.md).
+  smooth::Smoothing_parameters sp;
+  sp.weights = smooth::Edge_weights::uniform;
+  (void)smooth::smooth_surface(s.mesh, sp);
+  const Surface_mesh before = s.mesh;
+  const auto q0 = quality::measure_quality(before);
+  REQUIRE(q0.closed);
+  REQUIRE_FALSE(q0.self_intersecting);
+  improve::Improve_parameters p;
+  p.keep_garbage = true;
+  const auto st = improve::improve_surface(s.mesh, p);
+  INFO(improve::to_string(st));
+  CHECK(st.swaps() > 0);
+  // No element normal turned by more than the tolerance (face by face against the input).
+  const double turn = max_normal_turn(before, s.mesh);
+  CHECK(turn <= p.max_normal_turn_degrees + 1e-9);
+  s.mesh.collect_garbage();
+  const auto q1 = quality::measure_quality(s.mesh);
+  WARN("aorta: max angle mean " << q0.max_angle.mean << " -> " << q1.max_angle.mean << ", p95 " << q0.max_angle.p95
+                                << " -> " << q1.max_angle.p95 << ", max " << q0.max_angle.max << " -> "
+                                << q1.max_angle.max << "; largest normal turn " << turn << " deg; "
+                                << st.collapses() << " collapses, " << st.swaps() << " swaps, " << st.moves()
+                                << " moves");
+  CHECK(q1.degenerate == 0);
+  CHECK(q1.closed);
+  CHECK(q1.non_manifold_vertices == 0);
+  CHECK_FALSE(q1.self_intersecting);
+  CHECK(q1.connected_components == q0.connected_components);
+  // Max-angle histogram better: fewer elements above 90 and 120 degrees, lower mean.
+  auto above = [](const quality::Surface_quality& q, double angle) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < q.max_angle_histogram.counts.size(); ++i)
+      if (q.max_angle_histogram.lo + double(i) * q.max_angle_histogram.bin_width >= angle)
+        n += q.max_angle_histogram.counts[i];
+    return n;
+  };
+  CHECK(above(q1, 90) < above(q0, 90));
+  CHECK(above(q1, 120) <= above(q0, 120));
+  CHECK(q1.max_angle.mean < q0.max_angle.mean);
+  // And it stays close to the surface it came from.
+  const auto f = quality::measure_fidelity(s.mesh, before);
+  CHECK(f.hausdorff < 0.5 * q0.mean_edge);
+  CHECK(std::abs(f.volume_change_percent) < 1.0);
+}
+
+TEST_CASE("improve: bad parameters are refused; vasc improve --report", "[improve][bad-input][tool]") {
+  Surface_mesh m = smooth::internal::make_icosphere(1, 1.0);
+  improve::Improve_parameters p;
+  p.edge_ratio_tolerance = 0.5;
+  CHECK_THROWS_AS(improve::improve_surface(m, p), Invalid_input);
+  p = {};
+  p.max_normal_turn_degrees = 95;
+  CHECK_THROWS_AS(improve::improve_surface(m, p), Invalid_input);
+  test::Temp_dir dir("improve_tool");
+  const auto in = dir / "ico.off";
+  smooth::internal::write_surface_file(in, {smooth::internal::make_icosphere(3, 5.0), {}});
+  auto r = test::run_vasc("improve \"" + in.string() + "\" \"" + (dir / "out.ply").string() + "\" --report");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("normal_turn") != std::string::npos);
+  CHECK(r.output.find("link_condition") != std::string::npos);
+  r = test::run_vasc("improve \"" + in.string() + "\" \"" + (dir / "x.ply").string() + "\" --max-normal-turn 0");
+  CHECK(r.exit_code == 1);
+  CHECK_FALSE(std::filesystem::exists(dir / "x.ply"));
+}

@@ -1,0 +1,388 @@
+// Tests of the smoothing (section 3.2) and the quality measures, on voxelised phantoms with known
+// answers (sphere r = 10 voxels, tilted capped cylinder r = 4 voxels, parallel tubes r = 2 voxels
+// one voxel apart) and on CGAL-built meshes.
+#include "test_support.h"
+
+#include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/phantom/phantom.h>
+#include <cgal_vasc/phantom/rasterize.h>
+#include <cgal_vasc/quality/quality.h>
+#include <cgal_vasc/smooth/internal/surface_file.h>
+#include <cgal_vasc/smooth/smooth_surface.h>
+#include <cgal_vasc/surface/tessellate_direct.h>
+
+#include <cmath>
+#include <iostream>
+
+using namespace cgal_vasc;
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+
+Surface_mesh tessellate(const image::Label_image& labels) {
+  Surface_mesh mesh;
+  surface::tessellate_direct_mesh(labels, mesh);
+  REQUIRE(num_faces(mesh) > 0);
+  return mesh;
+}
+
+Surface_mesh voxel_mesh(const phantom::Phantom& p) {
+  const auto g = phantom::grid_around(p, {1.0, 1.0, 1.0}, 2.0);
+  return tessellate(phantom::rasterize_labels(p, g));
+}
+
+double sphere_error(const Surface_mesh& m, const Point_3& c, double r) {
+  double e = 0;
+  for (auto v : m.vertices())
+    e = std::max(e, std::abs(std::sqrt(CGAL::squared_distance(m.point(v), c)) - r));
+  return e;
+}
+
+quality::Surface_quality measure(const Surface_mesh& m) { return quality::measure_quality(m); }
+
+// The tilted cylinder of radius 4 voxels through a 26 x 26 x 30 grid: the grid's bottom and top
+// planes cut it into a capped tube; cap faces get labels 2 and 3.
+struct Capped_cylinder {
+  Point_3 a{0, 0, 0};
+  Vector_3 axis{0, 0, 1};
+  double r = 4.0;
+  double z_low = -0.5, z_high = 0;
+  Surface_mesh mesh;
+  double analytic_volume() const { return pi * r * r * (z_high - z_low) / axis.z(); }
+  double cap_area() const { return pi * r * r / axis.z(); }
+  double radial(const Point_3& p) const {
+    const Vector_3 d = p - a;
+    const double t = d * axis;
+    return std::sqrt(std::max(0.0, d.squared_length() - t * t));
+  }
+};
+
+Capped_cylinder capped_cylinder() {
+  Capped_cylinder c;
+  image::Image_geometry g;
+  g.dims = {26, 26, 30};
+  g.spacing = {1, 1, 1};
+  g.origin = {0, 0, 0};
+  const Vector_3 axis(0.22, 0.13, 1.0);
+  c.axis = axis / std::sqrt(axis.squared_length());
+  c.a = Point_3(10.37, 11.71, 0);
+  c.z_high = double(g.dims[2]) - 0.5;
+  const phantom::Straight_tube tube({c.a.x() - 30 * c.axis.x(), c.a.y() - 30 * c.axis.y(), -30 * c.axis.z()},
+                                    {c.a.x() + 60 * c.axis.x(), c.a.y() + 60 * c.axis.y(), 60 * c.axis.z()}, c.r);
+  c.mesh = tessellate(phantom::rasterize_labels(tube, g));
+  auto labels = face_labels(c.mesh);
+  for (auto f : c.mesh.faces()) {
+    bool low = true, high = true;
+    for (auto v : CGAL::vertices_around_face(c.mesh.halfedge(f), c.mesh)) {
+      low &= c.mesh.point(v).z() == c.z_low;
+      high &= c.mesh.point(v).z() == c.z_high;
+    }
+    if (low)
+      labels[f] = 2;
+    else if (high)
+      labels[f] = 3;
+  }
+  return c;
+}
+
+} // namespace
+
+TEST_CASE("smooth: voxelised sphere r = 10 voxels, Taubin defaults vs plain Laplacian", "[smooth]") {
+  const Point_3 c(0.3, 0.6, 0.1);
+  const double r = 10.0;
+  const phantom::Sphere sphere({c.x(), c.y(), c.z()}, r);
+  const Surface_mesh voxels = voxel_mesh(sphere);
+  const double v_true = 4.0 / 3.0 * pi * r * r * r;
+  const auto q0 = measure(voxels);
+  REQUIRE(q0.closed);
+  REQUIRE_FALSE(q0.self_intersecting);
+
+  Surface_mesh taubin = voxels;
+  const auto st = smooth::smooth_surface(taubin, smooth::Smoothing_parameters{});
+  const auto qt = measure(taubin);
+  Surface_mesh laplace = voxels;
+  smooth::Smoothing_parameters lp;
+  lp.scheme = smooth::Smoothing_scheme::laplacian;
+  (void)smooth::smooth_surface(laplace, lp);
+  const auto ql = measure(laplace);
+  const double et = sphere_error(taubin, c, r), el = sphere_error(laplace, c, r), e0 = sphere_error(voxels, c, r);
+  const double dvt = 100 * (qt.volume - v_true) / v_true, dvl = 100 * (ql.volume - v_true) / v_true;
+  WARN("sphere r=10: voxels: max |dist - r| " << e0 << ", volume " << 100 * (q0.volume - v_true) / v_true
+                                             << " %; Taubin (" << st.iterations << " it): " << et << " voxel, "
+                                             << dvt << " %; Laplacian: " << el << " voxel, " << dvl << " %");
+  CHECK(st.free == num_vertices(voxels));
+  CHECK(et <= 0.5);
+  CHECK(std::abs(dvt) <= 2.0);
+  CHECK(qt.closed);
+  CHECK_FALSE(qt.self_intersecting);
+  // The plain Laplacian with the same iterations shrinks measurably more.
+  CHECK(ql.volume < qt.volume);
+  CHECK(dvl < -2.0);
+  CHECK(std::abs(dvl) > 2 * std::abs(dvt));
+  // The staircase is gone: the max angle improves on the voxel surface's right angles only if
+  // vertices moved; the mean displacement is a fraction of a voxel.
+  CHECK(st.mean_displacement > 0.05);
+  CHECK(st.mean_displacement < 0.5);
+}
+
+TEST_CASE("smooth: capped tilted cylinder r = 4 voxels keeps its caps planar and its labels", "[smooth]") {
+  auto cyl = capped_cylinder();
+  const auto q0 = measure(cyl.mesh);
+  REQUIRE(q0.closed);
+  Surface_mesh m = cyl.mesh;
+  const auto st = smooth::smooth_surface(m, smooth::Smoothing_parameters{});
+  INFO(smooth::to_string(st));
+  CHECK(st.cap_interior > 0);
+  CHECK(st.rim_sliding > 0);
+  const auto labels = smooth::face_label_vector(m);
+  CHECK(labels == smooth::face_label_vector(cyl.mesh)); // smoothing never touches labels
+  // Every vertex of a cap face stays exactly on its plane; wall vertices within 0.5 voxel of the
+  // analytic cylinder.
+  double wall_error = 0, cap_off_plane = 0, cap_radial = 0;
+  auto lm = face_labels(m);
+  std::vector<int> vertex_label(num_vertices(m), 1);
+  for (auto f : m.faces())
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m))
+      if (lm[f] != 1)
+        vertex_label[v.idx()] = lm[f];
+  for (auto v : m.vertices()) {
+    const auto& p = m.point(v);
+    if (vertex_label[v.idx()] == 1)
+      wall_error = std::max(wall_error, std::abs(cyl.radial(p) - cyl.r));
+    else {
+      const double plane = vertex_label[v.idx()] == 2 ? cyl.z_low : cyl.z_high;
+      cap_off_plane = std::max(cap_off_plane, std::abs(p.z() - plane));
+      cap_radial = std::max(cap_radial, cyl.radial(p) - cyl.r);
+    }
+  }
+  const auto q = measure(m);
+  const double dv = 100 * (q.volume - cyl.analytic_volume()) / cyl.analytic_volume();
+  Surface_mesh lap = cyl.mesh;
+  smooth::Smoothing_parameters lp;
+  lp.scheme = smooth::Smoothing_scheme::laplacian;
+  (void)smooth::smooth_surface(lap, lp);
+  const double dvl = 100 * (measure(lap).volume - cyl.analytic_volume()) / cyl.analytic_volume();
+  WARN("cylinder r=4: voxels volume " << 100 * (q0.volume - cyl.analytic_volume()) / cyl.analytic_volume()
+                                      << " %; Taubin: wall max |rho - r| " << wall_error << " voxel, volume " << dv
+                                      << " %, cap vertices off plane " << cap_off_plane << "; Laplacian volume " << dvl
+                                      << " %");
+  CHECK(wall_error <= 0.5);
+  CHECK(cap_off_plane < 1e-9);
+  CHECK(cap_radial <= 0.5);
+  CHECK(std::abs(dv) <= 2.0);
+  CHECK(dvl < dv - 1.0);
+  CHECK(q.closed);
+  CHECK_FALSE(q.self_intersecting);
+  // Each cap keeps (about) the analytic ellipse area.
+  std::map<int, double> area;
+  for (auto f : m.faces()) {
+    auto h = m.halfedge(f);
+    area[lm[f]] += std::sqrt(CGAL::squared_area(m.point(m.source(h)), m.point(m.target(h)),
+                                                m.point(m.target(m.next(h)))));
+  }
+  CHECK(area[2] == Approx(cyl.cap_area()).epsilon(0.05));
+  CHECK(area[3] == Approx(cyl.cap_area()).epsilon(0.05));
+}
+
+TEST_CASE("smooth: two tubes r = 2 voxels one voxel apart do not cross with the sphere term", "[smooth]") {
+  // Axes half a voxel off the lattice: the voxel walls facing each other are exactly one voxel apart.
+  const double r = 2.0, gap = 1.0;
+  const phantom::Straight_tube t1({0.5, 0.5, -12}, {0.5, 0.5, 12}, r);
+  const phantom::Straight_tube t2({0.5 + 2 * r + gap, 0.5, -12}, {0.5 + 2 * r + gap, 0.5, 12}, r);
+  image::Image_geometry g;
+  g.dims = {16, 12, 30};
+  g.origin = {-4, -5, -14.5};
+  const Surface_mesh m1 = tessellate(phantom::rasterize_labels(t1, g));
+  const Surface_mesh m2 = tessellate(phantom::rasterize_labels(t2, g));
+  Surface_mesh both = m1;
+  both += m2;
+  REQUIRE_FALSE(measure(both).self_intersecting);
+  const std::size_t n1 = num_vertices(m1);
+  auto gap_of = [&](const Surface_mesh& joint) {
+    // Copy the smoothed positions back to the two tubes and measure the distance between them.
+    Surface_mesh a = m1, b = m2;
+    for (auto v : a.vertices())
+      a.point(v) = joint.point(Surface_mesh::Vertex_index(v.idx()));
+    std::vector<Point_3> pa;
+    for (auto v : b.vertices())
+      b.point(v) = joint.point(Surface_mesh::Vertex_index(std::uint32_t(v.idx() + n1)));
+    for (auto v : a.vertices())
+      pa.push_back(a.point(v));
+    const auto d = quality::distances_to_mesh(pa, b);
+    return *std::min_element(d.begin(), d.end());
+  };
+  CHECK(gap_of(both) == Approx(gap));
+  struct Run {
+    const char* name;
+    smooth::Sphere_term sphere;
+    int rings;
+    bool intersects = false;
+    double gap = 0;
+    std::size_t interactions = 0;
+  };
+  std::vector<Run> runs = {{"repulsion (default)", smooth::Sphere_term::repulsion, 2},
+                           {"off", smooth::Sphere_term::off, 2},
+                           {"attraction, 1 ring (literal reading)", smooth::Sphere_term::attraction, 1}};
+  for (auto& run : runs) {
+    Surface_mesh m = both;
+    smooth::Smoothing_parameters p;
+    p.sphere = run.sphere;
+    p.sphere_exclude_rings = run.rings;
+    run.interactions = smooth::smooth_surface(m, p).sphere_interactions;
+    run.intersects = measure(m).self_intersecting;
+    run.gap = gap_of(m);
+    WARN("parallel tubes r=2 gap 1 voxel, sphere term " << run.name << ": "
+                                                        << (run.intersects ? "SELF-INTERSECTING" : "no self-intersections")
+                                                        << ", smallest wall distance " << run.gap << " voxel, "
+                                                        << run.interactions << " active pair-steps");
+  }
+  CHECK_FALSE(runs[0].intersects);
+  CHECK(runs[0].interactions > 0);
+  CHECK(runs[0].gap > 0.5);
+  // The repulsion keeps the walls further apart than smoothing without it.
+  CHECK(runs[0].gap > runs[1].gap);
+}
+
+TEST_CASE("smooth: icosphere is a fixed point up to shrinkage; Taubin shrinks far less", "[smooth]") {
+  const Surface_mesh ico = smooth::internal::make_icosphere(4, 10.0);
+  const double v0 = measure(ico).volume;
+  Surface_mesh a = ico, b = ico;
+  smooth::Smoothing_parameters p;
+  (void)smooth::smooth_surface(a, p);
+  p.scheme = smooth::Smoothing_scheme::laplacian;
+  (void)smooth::smooth_surface(b, p);
+  const double va = measure(a).volume, vb = measure(b).volume;
+  // Taubin's pass band amplifies the lowest frequencies slightly (f(k) = (1 - lambda k)(1 - mu k)
+  // peaks at 1.001 for k = k_PB / 2): the sphere grows a little, the Laplacian shrinks it much more.
+  WARN("icosphere r=10, 30 iterations: Taubin volume " << 100 * (va - v0) / v0 << " %, Laplacian "
+                                                      << 100 * (vb - v0) / v0 << " %");
+  CHECK(std::abs(va - v0) / v0 < 0.02);
+  CHECK(vb < va);
+  CHECK((v0 - vb) / v0 > 5 * std::abs(va - v0) / v0);
+  // Uniform weights on a near-uniform mesh: the same within round-off of the 1/d weights' effect.
+  Surface_mesh c = ico;
+  smooth::Smoothing_parameters u;
+  u.weights = smooth::Edge_weights::uniform;
+  (void)smooth::smooth_surface(c, u);
+  CHECK(std::abs(measure(c).volume - v0) / v0 < 0.02);
+}
+
+TEST_CASE("smooth: same result at scale 1e-3 and 1e3", "[smooth]") {
+  const phantom::Sphere sphere({0.3, 0.6, 0.1}, 6.0);
+  const Surface_mesh base = voxel_mesh(sphere);
+  Surface_mesh ref = base;
+  (void)smooth::smooth_surface(ref);
+  for (double s : {1e-3, 1e3}) {
+    Surface_mesh m = base;
+    for (auto v : m.vertices())
+      m.point(v) = Point_3(m.point(v).x() * s, m.point(v).y() * s, m.point(v).z() * s);
+    (void)smooth::smooth_surface(m);
+    double e = 0;
+    for (auto v : m.vertices())
+      e = std::max(e, std::sqrt(CGAL::squared_distance(
+                          Point_3(m.point(v).x() / s, m.point(v).y() / s, m.point(v).z() / s), ref.point(v))));
+    CHECK(e < 1e-9);
+  }
+}
+
+TEST_CASE("smooth: open boundary vertices stay fixed", "[smooth]") {
+  Surface_mesh m = smooth::internal::make_icosphere(3, 5.0);
+  std::vector<Surface_mesh::Face_index> upper;
+  for (auto f : m.faces()) {
+    auto h = m.halfedge(f);
+    if (m.point(m.source(h)).z() > 2.0 && m.point(m.target(h)).z() > 2.0 && m.point(m.target(m.next(h))).z() > 2.0)
+      upper.push_back(f);
+  }
+  for (auto f : upper)
+    CGAL::Euler::remove_face(m.halfedge(f), m);
+  m.collect_garbage();
+  REQUIRE_FALSE(CGAL::is_closed(m));
+  const Surface_mesh before = m;
+  const auto st = smooth::smooth_surface(m);
+  CHECK(st.border > 0);
+  std::size_t border_checked = 0;
+  for (auto v : m.vertices())
+    if (m.is_border(v)) {
+      CHECK(m.point(v) == before.point(v));
+      ++border_checked;
+    }
+  CHECK(border_checked == st.border);
+}
+
+TEST_CASE("smooth: bad parameters and meshes are refused", "[smooth][bad-input]") {
+  Surface_mesh m = smooth::internal::make_icosphere(1, 1.0);
+  smooth::Smoothing_parameters p;
+  p.mu = -0.5; // |mu| < lambda: eq. 8 needs mu < -lambda
+  CHECK_THROWS_AS(smooth::smooth_surface(m, p), Invalid_input);
+  p = {};
+  p.lambda = std::nan("");
+  CHECK_THROWS_AS(smooth::smooth_surface(m, p), Invalid_input);
+  p = {};
+  p.iterations = -1;
+  CHECK_THROWS_AS(smooth::smooth_surface(m, p), Invalid_input);
+  p = {};
+  p.sphere_scale_mu = -0.3;
+  CHECK_THROWS_AS(smooth::smooth_surface(m, p), Invalid_input);
+  Surface_mesh quad;
+  auto a = quad.add_vertex(Point_3(0, 0, 0)), b = quad.add_vertex(Point_3(1, 0, 0)),
+       c = quad.add_vertex(Point_3(1, 1, 0)), d = quad.add_vertex(Point_3(0, 1, 0));
+  quad.add_face(a, b, c, d);
+  CHECK_THROWS_AS(smooth::smooth_surface(quad), Invalid_input);
+}
+
+TEST_CASE("quality: angles, aspect ratio and fidelity on known shapes", "[quality]") {
+  Surface_mesh t;
+  auto a = t.add_vertex(Point_3(0, 0, 0)), b = t.add_vertex(Point_3(1, 0, 0)), c = t.add_vertex(Point_3(0, 1, 0));
+  t.add_face(a, b, c);
+  auto q = quality::measure_quality(t);
+  CHECK(q.max_angle.max == Approx(90));
+  CHECK(q.min_angle.min == Approx(45));
+  CHECK(q.max_angle_deviation.max == Approx(30));
+  CHECK(q.aspect_ratio.max == Approx(std::sqrt(2.0) / (2 * std::sqrt(3.0) * (0.5 / (1 + std::sqrt(2.0) / 2)))));
+  CHECK_FALSE(q.closed);
+  CHECK(q.border_edges == 3);
+  CHECK(q.max_angle_histogram.counts[3] == 1); // [90, 100)
+  const Surface_mesh s10 = smooth::internal::make_icosphere(5, 10.0), s105 = smooth::internal::make_icosphere(5, 10.5);
+  const auto qs = quality::measure_quality(s10);
+  CHECK(qs.closed);
+  CHECK(qs.non_manifold_vertices == 0);
+  CHECK(qs.connected_components == 1);
+  CHECK(qs.volume == Approx(4.0 / 3.0 * pi * 1000).epsilon(0.01));
+  CHECK(qs.max_angle.max < 80);
+  quality::Fidelity_parameters fp;
+  fp.voxel_size = 0.5;
+  const auto f = quality::measure_fidelity(s10, s105, fp);
+  CHECK(f.a_to_b.max == Approx(0.5).margin(0.02));
+  CHECK(f.b_to_a.max == Approx(0.5).margin(0.02));
+  CHECK(f.hausdorff / fp.voxel_size == Approx(1.0).margin(0.04));
+  CHECK(f.volume_change_percent == Approx(100 * (1000.0 / 1157.625 - 1)).epsilon(0.01));
+  CHECK(quality::to_json(f).find("hausdorff_voxels") != std::string::npos);
+  CHECK(quality::to_json(qs).find("max_angle_histogram") != std::string::npos);
+  Surface_mesh empty;
+  CHECK_THROWS_AS(quality::measure_fidelity(empty, s10), Invalid_input);
+}
+
+TEST_CASE("smooth/quality tools: vasc smooth, vasc quality --json, bad input", "[smooth][tool]") {
+  test::Temp_dir dir("smooth_tool");
+  const auto in = dir / "ico.ply";
+  smooth::internal::write_surface_file(in, {smooth::internal::make_icosphere(3, 5.0), {}});
+  auto r = test::run_vasc("smooth \"" + in.string() + "\" \"" + (dir / "out.off").string() + "\" --report");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("smoothing:") != std::string::npos);
+  CHECK(r.output.find("symmetric Hausdorff") != std::string::npos);
+  CHECK(std::filesystem::exists(dir / "out.off"));
+  r = test::run_vasc("quality \"" + (dir / "out.off").string() + "\" --json");
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("\"closed\": true") != std::string::npos);
+  r = test::run_vasc("smooth \"" + (dir / "missing.off").string() + "\" \"" + (dir / "x.off").string() + "\"");
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find("missing.off") != std::string::npos);
+  r = test::run_vasc("smooth \"" + in.string() + "\" \"" + (dir / "x.off").string() + "\" --mu -0.1");
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find("mu") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "x.off"));
+  r = test::run_vasc("smooth \"" + in.string() + "\" \"" + (dir / "x.xyz").string() + "\"");
+  CHECK(r.exit_code == 1);
+}

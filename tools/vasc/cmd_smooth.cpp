@@ -1,0 +1,236 @@
+// vasc smooth IN OUT: non-shrinking lambda|mu smoothing (section 3.2); vasc bench smooth.
+#include "command.h"
+
+#include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/improve/improve_surface.h>
+#include <cgal_vasc/phantom/phantom.h>
+#include <cgal_vasc/phantom/rasterize.h>
+#include <cgal_vasc/surface/tessellate_direct.h>
+#include <cgal_vasc/quality/quality.h>
+#include <cgal_vasc/smooth/internal/surface_file.h>
+#include <cgal_vasc/smooth/smooth_surface.h>
+
+#include <CGAL/Surface_mesh.h>
+
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+
+namespace {
+
+using namespace cgal_vasc;
+
+struct Smooth_options {
+  std::string in, out;
+  smooth::Smoothing_parameters p;
+  std::string scheme = "taubin", weights = "inverse-distance", sphere = "repulsion", rim = "slide";
+  double sphere_scale = -1;
+  double voxel_size = 1.0;
+  bool report = false;
+};
+
+template <class E>
+E parse_enum(const std::string& text, const std::map<std::string, E>& names, const std::string& what) {
+  const auto it = names.find(text);
+  if (it == names.end()) {
+    std::string list;
+    for (const auto& [k, v] : names)
+      list += (list.empty() ? "" : ", ") + k;
+    throw Invalid_input(what + ": unknown value '" + text + "' (" + list + ")");
+  }
+  return it->second;
+}
+
+void add_smoothing_options(CLI::App& app, Smooth_options& o) {
+  app.add_option("--scheme", o.scheme, "taubin (section 3.2, non-shrinking) or laplacian (eq. 5 only)")
+      ->capture_default_str();
+  app.add_option("--weights", o.weights, "inverse-distance (eq. 7, phi = 1/|xi-xj|) or uniform")->capture_default_str();
+  app.add_option("--lambda", o.p.lambda, "shrinking factor, eq. 5 (Taubin 1995, pass-band 0.1)")->capture_default_str();
+  app.add_option("--mu", o.p.mu, "un-shrinking factor, eq. 8 (mu < -lambda)")->capture_default_str();
+  app.add_option("--iterations", o.p.iterations, "lambda|mu iterations (two steps each)")->capture_default_str();
+  app.add_option("--sphere", o.sphere,
+                 "sphere-neighbour term: repulsion (default; doc/smooth.md), attraction (literal reading), off")
+      ->capture_default_str();
+  app.add_option("--sphere-scale", o.sphere_scale, "scale of the sphere term in both steps (section 3.2: 0.3)");
+  app.add_option("--sphere-scale-lambda", o.p.sphere_scale_lambda, "scale of the sphere term in the lambda step")
+      ->capture_default_str();
+  app.add_option("--sphere-scale-mu", o.p.sphere_scale_mu, "scale of the sphere term in the mu step")
+      ->capture_default_str();
+  app.add_option("--sphere-exclude-rings", o.p.sphere_exclude_rings,
+                 "points within this many rings of a vertex never act through the sphere term")
+      ->capture_default_str();
+  app.add_option("--rim", o.rim, "rim vertices (where two labels meet): slide (along the rim) or fixed")
+      ->capture_default_str();
+}
+
+void finish_smoothing_options(Smooth_options& o) {
+  o.p.scheme = parse_enum<smooth::Smoothing_scheme>(
+      o.scheme, {{"taubin", smooth::Smoothing_scheme::taubin}, {"laplacian", smooth::Smoothing_scheme::laplacian}},
+      "--scheme");
+  o.p.weights = parse_enum<smooth::Edge_weights>(
+      o.weights, {{"inverse-distance", smooth::Edge_weights::inverse_distance}, {"uniform", smooth::Edge_weights::uniform}},
+      "--weights");
+  o.p.sphere = parse_enum<smooth::Sphere_term>(o.sphere,
+                                               {{"repulsion", smooth::Sphere_term::repulsion},
+                                                {"attraction", smooth::Sphere_term::attraction},
+                                                {"off", smooth::Sphere_term::off}},
+                                               "--sphere");
+  o.p.rim = parse_enum<smooth::Rim_motion>(o.rim, {{"slide", smooth::Rim_motion::slide}, {"fixed", smooth::Rim_motion::fixed}},
+                                           "--rim");
+  if (o.sphere_scale >= 0)
+    o.p.sphere_scale_lambda = o.p.sphere_scale_mu = o.sphere_scale;
+  smooth::check_parameters(o.p);
+}
+
+void print_quality_line(std::ostream& out, const char* when, const quality::Surface_quality& q) {
+  out << "  " << when << ": " << q.faces << " faces, max angle mean " << q.max_angle.mean << " p95 "
+      << q.max_angle.p95 << " max " << q.max_angle.max << ", min angle min " << q.min_angle.min << ", "
+      << (q.closed ? "closed" : "open") << ", " << (q.self_intersecting ? "SELF-INTERSECTING" : "no self-intersections")
+      << ", volume " << q.volume << "\n";
+}
+
+void setup_smooth(CLI::App& app) {
+  auto o = std::make_shared<Smooth_options>();
+  app.add_option("IN", o->in, "input surface (.off .stl .ply .obj)")->required();
+  app.add_option("OUT", o->out, "output surface (.off .stl .ply .obj; .ply keeps the labels)")->required();
+  add_smoothing_options(app, *o);
+  app.add_flag("--report", o->report, "print what changed: constraints, sphere term, quality, fidelity to the input");
+  app.add_option("--voxel-size", o->voxel_size, "voxel size in mm, for distances in voxels in the report")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.callback([o]() {
+    finish_smoothing_options(*o);
+    auto s = smooth::internal::read_surface_file(o->in);
+    const Surface_mesh before = s.mesh;
+    const auto st = smooth::smooth_surface(s.mesh, o->p, vasc::logger());
+    smooth::internal::write_surface_file(o->out, s);
+    if (o->report) {
+      std::cout << smooth::to_string(st) << "\n";
+      print_quality_line(std::cout, "before", quality::measure_quality(before));
+      print_quality_line(std::cout, "after ", quality::measure_quality(s.mesh));
+      quality::Fidelity_parameters fp;
+      fp.voxel_size = o->voxel_size;
+      std::cout << quality::to_string(quality::measure_fidelity(s.mesh, before, fp));
+    }
+  });
+}
+
+// ------------------------------------------------------------------------------------------------
+// vasc bench smooth
+
+struct Bench_options {
+  std::vector<std::string> surfaces;
+  int iterations = 30;
+  int repeat = 3;
+  long phantom_triangles = 1000000;
+  bool improve = true;
+};
+
+void bench_one(const std::string& name, const Surface_mesh& input, const Bench_options& o) {
+  std::cout << "== " << name << ": " << num_vertices(input) << " vertices, " << num_faces(input) << " triangles, "
+            << o.iterations << " iterations (x2 steps)\n";
+  Stopwatch clock;
+  const auto classification = smooth::classify_vertices(input);
+  smooth::Smoothing_parameters defaults;
+  const auto base = smooth::make_smoothing_arrays(input, classification, defaults);
+  const double build_s = clock.seconds();
+  const double updates = double(base.size()) * 2.0 * o.iterations;
+  auto best_of = [&](auto&& run) {
+    double best = 1e300;
+    for (int r = 0; r < o.repeat; ++r) {
+      Stopwatch c;
+      run();
+      best = std::min(best, c.seconds());
+    }
+    return best;
+  };
+  const double t_ref = best_of([&] {
+    auto x = base.xyz;
+    smooth::reference_taubin_uniform(x, base.ring_offsets, base.ring, defaults.lambda, defaults.mu, o.iterations);
+  });
+  auto ours = [&](smooth::Edge_weights w, smooth::Sphere_term sph, smooth::Smoothing_statistics* keep) {
+    smooth::Smoothing_parameters p;
+    p.weights = w;
+    p.sphere = sph;
+    p.iterations = o.iterations;
+    return best_of([&] {
+      auto a = base;
+      smooth::Smoothing_statistics st;
+      smooth::smooth_arrays(a, p, st);
+      if (keep)
+        *keep = st;
+    });
+  };
+  smooth::Smoothing_statistics sphere_stats;
+  const double t_uniform = ours(smooth::Edge_weights::uniform, smooth::Sphere_term::off, nullptr);
+  const double t_inv = ours(smooth::Edge_weights::inverse_distance, smooth::Sphere_term::off, nullptr);
+  const double t_full = ours(smooth::Edge_weights::inverse_distance, smooth::Sphere_term::repulsion, &sphere_stats);
+  auto line = [&](const char* what, double t) {
+    std::cout << "  " << std::left << std::setw(46) << what << std::right << std::scientific << std::setprecision(3)
+              << updates / t << " vertex updates/s  " << std::fixed << std::setprecision(3) << t << " s  ratio "
+              << t_ref / t << "\n";
+  };
+  std::cout << "  adjacency (CSR) + constraints built once in " << std::fixed << std::setprecision(3) << build_s << " s\n";
+  line("reference: plain uniform Taubin, CSR", t_ref);
+  line("ours: uniform weights, no sphere term", t_uniform);
+  line("ours: 1/d weights, no sphere term", t_inv);
+  line("ours: 1/d weights + sphere term (defaults)", t_full);
+  std::cout << "  sphere term cost: " << std::setprecision(3) << t_full - t_inv << " s (" << std::setprecision(1)
+            << 100.0 * (t_full - t_inv) / t_inv << " % of the 1/d run), " << sphere_stats.sphere_rebuilds
+            << " list builds taking " << std::setprecision(3) << sphere_stats.sphere_seconds << " s, "
+            << sphere_stats.sphere_candidates << " candidate pairs, " << sphere_stats.sphere_interactions
+            << " active pair-steps\n";
+  std::cout << "  (vertices x iterations per second: ours " << std::scientific << std::setprecision(3)
+            << double(base.size()) * o.iterations / t_full << ", reference "
+            << double(base.size()) * o.iterations / t_ref << ")\n";
+  if (o.improve) {
+    Surface_mesh m = input;
+    (void)smooth::smooth_surface(m, defaults);
+    Stopwatch c;
+    const auto st = improve::improve_surface(m, improve::Improve_parameters{});
+    const double t = c.seconds();
+    std::size_t tried = 0, done = st.collapses() + st.swaps() + st.moves();
+    for (auto n : st.collapse)
+      tried += n;
+    for (auto n : st.swap)
+      tried += n;
+    for (auto n : st.move)
+      tried += n;
+    std::cout << "  improvement after smoothing: " << std::fixed << std::setprecision(3) << t << " s, " << std::scientific
+              << double(tried) / t << " operations tried/s, " << double(done) / t << " done/s (" << st.collapses()
+              << " collapses, " << st.swaps() << " swaps, " << st.moves() << " centroid moves)\n";
+  }
+}
+
+void setup_bench_smooth(CLI::App& app) {
+  auto o = std::make_shared<Bench_options>();
+  app.add_option("--surface", o->surfaces, "surfaces to time (default: VMTK's aorta-surface.stl from the shared data)");
+  app.add_option("--iterations", o->iterations, "lambda|mu iterations per run")->capture_default_str();
+  app.add_option("--repeat", o->repeat, "runs per configuration (the best is reported)")->capture_default_str();
+  app.add_option("--phantom-triangles", o->phantom_triangles,
+                 "about this many triangles in the synthetic phantom (a voxelised ball, direct tessellation; 0: none)")
+      ->capture_default_str();
+  app.add_flag("!--no-improve", o->improve, "skip the improvement timing");
+  app.callback([o]() {
+    std::vector<std::string> files = o->surfaces;
+    if (files.empty())
+      files.push_back(std::string(CGAL_VASC_SOURCE_DIR) + "/../shared/data/vmtk-aorta-mra/aorta-surface.stl");
+    for (const auto& f : files)
+      bench_one(f, smooth::internal::read_surface_file(f).mesh, *o);
+    if (o->phantom_triangles > 0) {
+      // A voxelised ball, directly tessellated: about 12 pi R^2 triangles for radius R voxels.
+      const double radius = std::sqrt(double(o->phantom_triangles) / (12.0 * 3.14159265358979323846));
+      const phantom::Sphere ball({0.31, 0.17, 0.23}, radius);
+      Surface_mesh mesh;
+      surface::tessellate_direct_mesh(phantom::rasterize_labels(ball, phantom::grid_around(ball, {1, 1, 1}, 2.0)), mesh);
+      bench_one("voxelised ball phantom, radius " + std::to_string(radius) + " voxels, direct tessellation", mesh, *o);
+    }
+  });
+}
+
+} // namespace
+
+VASC_COMMAND("smooth", 40, "non-shrinking lambda|mu smoothing with the sphere-neighbour term (paper 3.2)", setup_smooth);
+VASC_COMMAND("bench smooth", 940, "smoothing and improvement throughput beside a plain CSR Taubin loop", setup_bench_smooth);
