@@ -2,3 +2,5 @@
 list(APPEND CGAL_VASC_SOURCES src/smooth/smooth_surface.cpp src/smooth/surface_file.cpp)
 list(APPEND CGAL_VASC_COMMAND_SOURCES tools/vasc/cmd_smooth.cpp)
 list(APPEND CGAL_VASC_TEST_SOURCES test/smooth/test_smooth.cpp)
+# The smoothing kernel's 1/sqrt need not set errno (lets the compiler inline sqrt).
+set_source_files_properties(src/smooth/smooth_surface.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

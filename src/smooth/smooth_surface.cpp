@@ -70,12 +70,12 @@ void build_sphere_lists(const Smoothing_arrays& a, int rings, double skin, Spher
   out.skin = skin;
   if (n == 0 || n_r == 0)
     return;
-  // Cell size: the mean search radius, enlarged so that the grid has at most ~4 cells per vertex.
+  // Cell size: the mean search radius, enlarged so that the grid has at most ~16 cells per vertex.
   double extent[3];
   for (int d = 0; d < 3; ++d)
     extent[d] = std::max(hi[d] - lo[d], 1e-300);
   double h = sum_r / double(n_r);
-  const double volume_per_cell = extent[0] * extent[1] * extent[2] / (4.0 * double(n));
+  const double volume_per_cell = extent[0] * extent[1] * extent[2] / (16.0 * double(n));
   h = std::max({h, std::cbrt(volume_per_cell), 1e-300});
   std::size_t dims[3];
   for (int d = 0; d < 3; ++d)
