@@ -6,4 +6,5 @@ list(APPEND CGAL_VASC_SOURCES
   src/cut/labels.cpp)
 list(APPEND CGAL_VASC_TEST_SOURCES
   test/cut/cut_phantoms.cpp
-  test/cut/test_cut.cpp)
+  test/cut/test_cut.cpp
+  test/cut/test_cut_labels_survive.cpp)
