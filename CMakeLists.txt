@@ -56,7 +56,7 @@ set(CGAL_VASC_SOURCES "")          # compiled library (default instantiations, n
 set(CGAL_VASC_COMMAND_SOURCES "")  # tools/vasc/cmd_*.cpp
 set(CGAL_VASC_TEST_SOURCES "")     # test/<stage>/*.cpp (few translation units)
 set(CGAL_VASC_EXTRA_LIBS "")       # optional libraries the tool links (e.g. the TetGen adapter)
-set(CGAL_VASC_STAGES core image io phantom segment surface smooth improve cut volume features sizing remesh
+set(CGAL_VASC_STAGES core image io io_mesh phantom segment surface smooth improve cut volume features sizing remesh
     aft quality pipeline robustness bench)
 foreach(stage IN LISTS CGAL_VASC_STAGES)
   include(cmake/stages/${stage}.cmake OPTIONAL)
