@@ -7,3 +7,8 @@ list(APPEND CGAL_VASC_SOURCES
   src/io/surface_vtk.cpp)
 list(APPEND CGAL_VASC_TEST_SOURCES
   test/io/test_mesh_io.cpp)
+list(APPEND CGAL_VASC_SOURCES
+  src/io/volume_io.cpp
+  src/io/volume_gmsh.cpp)
+list(APPEND CGAL_VASC_COMMAND_SOURCES
+  tools/vasc/cmd_io_mesh.cpp)

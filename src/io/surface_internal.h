@@ -300,8 +300,10 @@ private:
 /// Reads the soup of a .vtp (Polys and Strips; Verts and Lines are skipped).
 Triangle_soup read_vtp(const std::string& bytes, const std::string& file, const Surface_read_options& options);
 /// Writes a .vtp. `extra_point_data` are Int32 point arrays (GlobalNodeID for boundary files).
+/// `extra_cell_data` are Int32 cell arrays (ModelFaceID beside CellEntityIds).
 std::string write_vtp(const Triangle_soup& soup, const Surface_write_options& options,
-                      const std::map<std::string, std::vector<std::int32_t>>& extra_point_data = {});
+                      const std::map<std::string, std::vector<std::int32_t>>& extra_point_data = {},
+                      const std::map<std::string, std::vector<std::int32_t>>& extra_cell_data = {});
 
 Triangle_soup read_stl(const std::string& bytes, const std::string& file);
 std::string write_stl(const Triangle_soup& soup, const Surface_write_options& options, const std::string& file);

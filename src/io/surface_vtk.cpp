@@ -664,7 +664,8 @@ Triangle_soup read_vtp(const std::string& bytes, const std::string& file, const 
 }
 
 std::string write_vtp(const Triangle_soup& soup, const Surface_write_options& options,
-                      const std::map<std::string, std::vector<std::int32_t>>& extra_point_data) {
+                      const std::map<std::string, std::vector<std::int32_t>>& extra_point_data,
+                      const std::map<std::string, std::vector<std::int32_t>>& extra_cell_data) {
   Vtk_xml_writer w(options.binary, options.vtk_encoding, options.compress, options.vtk_header_uint64, options.vtk_block_size);
   const std::size_t np = soup.points.size(), nt = soup.triangles.size();
   std::string x = "  <PolyData>\n";
@@ -691,6 +692,7 @@ std::string write_vtp(const Triangle_soup& soup, const Surface_write_options& op
   std::vector<std::int32_t> labels(nt, wall_label);
   for (std::size_t f = 0; f < nt && !soup.labels.empty(); ++f) labels[f] = soup.labels[f];
   w.data_array(x, "        ", "Int32", label_array, 1, labels.data(), nt, 4);
+  for (const auto& [name, values] : extra_cell_data) w.data_array(x, "        ", "Int32", name, 1, values.data(), values.size(), 4);
   x += "      </CellData>\n      <Points>\n";
   std::vector<double> xyz(3 * np);
   for (std::size_t i = 0; i < np; ++i)

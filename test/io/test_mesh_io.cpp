@@ -418,3 +418,256 @@ TEST_CASE("surface io: writers refuse what the format cannot hold, leave no file
   CHECK_THROWS_AS(write_triangle_soup(dir / "f.vtp", s), Invalid_input);
   CHECK(fs::is_empty(dir.path()));
 }
+
+// ================================================================================================
+// Volume meshes
+
+namespace {
+
+using volume::Volume_mesh;
+
+double signed_volume(const Volume_mesh& m, const std::array<std::uint32_t, 4>& t) {
+  const auto& a = m.points[t[0]];
+  double u[3][3];
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) u[r][k] = m.points[t[r + 1]][k] - a[k];
+  return (u[0][0] * (u[1][1] * u[2][2] - u[1][2] * u[2][1]) - u[0][1] * (u[1][0] * u[2][2] - u[1][2] * u[2][0]) +
+          u[0][2] * (u[1][0] * u[2][1] - u[1][1] * u[2][0])) / 6;
+}
+
+/// An n x n x n grid of cubes, each split into 6 tetrahedra around its main diagonal (Kuhn),
+/// positively oriented; boundary faces outward with labels 2 (x = 0), 3 (x = max), 1 elsewhere;
+/// regions 1 / 2 by the side of x = mid when `with_regions`.
+Volume_mesh cube_mesh(int n, bool with_regions) {
+  Volume_mesh m;
+  auto id = [&](int i, int j, int k) { return static_cast<std::uint32_t>(i + (n + 1) * (j + (n + 1) * k)); };
+  for (int k = 0; k <= n; ++k)
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i)
+        m.points.push_back({i * 1.1 / n + 0.01 * std::sin(j + 2.0 * k) * (i > 0 && i < n), j * 0.7 / n + 1e-3 * std::cos(i + k) * (j > 0 && j < n),
+                            k * 2.3 / n + 0.1});
+  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        for (const auto& p : perms) {
+          int c[3] = {i, j, k};
+          std::array<std::uint32_t, 4> t{};
+          t[0] = id(c[0], c[1], c[2]);
+          for (int s = 0; s < 3; ++s) {
+            ++c[p[s]];
+            t[s + 1] = id(c[0], c[1], c[2]);
+          }
+          if (signed_volume(m, t) < 0) std::swap(t[2], t[3]);
+          m.tetrahedra.push_back(t);
+          if (with_regions) m.regions.push_back(2 * i < n ? 1 : 2);
+        }
+  // boundary: faces used once, oriented away from the opposite vertex
+  std::map<std::array<std::uint32_t, 3>, std::pair<int, std::array<std::uint32_t, 4>>> faces;
+  for (const auto& t : m.tetrahedra)
+    for (int o = 0; o < 4; ++o) {
+      std::array<std::uint32_t, 3> f{};
+      int q = 0;
+      for (int k = 0; k < 4; ++k)
+        if (k != o) f[q++] = t[k];
+      std::array<std::uint32_t, 3> key = f;
+      std::sort(key.begin(), key.end());
+      auto& e = faces[key];
+      ++e.first;
+      e.second = {f[0], f[1], f[2], t[o]};
+    }
+  for (const auto& [key, e] : faces) {
+    if (e.first != 1) continue;
+    std::array<std::uint32_t, 4> probe = e.second;
+    std::array<std::uint32_t, 3> f{probe[0], probe[1], probe[2]};
+    if (signed_volume(m, probe) > 0) std::swap(f[1], f[2]); // opposite vertex must be below the face
+    double cx = 0;
+    for (auto v : f) cx += m.points[v][0] / 3;
+    m.boundary_faces.push_back(f);
+    m.boundary_labels.push_back(cx < 1e-9 ? 2 : (cx > 1.1 - 1e-9 ? 3 : wall_label));
+  }
+  m.label_names = {{1, "wall"}, {2, "inlet"}, {3, "outlet 1"}};
+  return m;
+}
+
+struct Volume_mode {
+  std::string name;
+  std::string extension;
+  Volume_write_options options;
+};
+
+std::vector<Volume_mode> volume_modes() {
+  std::vector<Volume_mode> v;
+  Volume_write_options o;
+  o.binary = false;
+  v.push_back({"vtu-ascii", ".vtu", o});
+  v.push_back({"msh41-ascii", ".msh", o});
+  v.push_back({"medit", ".mesh", o});
+  v.push_back({"tetgen", ".ele", o});
+  o.msh_version = 22;
+  v.push_back({"msh22", ".msh", o});
+  o.msh_version = 41;
+  o.binary = true;
+  v.push_back({"msh41-binary", ".msh", o});
+  for (bool compress : {false, true})
+    for (auto enc : {Vtk_encoding::inline_base64, Vtk_encoding::appended_raw, Vtk_encoding::appended_base64}) {
+      o.compress = compress;
+      o.vtk_encoding = enc;
+      v.push_back({std::string("vtu-") + (enc == Vtk_encoding::inline_base64 ? "inline" : enc == Vtk_encoding::appended_raw ? "raw" : "base64") +
+                       (compress ? "-zlib" : ""),
+                   ".vtu", o});
+    }
+  return v;
+}
+
+void check_same_volume(const Volume_mesh& a, const Volume_mesh& b) {
+  CHECK(b.points == a.points); // bit for bit
+  CHECK(b.tetrahedra == a.tetrahedra);
+  CHECK(b.boundary_faces == a.boundary_faces);
+  CHECK(b.boundary_labels == a.boundary_labels);
+  const bool a_zero = std::all_of(a.regions.begin(), a.regions.end(), [](int r) { return r == 0; });
+  if (a_zero) CHECK(b.regions.empty());
+  else CHECK(b.regions == a.regions);
+  CHECK(b.label_names == a.label_names);
+}
+
+void check_bad_volume(const fs::path& file, const std::string& content, const std::string& problem) {
+  spit(file, content);
+  check_format_error(file, [&] { (void)read_volume_mesh(file); }, problem);
+}
+
+} // namespace
+
+TEST_CASE("volume io: hand-built meshes are valid test input", "[io]") {
+  for (int n : {1, 5}) {
+    const auto m = cube_mesh(n, true);
+    CHECK(m.tetrahedra.size() == std::size_t(6 * n * n * n));
+    CHECK(m.boundary_faces.size() == std::size_t(12 * n * n));
+    double volume = 0;
+    for (const auto& t : m.tetrahedra) {
+      CHECK(signed_volume(m, t) > 0);
+      volume += signed_volume(m, t);
+    }
+    CHECK(volume == Approx(1.1 * 0.7 * 2.3).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("volume io: round trip in every format keeps points, tetrahedra, boundary faces, labels, regions", "[io]") {
+  test::Temp_dir dir("meshio");
+  for (int n : {1, 6}) {
+    for (bool regions : {false, true}) {
+      Volume_mesh m = cube_mesh(n, regions);
+      if (regions && n > 1) m.regions[3] = 0; // region 0 beside positive ones
+      for (const auto& mode : volume_modes()) {
+        INFO("mode " << mode.name << ", n " << n << ", regions " << regions);
+        const fs::path out = dir / ("cube" + std::to_string(n) + (regions ? "r" : "") + "-" + mode.name + mode.extension);
+        write_volume_mesh(out, m, mode.options);
+        check_same_volume(m, read_volume_mesh(out));
+      }
+    }
+  }
+}
+
+TEST_CASE("volume io: the .vtu boundary companion is a labelled surface for VMTK/SimVascular", "[io]") {
+  test::Temp_dir dir("meshio");
+  const Volume_mesh m = cube_mesh(3, true);
+  write_volume_mesh(dir / "m.vtu", m);
+  REQUIRE(fs::exists(dir / "m_boundary.vtp"));
+  const auto boundary = read_surface(dir / "m_boundary.vtp");
+  CHECK(CGAL::is_closed(boundary.mesh));
+  CHECK(boundary.mesh.number_of_faces() == m.boundary_faces.size());
+  CHECK(boundary.names == m.label_names);
+  Surface_read_options simvascular;
+  simvascular.label_array = "ModelFaceID";
+  CHECK(label_counts(read_triangle_soup(dir / "m_boundary.vtp", simvascular)) == label_counts(read_triangle_soup(dir / "m_boundary.vtp")));
+  // without the companion: tetrahedra only
+  fs::remove(dir / "m_boundary.vtp");
+  const auto alone = read_volume_mesh(dir / "m.vtu");
+  CHECK(alone.tetrahedra == m.tetrahedra);
+  CHECK(alone.boundary_faces.empty());
+  // written without it
+  Volume_write_options o;
+  o.write_boundary_vtp = false;
+  write_volume_mesh(dir / "n.vtu", m, o);
+  CHECK_FALSE(fs::exists(dir / "n_boundary.vtp"));
+  // a VMTK-style grid with triangles among the cells, labels in CellEntityIds
+  spit(dir / "vmtk.vtu",
+       "<VTKFile type=\"UnstructuredGrid\"><UnstructuredGrid><Piece NumberOfPoints=\"4\" NumberOfCells=\"2\"><CellData>"
+       "<DataArray type=\"Int32\" Name=\"CellEntityIds\">0 4</DataArray></CellData><Points>"
+       "<DataArray type=\"Float64\" NumberOfComponents=\"3\">0 0 0 1 0 0 0 1 0 0 0 1</DataArray></Points><Cells>"
+       "<DataArray type=\"Int64\" Name=\"connectivity\">0 1 2 3 0 2 1</DataArray><DataArray type=\"Int64\" Name=\"offsets\">4 7</DataArray>"
+       "<DataArray type=\"UInt8\" Name=\"types\">10 5</DataArray></Cells></Piece></UnstructuredGrid></VTKFile>");
+  const auto v = read_volume_mesh(dir / "vmtk.vtu");
+  CHECK(v.tetrahedra.size() == 1);
+  REQUIRE(v.boundary_faces.size() == 1);
+  CHECK(v.boundary_labels[0] == 4);
+}
+
+TEST_CASE("volume io: bad input is refused with the file and the problem named", "[io][bad-input]") {
+  test::Temp_dir dir("meshio");
+  const Volume_mesh m = cube_mesh(2, true);
+  // truncations of every written format
+  for (const auto& mode : volume_modes()) {
+    if (mode.extension == ".ele") continue;
+    const fs::path good = dir / ("good-" + mode.name + mode.extension);
+    write_volume_mesh(good, m, mode.options);
+    const std::string bytes = slurp(good);
+    fs::path cut = dir / ("cut-" + mode.name + mode.extension);
+    spit(cut, bytes.substr(0, bytes.size() * 2 / 3));
+    INFO("mode " << mode.name);
+    CHECK_THROWS_AS(read_volume_mesh(cut), Format_error);
+    try {
+      (void)read_volume_mesh(cut);
+    } catch (const Format_error& e) {
+      CHECK(std::string(e.what()).find(cut.string()) != std::string::npos);
+    }
+  }
+  const std::string medit = "MeshVersionFormatted 2\nDimension 3\nVertices\n4\n0 0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n";
+  check_bad_volume(dir / "index.mesh", medit + "Tetrahedra\n1\n1 2 3 5 0\nEnd\n", "out of range");
+  check_bad_volume(dir / "repeat.mesh", medit + "Tetrahedra\n1\n1 2 3 3 0\nEnd\n", "repeats vertex");
+  check_bad_volume(dir / "trunc.mesh", medit + "Triangles\n2\n1 2 3 1\n", "truncated");
+  check_bad_volume(dir / "nan.mesh", "MeshVersionFormatted 2\nDimension 3\nVertices\n1\n0 nan 0 0\nEnd\n", "not finite");
+  check_bad_volume(dir / "dim.mesh", "MeshVersionFormatted 2\nDimension 2\n", "only 3D");
+  check_bad_volume(dir / "hex.mesh", medit + "Hexahedra\n1\n1 2 3 4 1 2 3 4 0\nEnd\n", "not supported");
+  check_bad_volume(dir / "junk.mesh", "hello\n", "not a Medit file");
+  const std::string msh22 = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n$EndNodes\n";
+  check_bad_volume(dir / "index.msh", msh22 + "$Elements\n1\n1 4 2 1 1 1 2 3 9\n$EndElements\n", "out of range");
+  check_bad_volume(dir / "count.msh", msh22 + "$Elements\n2\n1 4 2 1 1 1 2 3 4\n$EndElements\n", "expected");
+  check_bad_volume(dir / "nan.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 inf 0\n$EndNodes\n", "not finite");
+  check_bad_volume(dir / "version.msh", "$MeshFormat\n3.0 0 8\n$EndMeshFormat\n", "not supported");
+  check_bad_volume(dir / "quad.msh", msh22 + "$Elements\n1\n1 3 2 1 1 1 2 3 4\n$EndElements\n", "not supported");
+  check_bad_volume(dir / "junk.msh", "solid x\n", "not a Gmsh file");
+  check_bad_volume(dir / "index.vtu",
+                   "<VTKFile type=\"UnstructuredGrid\"><UnstructuredGrid><Piece NumberOfPoints=\"4\" NumberOfCells=\"1\"><Points>"
+                   "<DataArray type=\"Float64\" NumberOfComponents=\"3\">0 0 0 1 0 0 0 1 0 0 0 1</DataArray></Points><Cells>"
+                   "<DataArray type=\"Int64\" Name=\"connectivity\">0 1 2 4</DataArray><DataArray type=\"Int64\" Name=\"offsets\">4</DataArray>"
+                   "<DataArray type=\"UInt8\" Name=\"types\">10</DataArray></Cells></Piece></UnstructuredGrid></VTKFile>",
+                   "out of range");
+  check_bad_volume(dir / "wedge.vtu",
+                   "<VTKFile type=\"UnstructuredGrid\"><UnstructuredGrid><Piece NumberOfPoints=\"4\" NumberOfCells=\"1\"><Points>"
+                   "<DataArray type=\"Float64\" NumberOfComponents=\"3\">0 0 0 1 0 0 0 1 0 0 0 1</DataArray></Points><Cells>"
+                   "<DataArray type=\"Int64\" Name=\"connectivity\">0 1 2 3</DataArray><DataArray type=\"Int64\" Name=\"offsets\">4</DataArray>"
+                   "<DataArray type=\"UInt8\" Name=\"types\">13</DataArray></Cells></Piece></UnstructuredGrid></VTKFile>",
+                   "not supported");
+  check_bad_volume(dir / "nan.vtu",
+                   "<VTKFile type=\"UnstructuredGrid\"><UnstructuredGrid><Piece NumberOfPoints=\"1\" NumberOfCells=\"0\"><Points>"
+                   "<DataArray type=\"Float64\" NumberOfComponents=\"3\">0 nan 0</DataArray></Points></Piece></UnstructuredGrid></VTKFile>",
+                   "NaN");
+  // TetGen
+  spit(dir / "t.node", "4 3 0 0\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n");
+  check_bad_volume(dir / "t.ele", "1 4 0\n1 1 2 3 5\n", "out of range");
+  check_bad_volume(dir / "t.ele", "2 4 0\n1 1 2 3 4\n", "truncated");
+  spit(dir / "t.ele", "1 4 0\n1 1 2 3 4\n");
+  check_bad_volume(dir / "t.node", "4 3 0 0\n1 0 0 0\n2 1 0 0\n3 0 1 0\n", "truncated");
+  spit(dir / "u.ele", "1 4 0\n1 1 2 3 4\n");
+  CHECK_THROWS_AS(read_volume_mesh(dir / "u.ele"), Io_error); // no u.node
+  // writers
+  Volume_mesh bad = m;
+  bad.boundary_labels[0] = 0;
+  CHECK_THROWS_AS(write_volume_mesh(dir / "zero.msh", bad), Invalid_input);
+  bad = m;
+  bad.tetrahedra[0][0] = 1000;
+  CHECK_THROWS_AS(write_volume_mesh(dir / "bad.vtu", bad), Invalid_input);
+  CHECK_FALSE(fs::exists(dir / "bad.vtu"));
+  CHECK_FALSE(fs::exists(dir / "zero.msh"));
+}
