@@ -1,6 +1,8 @@
 // Tolerance weld of general triangle soups (spatial hash) and mesh -> soup conversion.
 #include <cgal_vasc/surface/triangle_soup.h>
 
+#include <CGAL/IO/polygon_soup_io.h>
+
 #include <cmath>
 #include <unordered_map>
 
@@ -88,6 +90,35 @@ Weld_statistics weld_points(Indexed_triangles& soup, const Weld_parameters& para
   out.labels = std::move(labels);
   soup = std::move(out);
   return stats;
+}
+
+Indexed_triangles read_triangle_soup(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path))
+    throw Io_error(path.string() + ": no such file");
+  std::vector<Point_3> points;
+  std::vector<std::vector<std::size_t>> polygons;
+  if (!CGAL::IO::read_polygon_soup(path.string(), points, polygons, CGAL::parameters::verbose(false)))
+    throw Format_error(path.string() + ": cannot be read as a surface (.off, .ply, .stl, .obj)");
+  Indexed_triangles soup;
+  soup.points.reserve(points.size());
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    const auto& p = points[v];
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z()))
+      throw Format_error(path.string() + ": vertex " + std::to_string(v) + " has a non-finite coordinate");
+    soup.points.push_back({p.x(), p.y(), p.z()});
+  }
+  for (std::size_t f = 0; f < polygons.size(); ++f) {
+    if (polygons[f].size() != 3)
+      throw Format_error(path.string() + ": face " + std::to_string(f) + " has " + std::to_string(polygons[f].size()) +
+                         " vertices (only triangles are accepted)");
+    for (auto v : polygons[f])
+      if (v >= points.size())
+        throw Format_error(path.string() + ": face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
+                           " of " + std::to_string(points.size()));
+    soup.triangles.push_back({std::uint32_t(polygons[f][0]), std::uint32_t(polygons[f][1]), std::uint32_t(polygons[f][2])});
+  }
+  soup.labels.assign(soup.triangles.size(), wall_label);
+  return soup;
 }
 
 Indexed_triangles from_mesh(const Surface_mesh& mesh) {

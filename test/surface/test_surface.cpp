@@ -311,6 +311,6 @@ TEST_CASE("direct tessellation: 1,200 random binary images give valid closed man
   random_direct_tessellations(1, 1200, 5);
 }
 
-TEST_CASE("direct tessellation: 5,000 larger random binary images (slow)", "[surface][random][.slow]") {
+TEST_CASE("direct tessellation: 5,000 larger random binary images (slow)", "[.][surface-slow][random]") {
   random_direct_tessellations(100000, 5000, 17);
 }

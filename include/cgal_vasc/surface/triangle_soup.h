@@ -16,6 +16,7 @@
 #include <CGAL/Kernel_traits.h>
 
 #include <array>
+#include <filesystem>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -88,6 +89,12 @@ void to_mesh(const Indexed_triangles& soup, Mesh& mesh) {
     labels[f] = soup.labels.empty() ? wall_label : soup.labels[t];
   }
 }
+
+/// \brief Reads a triangle surface file (.off, .ply, .stl, .obj; CGAL read_polygon_soup) as it is,
+/// without repairing anything (check_soup sees its defects).
+/// \throw Io_error if the file is missing; Format_error if it cannot be parsed, a face is not a
+/// triangle or refers to a missing vertex.
+Indexed_triangles read_triangle_soup(const std::filesystem::path& path);
 
 /// \brief The triangles of `mesh` as an Indexed_triangles (vertex order = index order).
 Indexed_triangles from_mesh(const Surface_mesh& mesh);
