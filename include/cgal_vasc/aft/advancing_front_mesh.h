@@ -1,0 +1,130 @@
+/// \file advancing_front_mesh.h
+/// \brief Our own advancing-front tetrahedral mesher (Cebral & Löhner 2001, section 4: "advancing
+/// front of tetrahedra from the new surface mesh as initial front"), boundary-conforming by
+/// construction: the input triangles are the boundary faces of the result, triangle for triangle,
+/// with their labels.
+///
+/// Algorithm (doc/aft.md has the details and the measured figures):
+///  1. The front is the input triangles, oriented inward, in a min-heap keyed by size.
+///  2. For the smallest front face: the ideal point at the height the size field asks along the
+///     inward normal, plus the active front points near it (uniform-grid spatial index); every
+///     candidate scored by the mean-ratio quality of its tetrahedron; the best valid one forms a
+///     tetrahedron. Validity uses exact predicates only (CGAL::orientation, exact triangle-triangle
+///     and segment-triangle intersection with the shared-vertex rules); the distance margins are
+///     heuristics on top. Faces matching an existing front face with opposite orientation close.
+///  3. Stall strategy: a face refused at every relaxation level makes the mesher retreat (the
+///     tetrahedra around the stuck face's vertices are removed, their faces return to the front at a
+///     relaxed level); a small remaining cavity is filled as a star from one point (exact
+///     visibility test), or by the optional `cavity_filler` (e.g. TetGen -pY on the cavity).
+///  4. Quality improvement: edge removal (3-2, 4-4, 5-6), face swaps (2-3), smoothing of interior
+///     points, each guarded by exact positivity; the boundary is never touched.
+///  5. Post-condition: every tetrahedron positively oriented (exact), every face paired with an
+///     opposite face or equal to one input face; otherwise Algorithm_failure.
+#pragma once
+
+#include <cgal_vasc/core/logger.h>
+#include <cgal_vasc/core/mesh_types.h>
+#include <cgal_vasc/volume/volume_mesh.h>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace cgal_vasc::aft {
+
+/// \brief Target edge length in mm at a point (issue 8's background grid plugs in here).
+using Size_function = std::function<double(const Point_3&)>;
+
+/// \brief A closed cavity left by the front: points (the cavity's boundary points come first, in
+/// the numbering of `faces`) and its faces oriented into the cavity.
+struct Cavity {
+  std::vector<std::array<double, 3>> points;
+  std::vector<std::array<std::uint32_t, 3>> faces; ///< normals point into the cavity
+};
+/// \brief Tetrahedra filling a cavity: may append new points after the cavity's points.
+struct Cavity_fill {
+  std::vector<std::array<double, 3>> new_points;
+  std::vector<std::array<std::uint32_t, 4>> tetrahedra; ///< positively oriented, indices into points + new_points
+};
+/// \brief Last-resort filler of a cavity (e.g. TetGen -pY); returns false when it cannot.
+using Cavity_filler = std::function<bool(const Cavity&, Cavity_fill&)>;
+
+/// \brief Why a candidate point was refused for a front face (counted in Aft_statistics).
+enum class [[nodiscard]] Candidate_refusal : int {
+  accepted = 0,
+  not_positive,       ///< orientation(face, point) is not POSITIVE (exact)
+  low_quality,        ///< mean-ratio quality below the level's threshold
+  wrong_closure,      ///< a new face equals a front face with the same orientation
+  face_intersection,  ///< a new face intersects a front face (exact)
+  point_inside,       ///< a front point lies in the closed new tetrahedron (exact)
+  too_close,          ///< distance margin to the front violated (relative to the local size)
+  count
+};
+const char* to_string(Candidate_refusal reason);
+
+/// \brief Parameters of advancing_front_mesh. Lengths in mm.
+struct Aft_parameters {
+  /// Uniform target edge length (mm); 0 = the mean boundary edge length. Paper section 4: the
+  /// volume mesh uses the surface mesher's size field; this is the uniform default.
+  double size_mm = 0.0;
+  /// Size field (mm) overriding `size_mm` when set (issue 8's background grid + sources).
+  Size_function size_field;
+  /// Limits of the size used above a face, relative to its mean edge length (no source: the usual
+  /// AFT guard against needles when the field and the front disagree).
+  double min_size_rel = 0.55, max_size_rel = 1.8;
+  /// Minimum mean-ratio quality (1 = regular) of a new tetrahedron at relaxation levels 0..3
+  /// (project choice; Löhner's codes use a similar ladder).
+  std::array<double, 4> min_quality = {0.35, 0.18, 0.06, 1e-6};
+  /// Candidate search radius around the ideal point, relative to the local size, per level.
+  std::array<double, 4> search_radius_rel = {1.2, 1.6, 2.2, 3.0};
+  /// Distance margin of a new point from front faces and points, relative to the local size, per level.
+  std::array<double, 4> margin_rel = {0.35, 0.22, 0.12, 0.04};
+  /// Score factor of a new point against an existing one (< 1 prefers existing points).
+  double new_point_factor = 0.8;
+  /// Retreats allowed in total (0 = automatic: 50 + front faces / 20).
+  int max_retreats = 0;
+  /// Cavities up to this many faces are tried as a star fill before retreating.
+  int star_fill_max_faces = 64;
+  /// Optional last-resort cavity filler (e.g. TetGen); the result is verified exactly.
+  Cavity_filler cavity_filler;
+  /// Quality improvement: passes of swaps + smoothing (0 = none).
+  int improve_passes = 4;
+  /// Tetrahedra whose minimum dihedral angle (degrees) is below this are swap targets.
+  double improve_target_dihedral_deg = 35.0;
+  /// Check the input (closed, oriented, no self-intersection: exact) before meshing.
+  bool check_input = true;
+};
+
+/// \brief What the mesher did.
+struct Aft_statistics {
+  std::size_t tetrahedra = 0, points = 0, interior_points = 0, boundary_faces = 0;
+  std::size_t tetrahedra_by_front = 0;       ///< formed by the advancing front
+  std::size_t retreats = 0, tetrahedra_removed_by_retreat = 0;
+  std::size_t star_fills = 0, tetrahedra_by_star_fill = 0;
+  std::size_t cavity_fills = 0, tetrahedra_by_cavity_filler = 0;
+  std::size_t postponed_faces = 0;           ///< faces pushed back to a relaxed level
+  std::array<std::size_t, static_cast<int>(Candidate_refusal::count)> refusals{};
+  std::size_t swaps_2_3 = 0, swaps_3_2 = 0, swaps_4_4 = 0, swaps_5_6 = 0, smoothing_moves = 0;
+  double min_dihedral_before_improve_deg = 0, min_dihedral_deg = 0, max_dihedral_deg = 0;
+  double seconds_front = 0, seconds_improve = 0, seconds_total = 0;
+  std::string summary() const; ///< multi-line human-readable report
+};
+
+/// \brief Tetrahedral mesh of the region enclosed by `surface` by advancing front.
+/// \pre `surface` is a closed, 2-manifold, outward-oriented triangle mesh without self-intersections;
+///      labels in "f:label" (wall_label when missing).
+/// \post The result's boundary faces are the input triangles (same vertices, same orientation,
+///       same order) with their labels; every tetrahedron is positively oriented; the tetrahedra
+///       tile the enclosed region (checked: face pairing + exact orientation).
+/// \throw Invalid_input for an open, non-triangle, inward-oriented or self-intersecting surface or
+///        bad parameters; Algorithm_failure when the front stalls beyond every strategy (the
+///        message names the position and the front size).
+volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_parameters& parameters = {},
+                                         Aft_statistics* statistics = nullptr, Logger& logger = null_logger());
+
+/// \brief Dihedral angles (degrees, 6 per tetrahedron) of a volume mesh, for histograms.
+std::vector<double> dihedral_angles_deg(const volume::Volume_mesh& mesh);
+
+} // namespace cgal_vasc::aft

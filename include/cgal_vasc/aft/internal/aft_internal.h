@@ -1,0 +1,42 @@
+/// \file aft_internal.h
+/// \brief Internal pieces shared by the advancing-front mesher's translation units: the exact
+/// conflict tests, tetrahedron quality measures, the post-condition check and the quality
+/// improvement pass. Not a public interface.
+#pragma once
+
+#include <cgal_vasc/aft/advancing_front_mesh.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cgal_vasc::aft::internal {
+
+using u32 = std::uint32_t;
+using Tet = std::array<u32, 4>;
+
+/// \brief Mean-ratio quality 12 (3V)^(2/3) / sum l^2 (1 = regular, 0 = flat; negative V gives <= 0).
+double mean_ratio(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d);
+/// \brief Minimum and maximum dihedral angle (degrees).
+void dihedral_min_max(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d, double& min_deg,
+                      double& max_deg);
+/// \brief The six dihedral angles (degrees).
+std::array<double, 6> dihedrals(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d);
+
+/// \brief Exact test: do triangles (points[t1]) and (points[t2]) intersect anywhere except in the
+/// vertices and edges they share (by index)? Shared-vertex rules in doc/aft.md.
+bool triangles_conflict(const std::vector<Point_3>& points, const u32* t1, const u32* t2);
+
+/// \brief Empty string when `tets` tile the region bounded by `boundary` (outward faces): every
+/// tetrahedron positive (exact), every face paired with an opposite one or equal to exactly one
+/// boundary face, every boundary face used once. Otherwise the first problem found.
+std::string verify_tiling(const std::vector<Point_3>& points, const std::vector<Tet>& tets,
+                          const std::vector<std::array<u32, 3>>& boundary);
+
+/// \brief Swaps (2-3, 3-2, 4-4, 5-6) and smoothing of points with `movable[p]`, each guarded by
+/// exact positivity; never changes a boundary face. Updates the statistics' swap/smoothing counts.
+void improve_tetrahedra(std::vector<Point_3>& points, std::vector<Tet>& tets, const std::vector<std::uint8_t>& movable,
+                        const Aft_parameters& parameters, Aft_statistics& statistics);
+
+} // namespace cgal_vasc::aft::internal

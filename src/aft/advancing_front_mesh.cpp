@@ -1,0 +1,985 @@
+// The advancing-front tetrahedral mesher (see include/cgal_vasc/aft/advancing_front_mesh.h, doc/aft.md).
+#include <cgal_vasc/aft/advancing_front_mesh.h>
+#include <cgal_vasc/aft/internal/aft_internal.h>
+#include <cgal_vasc/core/exceptions.h>
+
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/bounding_box.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <queue>
+#include <sstream>
+
+namespace cgal_vasc::aft {
+
+const char* to_string(Candidate_refusal reason) {
+  switch (reason) {
+  case Candidate_refusal::accepted: return "accepted";
+  case Candidate_refusal::not_positive: return "not_positive";
+  case Candidate_refusal::low_quality: return "low_quality";
+  case Candidate_refusal::wrong_closure: return "wrong_closure";
+  case Candidate_refusal::face_intersection: return "face_intersection";
+  case Candidate_refusal::point_inside: return "point_inside";
+  case Candidate_refusal::too_close: return "too_close";
+  default: return "?";
+  }
+}
+
+std::string Aft_statistics::summary() const {
+  std::ostringstream s;
+  s << "tetrahedra " << tetrahedra << " (front " << tetrahedra_by_front << ", star fill " << tetrahedra_by_star_fill
+    << ", cavity filler " << tetrahedra_by_cavity_filler << "), points " << points << " (interior "
+    << interior_points << "), boundary faces " << boundary_faces << "\n";
+  s << "retreats " << retreats << " (tetrahedra removed " << tetrahedra_removed_by_retreat << "), star fills "
+    << star_fills << ", cavity fills " << cavity_fills << ", postponed faces " << postponed_faces << "\n";
+  s << "refusals:";
+  for (int r = 1; r < static_cast<int>(Candidate_refusal::count); ++r)
+    s << " " << to_string(static_cast<Candidate_refusal>(r)) << "=" << refusals[r];
+  s << "\n";
+  s << "swaps 2-3 " << swaps_2_3 << ", 3-2 " << swaps_3_2 << ", 4-4 " << swaps_4_4 << ", 5-6 " << swaps_5_6
+    << ", smoothing moves " << smoothing_moves << "\n";
+  s << std::fixed << std::setprecision(2) << "min dihedral " << min_dihedral_before_improve_deg << " -> "
+    << min_dihedral_deg << " deg, max dihedral " << max_dihedral_deg << " deg\n";
+  s << std::setprecision(3) << "time: front " << seconds_front << " s, improve " << seconds_improve << " s, total "
+    << seconds_total << " s";
+  return s.str();
+}
+
+namespace {
+
+using internal::Tet;
+using internal::u32;
+using u64 = std::uint64_t;
+constexpr u32 none = 0xffffffffu;
+constexpr int max_level = 3;
+
+inline std::array<u32, 3> sorted3(u32 a, u32 b, u32 c) {
+  if (a > b) std::swap(a, b);
+  if (b > c) std::swap(b, c);
+  if (a > b) std::swap(a, b);
+  return {a, b, c};
+}
+
+// Same cyclic orientation of two triangles over the same vertex set?
+inline bool same_orientation(const u32* x, const u32* y) {
+  for (int s = 0; s < 3; ++s)
+    if (x[0] == y[s])
+      return x[1] == y[(s + 1) % 3];
+  return false;
+}
+
+// Open-addressing hash table (linear probing, backward-shift deletion): sorted triple -> u32.
+class Triple_map {
+public:
+  Triple_map() { m_slots.assign(1024, Slot{}); }
+  u32 find(const std::array<u32, 3>& k) const {
+    std::size_t i = slot_of(k);
+    while (true) {
+      const Slot& s = m_slots[i];
+      if (s.k[0] == none) return none;
+      if (s.k == k) return s.value;
+      i = (i + 1) & (m_slots.size() - 1);
+    }
+  }
+  void insert(const std::array<u32, 3>& k, u32 value) {
+    if (2 * (m_size + 1) > m_slots.size()) grow();
+    std::size_t i = slot_of(k);
+    while (m_slots[i].k[0] != none) {
+      if (m_slots[i].k == k) { m_slots[i].value = value; return; }
+      i = (i + 1) & (m_slots.size() - 1);
+    }
+    m_slots[i].k = k;
+    m_slots[i].value = value;
+    ++m_size;
+  }
+  void erase(const std::array<u32, 3>& k) {
+    const std::size_t mask = m_slots.size() - 1;
+    std::size_t i = slot_of(k);
+    while (true) {
+      if (m_slots[i].k[0] == none) return;
+      if (m_slots[i].k == k) break;
+      i = (i + 1) & mask;
+    }
+    --m_size;
+    std::size_t j = i;
+    while (true) {
+      j = (j + 1) & mask;
+      if (m_slots[j].k[0] == none) break;
+      const std::size_t h = slot_of(m_slots[j].k);
+      // Can slot j move into the hole at i? Only if its home h is not cyclically in (i, j].
+      const bool in_range = (i <= j) ? (h > i && h <= j) : (h > i || h <= j);
+      if (!in_range) {
+        m_slots[i] = m_slots[j];
+        i = j;
+      }
+    }
+    m_slots[i] = Slot{};
+  }
+
+private:
+  struct Slot {
+    std::array<u32, 3> k{none, none, none};
+    u32 value = none;
+  };
+  std::size_t slot_of(const std::array<u32, 3>& k) const {
+    u64 h = k[0] * 0x9E3779B97F4A7C15ull;
+    h ^= (h >> 29) + k[1] * 0xBF58476D1CE4E5B9ull;
+    h ^= (h >> 31) + k[2] * 0x94D049BB133111EBull;
+    h ^= h >> 32;
+    return static_cast<std::size_t>(h) & (m_slots.size() - 1);
+  }
+  void grow() {
+    std::vector<Slot> old;
+    old.swap(m_slots);
+    m_slots.assign(old.size() * 2, Slot{});
+    m_size = 0;
+    for (const Slot& s : old)
+      if (s.k[0] != none) insert(s.k, s.value);
+  }
+  std::vector<Slot> m_slots;
+  std::size_t m_size = 0;
+};
+
+// Uniform grid of singly linked lists in one node pool (no per-item allocation).
+class Grid {
+public:
+  void init(const Point_3& lo, const Point_3& hi, double cell, std::size_t max_cells) {
+    const double ext[3] = {hi.x() - lo.x(), hi.y() - lo.y(), hi.z() - lo.z()};
+    double c = cell;
+    while (true) {
+      std::size_t total = 1;
+      for (int k = 0; k < 3; ++k) {
+        m_n[k] = std::max(1, static_cast<int>(std::ceil(ext[k] / c)));
+        total *= static_cast<std::size_t>(m_n[k]);
+      }
+      if (total <= max_cells) break;
+      c *= 1.26;
+    }
+    m_lo[0] = lo.x(); m_lo[1] = lo.y(); m_lo[2] = lo.z();
+    m_inv = 1.0 / c;
+    m_head.assign(static_cast<std::size_t>(m_n[0]) * m_n[1] * m_n[2], none);
+  }
+  void cell_range(double lo, double hi, int k, int& a, int& b) const {
+    a = clampi(static_cast<int>(std::floor((lo - m_lo[k]) * m_inv)), k);
+    b = clampi(static_cast<int>(std::floor((hi - m_lo[k]) * m_inv)), k);
+  }
+  void insert_box(const double* lo, const double* hi, u32 item, u32 tag) {
+    int a[3], b[3];
+    for (int k = 0; k < 3; ++k) cell_range(lo[k], hi[k], k, a[k], b[k]);
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x) push(index(x, y, z), item, tag);
+  }
+  // f(item, tag) returns false to unlink the node (a stale entry).
+  template <class F>
+  void for_each_in_box(const double* lo, const double* hi, F&& f) {
+    int a[3], b[3];
+    for (int k = 0; k < 3; ++k) cell_range(lo[k], hi[k], k, a[k], b[k]);
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x) {
+          u32* link = &m_head[index(x, y, z)];
+          while (*link != none) {
+            Node& node = m_nodes[*link];
+            if (f(node.item, node.tag)) {
+              link = &node.next;
+            } else {
+              const u32 dead = *link;
+              *link = node.next;
+              m_nodes[dead].next = m_free;
+              m_free = dead;
+            }
+          }
+        }
+  }
+
+private:
+  struct Node {
+    u32 item, tag, next;
+  };
+  int clampi(int i, int k) const { return i < 0 ? 0 : (i >= m_n[k] ? m_n[k] - 1 : i); }
+  std::size_t index(int x, int y, int z) const {
+    return (static_cast<std::size_t>(z) * m_n[1] + y) * m_n[0] + x;
+  }
+  void push(std::size_t cell, u32 item, u32 tag) {
+    u32 id;
+    if (m_free != none) {
+      id = m_free;
+      m_free = m_nodes[id].next;
+    } else {
+      id = static_cast<u32>(m_nodes.size());
+      m_nodes.push_back({});
+    }
+    m_nodes[id] = Node{item, tag, m_head[cell]};
+    m_head[cell] = id;
+  }
+  double m_lo[3] = {0, 0, 0};
+  double m_inv = 1;
+  int m_n[3] = {1, 1, 1};
+  std::vector<u32> m_head;
+  std::vector<Node> m_nodes;
+  u32 m_free = none;
+};
+
+struct Front_face {
+  u32 v[3];
+  u32 gen = 0;
+  float key = 0;
+  std::uint8_t alive = 0, level = 0;
+};
+
+struct Heap_entry {
+  float key;
+  u32 face, gen;
+  bool operator<(const Heap_entry& o) const { // priority_queue is a max-heap: invert
+    return key != o.key ? key > o.key : face > o.face;
+  }
+};
+
+struct Candidate {
+  double score, quality;
+  u32 point; // existing point, or none for a new one
+  Point_3 position;
+};
+
+double point_triangle_distance2(const Point_3& p, const Point_3& a, const Point_3& b, const Point_3& c) {
+  // Ericson, Real-Time Collision Detection, 5.1.5.
+  const Vector_3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab * ap, d2 = ac * ap;
+  if (d1 <= 0 && d2 <= 0) return ap.squared_length();
+  const Vector_3 bp = p - b;
+  const double d3 = ab * bp, d4 = ac * bp;
+  if (d3 >= 0 && d4 <= d3) return bp.squared_length();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 / (d1 - d3);
+    return (ap - v * ab).squared_length();
+  }
+  const Vector_3 cp = p - c;
+  const double d5 = ab * cp, d6 = ac * cp;
+  if (d6 >= 0 && d5 <= d6) return cp.squared_length();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 / (d2 - d6);
+    return (ap - w * ac).squared_length();
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return (bp - w * (c - b)).squared_length();
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom, w = vc * denom;
+  return (ap - v * ab - w * ac).squared_length();
+}
+
+class Mesher {
+public:
+  Mesher(const Aft_parameters& prm, Aft_statistics& st) : m_prm(prm), m_st(st) {}
+
+  std::vector<Point_3> pts;
+  std::vector<Tet> tets;
+  std::vector<std::uint8_t> talive;
+  std::size_t n_boundary_points = 0;
+
+
+private:
+  const Aft_parameters& m_prm;
+  Aft_statistics& m_st;
+  double m_h0 = 1;
+
+  std::vector<u32> m_pfront;  // front faces per point
+  std::vector<u32> m_vhead;   // first tet of each point (linked through m_tnext)
+  std::vector<std::array<u32, 4>> m_tnext;
+  std::vector<std::uint8_t> m_pretreat;
+
+  std::vector<Front_face> m_faces;
+  std::vector<u32> m_free_faces;
+  std::size_t m_front_size = 0;
+  Triple_map m_map;
+  std::priority_queue<Heap_entry> m_heap;
+  Grid m_point_grid, m_face_grid;
+
+  std::vector<u32> m_face_stamp, m_point_stamp;
+  u32 m_stamp = 0;
+  std::vector<u32> m_near_faces, m_near_points;
+  std::vector<Candidate> m_candidates;
+  std::size_t m_retreats_allowed = 0;
+
+  double size_at(const Point_3& p) const {
+    if (m_prm.size_field) {
+      const double h = m_prm.size_field(p);
+      if (!(h > 0) || !std::isfinite(h)) {
+        std::ostringstream s;
+        s << "advancing_front_mesh: the size field returned " << h << " mm at " << p;
+        throw Invalid_input(s.str());
+      }
+      return h;
+    }
+    return m_h0;
+  }
+
+  float face_key(const u32* v) const {
+    const Point_3 &a = pts[v[0]], &b = pts[v[1]], &c = pts[v[2]];
+    return static_cast<float>(CGAL::squared_distance(a, b) + CGAL::squared_distance(b, c) +
+                              CGAL::squared_distance(c, a));
+  }
+
+  u32 add_point(const Point_3& p) {
+    const u32 id = static_cast<u32>(pts.size());
+    pts.push_back(p);
+    m_pfront.push_back(0);
+    m_vhead.push_back(none);
+    m_pretreat.push_back(0);
+    const double c[3] = {p.x(), p.y(), p.z()};
+    m_point_grid.insert_box(c, c, id, 0);
+    return id;
+  }
+
+  u32 add_face(u32 a, u32 b, u32 c, int level) {
+    u32 id;
+    if (!m_free_faces.empty()) {
+      id = m_free_faces.back();
+      m_free_faces.pop_back();
+    } else {
+      id = static_cast<u32>(m_faces.size());
+      m_faces.push_back({});
+      m_face_stamp.push_back(0);
+    }
+    Front_face& f = m_faces[id];
+    f.v[0] = a; f.v[1] = b; f.v[2] = c;
+    f.alive = 1;
+    f.level = static_cast<std::uint8_t>(level);
+    f.gen++;
+    f.key = face_key(f.v);
+    m_map.insert(sorted3(a, b, c), id);
+    ++m_pfront[a]; ++m_pfront[b]; ++m_pfront[c];
+    ++m_front_size;
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min({pts[a][k], pts[b][k], pts[c][k]});
+      hi[k] = std::max({pts[a][k], pts[b][k], pts[c][k]});
+    }
+    m_face_grid.insert_box(lo, hi, id, f.gen);
+    m_heap.push({f.key * (level > 0 ? 4.0f : 1.0f), id, f.gen});
+    return id;
+  }
+
+  void remove_face(u32 id) {
+    Front_face& f = m_faces[id];
+    CGAL_assertion(f.alive);
+    f.alive = 0;
+    f.gen++;
+    m_map.erase(sorted3(f.v[0], f.v[1], f.v[2]));
+    for (int k = 0; k < 3; ++k) --m_pfront[f.v[k]];
+    --m_front_size;
+    m_free_faces.push_back(id);
+  }
+
+  void add_tet(u32 a, u32 b, u32 c, u32 d) {
+    const u32 t = static_cast<u32>(tets.size());
+    tets.push_back({a, b, c, d});
+    talive.push_back(1);
+    m_tnext.push_back({});
+    const u32 v[4] = {a, b, c, d};
+    for (int k = 0; k < 4; ++k) {
+      m_tnext[t][k] = m_vhead[v[k]];
+      m_vhead[v[k]] = t;
+    }
+  }
+
+  // Adds tet (f0,f1,f2,p) on front face `fid` and updates the front.
+  void commit(u32 fid, u32 p, const u32* closes) {
+    const u32 a = m_faces[fid].v[0], b = m_faces[fid].v[1], c = m_faces[fid].v[2];
+    add_tet(a, b, c, p);
+    remove_face(fid);
+    const u32 nf[3][3] = {{a, b, p}, {b, c, p}, {c, a, p}};
+    for (int i = 0; i < 3; ++i) {
+      if (closes[i] != none)
+        remove_face(closes[i]);
+      else
+        add_face(nf[i][0], nf[i][1], nf[i][2], 0);
+    }
+  }
+
+  void gather(const double* lo, const double* hi) {
+    ++m_stamp;
+    if (m_stamp == 0) {
+      std::fill(m_face_stamp.begin(), m_face_stamp.end(), 0);
+      std::fill(m_point_stamp.begin(), m_point_stamp.end(), 0);
+      m_stamp = 1;
+    }
+    m_near_faces.clear();
+    m_near_points.clear();
+    m_face_grid.for_each_in_box(lo, hi, [&](u32 id, u32 gen) {
+      const Front_face& f = m_faces[id];
+      if (!f.alive || f.gen != gen) return false;
+      if (m_face_stamp[id] != m_stamp) {
+        m_face_stamp[id] = m_stamp;
+        m_near_faces.push_back(id);
+      }
+      return true;
+    });
+    if (m_point_stamp.size() < pts.size()) m_point_stamp.resize(pts.size() + 1024, 0);
+    m_point_grid.for_each_in_box(lo, hi, [&](u32 id, u32) {
+      if (m_pfront[id] > 0 && m_point_stamp[id] != m_stamp) {
+        m_point_stamp[id] = m_stamp;
+        m_near_points.push_back(id);
+      }
+      return true;
+    });
+  }
+
+  Candidate_refusal validate(u32 fid, u32 p, bool is_new, int level, double h, u32* closes) {
+    const u32 a = m_faces[fid].v[0], b = m_faces[fid].v[1], c = m_faces[fid].v[2];
+    const Point_3& P = pts[p];
+    const u32 nf[3][3] = {{a, b, p}, {b, c, p}, {c, a, p}};
+    closes[0] = closes[1] = closes[2] = none;
+    if (!is_new) {
+      for (int i = 0; i < 3; ++i) {
+        const u32 e = m_map.find(sorted3(nf[i][0], nf[i][1], nf[i][2]));
+        if (e != none) {
+          if (same_orientation(m_faces[e].v, nf[i])) return Candidate_refusal::wrong_closure;
+          closes[i] = e;
+        }
+      }
+    }
+    const double margin = m_prm.margin_rel[level] * h;
+    const double margin2 = margin * margin;
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min({pts[a][k], pts[b][k], pts[c][k], P[k]}) - margin;
+      hi[k] = std::max({pts[a][k], pts[b][k], pts[c][k], P[k]}) + margin;
+    }
+    // Front faces: exact intersection with the new faces; distance margin of a new point.
+    for (u32 e : m_near_faces) {
+      if (e == fid || e == closes[0] || e == closes[1] || e == closes[2]) continue;
+      const Front_face& F = m_faces[e];
+      if (!F.alive) continue;
+      const Point_3 &x = pts[F.v[0]], &y = pts[F.v[1]], &z = pts[F.v[2]];
+      bool overlap = true;
+      for (int k = 0; k < 3 && overlap; ++k) {
+        if (std::max({x[k], y[k], z[k]}) < lo[k] || std::min({x[k], y[k], z[k]}) > hi[k]) overlap = false;
+      }
+      if (!overlap) continue;
+      if (is_new && point_triangle_distance2(P, x, y, z) < margin2) return Candidate_refusal::too_close;
+      for (int i = 0; i < 3; ++i)
+        if (closes[i] == none && internal::triangles_conflict(pts, nf[i], F.v))
+          return Candidate_refusal::face_intersection;
+    }
+    // Front points: not inside the closed tetrahedron; margins.
+    const Point_3 &A = pts[a], &B = pts[b], &C = pts[c];
+    const double face_margin2 = 0.25 * margin2;
+    for (u32 q : m_near_points) {
+      if (q == a || q == b || q == c || q == p) continue;
+      const Point_3& Q = pts[q];
+      if (Q.x() < lo[0] || Q.x() > hi[0] || Q.y() < lo[1] || Q.y() > hi[1] || Q.z() < lo[2] || Q.z() > hi[2])
+        continue;
+      if (is_new && CGAL::squared_distance(Q, P) < margin2) return Candidate_refusal::too_close;
+      if (CGAL::orientation(A, B, C, Q) != CGAL::NEGATIVE && CGAL::orientation(Q, B, C, P) != CGAL::NEGATIVE &&
+          CGAL::orientation(A, Q, C, P) != CGAL::NEGATIVE && CGAL::orientation(A, B, Q, P) != CGAL::NEGATIVE)
+        return Candidate_refusal::point_inside;
+      for (int i = 0; i < 3; ++i)
+        if (closes[i] == none && point_triangle_distance2(Q, pts[nf[i][0]], pts[nf[i][1]], pts[nf[i][2]]) < face_margin2)
+          return Candidate_refusal::too_close;
+    }
+    return Candidate_refusal::accepted;
+  }
+
+  bool try_face(u32 fid, int level) {
+    const u32 a = m_faces[fid].v[0], b = m_faces[fid].v[1], c = m_faces[fid].v[2];
+    const Point_3 A = pts[a], B = pts[b], C = pts[c]; // copies: pts grows below
+    Vector_3 n = CGAL::cross_product(B - A, C - A);
+    const double nl = std::sqrt(n.squared_length());
+    if (!(nl > 0)) return false;
+    n = n / nl;
+    const Point_3 g = CGAL::centroid(A, B, C);
+    const double s = (std::sqrt(CGAL::squared_distance(A, B)) + std::sqrt(CGAL::squared_distance(B, C)) +
+                      std::sqrt(CGAL::squared_distance(C, A))) / 3.0;
+    const double h = std::min(m_prm.max_size_rel * s, std::max(m_prm.min_size_rel * s, size_at(g)));
+    const double r2 =
+        (CGAL::squared_distance(g, A) + CGAL::squared_distance(g, B) + CGAL::squared_distance(g, C)) / 3.0;
+    const double d = std::sqrt(std::max(h * h - r2, 0.09 * s * s));
+    const Point_3 ideal = g + d * n;
+    const double R = m_prm.search_radius_rel[level] * h;
+    const double margin = m_prm.margin_rel[level] * h;
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min({A[k], B[k], C[k], ideal[k] - R}) - margin;
+      hi[k] = std::max({A[k], B[k], C[k], ideal[k] + R}) + margin;
+    }
+    gather(lo, hi);
+    m_candidates.clear();
+    const double R2 = R * R;
+    for (u32 q : m_near_points) {
+      if (q == a || q == b || q == c) continue;
+      const Point_3& Q = pts[q];
+      if (CGAL::squared_distance(Q, ideal) > R2) continue;
+      const double quality = internal::mean_ratio(A, B, C, Q);
+      if (quality <= 0) continue;
+      // Existing points that close front faces are preferred (they shrink the front).
+      m_candidates.push_back({quality, quality, q, Q});
+    }
+    const int n_heights = level == 0 ? 1 : (level == 1 ? 2 : 3);
+    const double heights[3] = {1.0, 0.6, 0.35};
+    for (int k = 0; k < n_heights; ++k) {
+      const Point_3 P = g + (heights[k] * d) * n;
+      const double quality = internal::mean_ratio(A, B, C, P);
+      if (quality > 0) m_candidates.push_back({quality * m_prm.new_point_factor, quality, none, P});
+    }
+    std::sort(m_candidates.begin(), m_candidates.end(), [](const Candidate& x, const Candidate& y) {
+      if (x.score != y.score) return x.score > y.score;
+      return x.point < y.point;
+    });
+    const double qmin = m_prm.min_quality[level];
+    u32 closes[3];
+    for (const Candidate& cand : m_candidates) {
+      if (cand.quality < qmin) {
+        ++m_st.refusals[static_cast<int>(Candidate_refusal::low_quality)];
+        continue;
+      }
+      u32 p = cand.point;
+      const bool is_new = p == none;
+      if (is_new) {
+        p = static_cast<u32>(pts.size());
+        pts.push_back(cand.position);
+      }
+      if (CGAL::orientation(A, B, C, pts[p]) != CGAL::POSITIVE) {
+        ++m_st.refusals[static_cast<int>(Candidate_refusal::not_positive)];
+        if (is_new) pts.pop_back();
+        continue;
+      }
+      const Candidate_refusal r = validate(fid, p, is_new, level, h, closes);
+      if (is_new) pts.pop_back();
+      if (r != Candidate_refusal::accepted) {
+        ++m_st.refusals[static_cast<int>(r)];
+        continue;
+      }
+      if (is_new) p = add_point(cand.position);
+      commit(fid, p, closes);
+      ++m_st.tetrahedra_by_front;
+      return true;
+    }
+    return false;
+  }
+
+  // Faces of the front component (vertex-connected) containing face `fid`.
+  std::vector<u32> component(u32 fid) {
+    std::vector<u32> parent(pts.size());
+    for (u32 i = 0; i < parent.size(); ++i) parent[i] = i;
+    auto find = [&](u32 x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    for (const Front_face& f : m_faces)
+      if (f.alive) {
+        const u32 r0 = find(f.v[0]);
+        parent[find(f.v[1])] = r0;
+        parent[find(f.v[2])] = r0;
+      }
+    const u32 root = find(m_faces[fid].v[0]);
+    std::vector<u32> out;
+    for (u32 i = 0; i < m_faces.size(); ++i)
+      if (m_faces[i].alive && find(m_faces[i].v[0]) == root) out.push_back(i);
+    return out;
+  }
+
+  // Fills the cavity bounded by the front faces `comp` as a star from one point (exact visibility).
+  bool star_fill(const std::vector<u32>& comp) {
+    std::vector<u32> verts;
+    Vector_3 sum(0, 0, 0);
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (u32 f : comp)
+      for (int k = 0; k < 3; ++k) verts.push_back(m_faces[f].v[k]);
+    std::sort(verts.begin(), verts.end());
+    verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+    for (u32 v : verts) {
+      sum = sum + (pts[v] - CGAL::ORIGIN);
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], pts[v][k]), hi[k] = std::max(hi[k], pts[v][k]);
+    }
+    gather(lo, hi);
+    std::vector<u32> others; // active points not on this cavity
+    for (u32 q : m_near_points)
+      if (!std::binary_search(verts.begin(), verts.end(), q)) others.push_back(q);
+    // Candidate centres: the centroid first (a new point), then the cavity's own vertices.
+    std::vector<std::pair<u32, Point_3>> centres;
+    centres.push_back({none, CGAL::ORIGIN + sum / static_cast<double>(verts.size())});
+    for (u32 v : verts) centres.push_back({v, pts[v]});
+    for (const auto& [cv, cp] : centres) {
+      bool ok = true;
+      for (u32 f : comp) {
+        const u32* v = m_faces[f].v;
+        if (v[0] == cv || v[1] == cv || v[2] == cv) continue;
+        if (CGAL::orientation(pts[v[0]], pts[v[1]], pts[v[2]], cp) != CGAL::POSITIVE) { ok = false; break; }
+      }
+      if (!ok) continue;
+      for (u32 q : others) {
+        for (u32 f : comp) {
+          const u32* v = m_faces[f].v;
+          if (v[0] == cv || v[1] == cv || v[2] == cv) continue;
+          const Point_3 &A = pts[v[0]], &B = pts[v[1]], &C = pts[v[2]], &Q = pts[q];
+          if (CGAL::orientation(A, B, C, Q) != CGAL::NEGATIVE && CGAL::orientation(Q, B, C, cp) != CGAL::NEGATIVE &&
+              CGAL::orientation(A, Q, C, cp) != CGAL::NEGATIVE && CGAL::orientation(A, B, Q, cp) != CGAL::NEGATIVE) {
+            ok = false;
+            break;
+          }
+        }
+        if (!ok) break;
+      }
+      if (!ok) continue;
+      const u32 centre = cv == none ? add_point(cp) : cv;
+      std::size_t made = 0;
+      for (u32 f : comp) {
+        if (!m_faces[f].alive) continue; // closed meanwhile by a neighbour's tetrahedron
+        const u32* v = m_faces[f].v;
+        if (v[0] == centre || v[1] == centre || v[2] == centre) continue;
+        u32 closes[3];
+        const u32 nf[3][3] = {{v[0], v[1], centre}, {v[1], v[2], centre}, {v[2], v[0], centre}};
+        for (int i = 0; i < 3; ++i) {
+          const u32 e = m_map.find(sorted3(nf[i][0], nf[i][1], nf[i][2]));
+          closes[i] = (e != none && !same_orientation(m_faces[e].v, nf[i])) ? e : none;
+        }
+        commit(f, centre, closes);
+        ++made;
+      }
+      ++m_st.star_fills;
+      m_st.tetrahedra_by_star_fill += made;
+      return true;
+    }
+    return false;
+  }
+
+  bool filler_fill(const std::vector<u32>& comp) {
+    if (!m_prm.cavity_filler) return false;
+    Cavity cav;
+    std::vector<u32> verts;
+    for (u32 f : comp)
+      for (int k = 0; k < 3; ++k) verts.push_back(m_faces[f].v[k]);
+    std::sort(verts.begin(), verts.end());
+    verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+    for (u32 v : verts) cav.points.push_back({pts[v].x(), pts[v].y(), pts[v].z()});
+    auto local = [&](u32 v) {
+      return static_cast<u32>(std::lower_bound(verts.begin(), verts.end(), v) - verts.begin());
+    };
+    for (u32 f : comp) cav.faces.push_back({local(m_faces[f].v[0]), local(m_faces[f].v[1]), local(m_faces[f].v[2])});
+    Cavity_fill fill;
+    if (!m_prm.cavity_filler(cav, fill)) return false;
+    // Verify: positive tetrahedra whose faces pair up, closing exactly the cavity (reversed).
+    std::vector<Point_3> lp;
+    for (const auto& p : cav.points) lp.emplace_back(p[0], p[1], p[2]);
+    for (const auto& p : fill.new_points) lp.emplace_back(p[0], p[1], p[2]);
+    std::vector<std::array<u32, 3>> outward;
+    for (const auto& f : cav.faces) outward.push_back({f[0], f[2], f[1]});
+    std::vector<Tet> lt(fill.tetrahedra.begin(), fill.tetrahedra.end());
+    if (!internal::verify_tiling(lp, lt, outward).empty()) return false;
+    // No other active front point inside the filled cavity.
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (const auto& p : lp)
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+    gather(lo, hi);
+    for (u32 q : m_near_points) {
+      if (std::binary_search(verts.begin(), verts.end(), q)) continue;
+      for (const Tet& t : lt) {
+        const Point_3& Q = pts[q];
+        if (CGAL::orientation(lp[t[0]], lp[t[1]], lp[t[2]], Q) != CGAL::NEGATIVE &&
+            CGAL::orientation(Q, lp[t[1]], lp[t[2]], lp[t[3]]) != CGAL::NEGATIVE &&
+            CGAL::orientation(lp[t[0]], Q, lp[t[2]], lp[t[3]]) != CGAL::NEGATIVE &&
+            CGAL::orientation(lp[t[0]], lp[t[1]], Q, lp[t[3]]) != CGAL::NEGATIVE)
+          return false;
+      }
+    }
+    std::vector<u32> global = verts;
+    for (const auto& p : fill.new_points) global.push_back(add_point(Point_3(p[0], p[1], p[2])));
+    for (u32 f : comp) remove_face(f);
+    for (const Tet& t : lt) add_tet(global[t[0]], global[t[1]], global[t[2]], global[t[3]]);
+    ++m_st.cavity_fills;
+    m_st.tetrahedra_by_cavity_filler += lt.size();
+    return true;
+  }
+
+  // Removes the tetrahedra around the vertices of face `fid` (`layers` rings); their faces return
+  // to the front at a relaxed level. Returns the number removed.
+  std::size_t retreat(u32 fid, int layers) {
+    std::vector<u32> verts(m_faces[fid].v, m_faces[fid].v + 3);
+    std::vector<u32> removed;
+    for (int layer = 0; layer < layers; ++layer) {
+      std::vector<u32> ring;
+      for (u32 v : verts)
+        for (u32 t = m_vhead[v]; t != none;) {
+          const Tet& T = tets[t];
+          int k = 0;
+          while (T[k] != v) ++k;
+          if (talive[t]) ring.push_back(t);
+          t = m_tnext[t][k];
+        }
+      std::sort(ring.begin(), ring.end());
+      ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+      std::vector<u32> next_verts;
+      for (u32 t : ring) {
+        if (!talive[t]) continue;
+        talive[t] = 0;
+        removed.push_back(t);
+        const Tet& T = tets[t];
+        const u32 of[4][3] = {{T[0], T[2], T[1]}, {T[0], T[1], T[3]}, {T[1], T[2], T[3]}, {T[0], T[3], T[2]}};
+        for (int i = 0; i < 4; ++i) {
+          const u32 e = m_map.find(sorted3(of[i][0], of[i][1], of[i][2]));
+          if (e != none && same_orientation(m_faces[e].v, of[i]))
+            remove_face(e); // the unmeshed region beyond merges with this tetrahedron
+          else
+            add_face(of[i][0], of[i][2], of[i][1], 2); // points into the emptied tetrahedron
+        }
+        for (int k = 0; k < 4; ++k) next_verts.push_back(T[k]);
+      }
+      verts.swap(next_verts);
+      std::sort(verts.begin(), verts.end());
+      verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+    }
+    m_st.tetrahedra_removed_by_retreat += removed.size();
+    return removed.size();
+  }
+
+  [[noreturn]] void stalled(u32 fid, const char* why) {
+    const Front_face& f = m_faces[fid];
+    const Point_3 g = CGAL::centroid(pts[f.v[0]], pts[f.v[1]], pts[f.v[2]]);
+    std::ostringstream s;
+    s << "advancing_front_mesh: the front stalled at (" << g.x() << ", " << g.y() << ", " << g.z()
+      << ") mm with " << m_front_size << " front faces after " << m_st.retreats << " retreats (" << why << ")";
+    throw Algorithm_failure(s.str());
+  }
+
+  void handle_stall(u32 fid) {
+    std::vector<u32> comp = component(fid);
+    if (comp.size() <= static_cast<std::size_t>(m_prm.star_fill_max_faces)) {
+      if (star_fill(comp)) return;
+      if (filler_fill(comp)) return;
+    }
+    if (m_st.retreats < m_retreats_allowed) {
+      const Front_face& f = m_faces[fid];
+      int layers = 1;
+      for (int k = 0; k < 3; ++k) layers = std::max(layers, 1 + static_cast<int>(m_pretreat[f.v[k]]));
+      const u32 v0 = f.v[0], v1 = f.v[1], v2 = f.v[2];
+      if (layers <= 4) {
+        const std::size_t removed = retreat(fid, layers);
+        ++m_st.retreats;
+        for (u32 v : {v0, v1, v2}) m_pretreat[v] = static_cast<std::uint8_t>(std::min(250, m_pretreat[v] + 1));
+        if (removed > 0) {
+          if (m_faces[fid].alive) {
+            m_faces[fid].level = 2;
+            m_heap.push({m_faces[fid].key, fid, m_faces[fid].gen});
+          }
+          return;
+        }
+      }
+    }
+    if (star_fill(comp)) return;
+    if (filler_fill(comp)) return;
+    stalled(fid, "every relaxation level, retreat, star fill and cavity filler refused");
+  }
+
+public:
+  void mesh_front() {
+    std::size_t steps = 0;
+    while (!m_heap.empty()) {
+      const Heap_entry e = m_heap.top();
+      m_heap.pop();
+      Front_face& f = m_faces[e.face];
+      if (!f.alive || f.gen != e.gen) continue;
+      if (++steps > 1000000 + 20 * (tets.size() + m_faces.size())) stalled(e.face, "step limit");
+      const int level = f.level;
+      if (try_face(e.face, level)) continue;
+      if (level < max_level) {
+        Front_face& f = m_faces[e.face]; // try_face may have grown m_faces
+        f.level = static_cast<std::uint8_t>(level + 1);
+        ++m_st.postponed_faces;
+        m_heap.push({f.key * static_cast<float>(std::pow(4.0, level + 1)), e.face, f.gen});
+        continue;
+      }
+      handle_stall(e.face);
+    }
+    if (m_front_size != 0) throw Algorithm_failure("advancing_front_mesh: internal error, front not empty");
+  }
+
+  void init(const std::vector<Point_3>& boundary_points, const std::vector<std::array<u32, 3>>& boundary,
+            double mean_edge) {
+    m_h0 = m_prm.size_mm > 0 ? m_prm.size_mm : mean_edge;
+    Kernel::Iso_cuboid_3 box = CGAL::bounding_box(boundary_points.begin(), boundary_points.end());
+    const double pad = 0.01 * std::sqrt(CGAL::squared_distance(box.min(), box.max())) + 1e-9;
+    const Point_3 lo(box.xmin() - pad, box.ymin() - pad, box.zmin() - pad);
+    const Point_3 hi(box.xmax() + pad, box.ymax() + pad, box.zmax() + pad);
+    const std::size_t max_cells = std::max<std::size_t>(4096, 4 * boundary_points.size());
+    const double cell = std::max(mean_edge, 1e-12);
+    m_point_grid.init(lo, hi, cell, 4 * max_cells);
+    m_face_grid.init(lo, hi, cell, 4 * max_cells);
+    for (const Point_3& p : boundary_points) add_point(p);
+    n_boundary_points = boundary_points.size();
+    // Front = boundary triangles reversed (normals into the domain).
+    for (const auto& f : boundary) add_face(f[0], f[2], f[1], 0);
+    m_retreats_allowed = m_prm.max_retreats > 0 ? static_cast<std::size_t>(m_prm.max_retreats)
+                                                : 50 + boundary.size() / 20;
+  }
+};
+
+} // namespace
+
+std::vector<double> dihedral_angles_deg(const volume::Volume_mesh& mesh) {
+  std::vector<double> out;
+  out.reserve(6 * mesh.tetrahedra.size());
+  for (const auto& t : mesh.tetrahedra) {
+    const auto& a = mesh.points[t[0]];
+    const auto& b = mesh.points[t[1]];
+    const auto& c = mesh.points[t[2]];
+    const auto& d = mesh.points[t[3]];
+    const auto angles = internal::dihedrals(Point_3(a[0], a[1], a[2]), Point_3(b[0], b[1], b[2]),
+                                            Point_3(c[0], c[1], c[2]), Point_3(d[0], d[1], d[2]));
+    out.insert(out.end(), angles.begin(), angles.end());
+  }
+  return out;
+}
+
+namespace {
+void check_parameters(const Aft_parameters& p) {
+  auto bad = [](const std::string& what) { throw Invalid_input("advancing_front_mesh: " + what); };
+  if (!(p.size_mm >= 0) || !std::isfinite(p.size_mm)) bad("size_mm must be >= 0 (0 = mean boundary edge length)");
+  if (!(p.min_size_rel > 0) || !(p.max_size_rel >= p.min_size_rel)) bad("need 0 < min_size_rel <= max_size_rel");
+  for (int l = 0; l < 4; ++l) {
+    if (!(p.min_quality[l] > 0 && p.min_quality[l] < 1)) bad("min_quality must be in (0, 1)");
+    if (!(p.search_radius_rel[l] > 0)) bad("search_radius_rel must be > 0");
+    if (!(p.margin_rel[l] >= 0 && p.margin_rel[l] < 1)) bad("margin_rel must be in [0, 1)");
+  }
+  if (!(p.new_point_factor > 0)) bad("new_point_factor must be > 0");
+  if (p.improve_passes < 0) bad("improve_passes must be >= 0");
+}
+} // namespace
+
+volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_parameters& parameters,
+                                         Aft_statistics* statistics, Logger& logger) {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  Stopwatch total;
+  check_parameters(parameters);
+  Aft_statistics local_stats;
+  Aft_statistics& st = statistics ? *statistics : local_stats;
+  st = Aft_statistics{};
+
+  if (surface.number_of_faces() < 4) throw Invalid_input("advancing_front_mesh: the surface has fewer than 4 faces");
+  if (!CGAL::is_triangle_mesh(surface)) throw Invalid_input("advancing_front_mesh: the surface is not a triangle mesh");
+  if (!CGAL::is_closed(surface)) throw Invalid_input("advancing_front_mesh: the surface is not closed (it has border edges)");
+  // Points and faces in index order (the boundary faces of the result keep the input order).
+  std::vector<Point_3> bpts;
+  std::vector<u32> vmap(surface.num_vertices(), none);
+  for (auto v : surface.vertices()) {
+    const Point_3& p = surface.point(v);
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z()))
+      throw Invalid_input("advancing_front_mesh: the surface has a non-finite point");
+    vmap[v.idx()] = static_cast<u32>(bpts.size());
+    bpts.push_back(p);
+  }
+  std::vector<std::array<u32, 3>> bfaces;
+  std::vector<int> blabels;
+  auto [labels, has_labels] = surface.property_map<Surface_mesh::Face_index, int>(face_label_property);
+  double edge_sum = 0;
+  std::size_t edge_count = 0;
+  for (auto f : surface.faces()) {
+    std::array<u32, 3> t{};
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(surface.halfedge(f), surface)) t[k++] = vmap[v.idx()];
+    if (CGAL::collinear(bpts[t[0]], bpts[t[1]], bpts[t[2]]))
+      throw Invalid_input("advancing_front_mesh: the surface has a degenerate (zero-area) face");
+    bfaces.push_back(t);
+    blabels.push_back(has_labels ? labels[f] : wall_label);
+  }
+  for (auto e : surface.edges()) {
+    edge_sum += std::sqrt(CGAL::squared_distance(surface.point(surface.source(surface.halfedge(e))),
+                                                 surface.point(surface.target(surface.halfedge(e)))));
+    ++edge_count;
+  }
+  const double mean_edge = edge_sum / static_cast<double>(edge_count);
+  // Enclosed volume (signed): must be positive (outward orientation).
+  double volume6 = 0;
+  for (const auto& t : bfaces)
+    volume6 += CGAL::determinant(bpts[t[0]] - CGAL::ORIGIN, bpts[t[1]] - CGAL::ORIGIN, bpts[t[2]] - CGAL::ORIGIN);
+  if (!(volume6 > 0))
+    throw Invalid_input("advancing_front_mesh: the surface encloses a non-positive volume (inward oriented?)");
+  if (parameters.check_input && PMP::does_self_intersect(surface))
+    throw Invalid_input("advancing_front_mesh: the surface self-intersects (exact test)");
+
+  logger.verbose("aft: " + std::to_string(bfaces.size()) + " boundary faces, mean edge " + std::to_string(mean_edge) + " mm");
+  Stopwatch phase;
+  Mesher mesher(parameters, st);
+  mesher.init(bpts, bfaces, mean_edge);
+  mesher.mesh_front();
+  st.seconds_front = phase.seconds();
+
+  // Compact: alive tetrahedra, used points (boundary points first, in input order).
+  std::vector<Tet> tets;
+  tets.reserve(mesher.tets.size());
+  for (std::size_t t = 0; t < mesher.tets.size(); ++t)
+    if (mesher.talive[t]) tets.push_back(mesher.tets[t]);
+  std::vector<std::uint8_t> movable;
+  {
+    std::vector<u32> remap(mesher.pts.size(), none);
+    for (u32 i = 0; i < mesher.n_boundary_points; ++i) remap[i] = i;
+    u32 next = static_cast<u32>(mesher.n_boundary_points);
+    std::vector<Point_3> used(mesher.pts.begin(), mesher.pts.begin() + mesher.n_boundary_points);
+    for (const Tet& t : tets)
+      for (u32 v : t)
+        if (remap[v] == none) {
+          remap[v] = next++;
+          used.push_back(mesher.pts[v]);
+        }
+    for (Tet& t : tets)
+      for (u32& v : t) v = remap[v];
+    mesher.pts.swap(used);
+    movable.assign(mesher.pts.size(), 1);
+    std::fill(movable.begin(), movable.begin() + mesher.n_boundary_points, 0);
+  }
+  std::string problem = internal::verify_tiling(mesher.pts, tets, bfaces);
+  if (!problem.empty()) throw Algorithm_failure("advancing_front_mesh: the front closed into an invalid mesh: " + problem);
+  {
+    double mn = 180;
+    for (const Tet& t : tets) {
+      double a, b;
+      internal::dihedral_min_max(mesher.pts[t[0]], mesher.pts[t[1]], mesher.pts[t[2]], mesher.pts[t[3]], a, b);
+      mn = std::min(mn, a);
+    }
+    st.min_dihedral_before_improve_deg = mn;
+  }
+
+  phase.restart();
+  if (parameters.improve_passes > 0) {
+    internal::improve_tetrahedra(mesher.pts, tets, movable, parameters, st);
+    problem = internal::verify_tiling(mesher.pts, tets, bfaces);
+    if (!problem.empty())
+      throw Algorithm_failure("advancing_front_mesh: quality improvement produced an invalid mesh: " + problem);
+  }
+  st.seconds_improve = phase.seconds();
+
+  volume::Volume_mesh out;
+  out.points.reserve(mesher.pts.size());
+  for (const Point_3& p : mesher.pts) out.points.push_back({p.x(), p.y(), p.z()});
+  out.tetrahedra = std::move(tets);
+  out.boundary_faces = std::move(bfaces);
+  out.boundary_labels = std::move(blabels);
+
+  st.tetrahedra = out.tetrahedra.size();
+  st.points = out.points.size();
+  st.interior_points = out.points.size() - mesher.n_boundary_points;
+  st.boundary_faces = out.boundary_faces.size();
+  double mn = 180, mx = 0;
+  for (const auto& t : out.tetrahedra) {
+    double a, b;
+    internal::dihedral_min_max(mesher.pts[t[0]], mesher.pts[t[1]], mesher.pts[t[2]], mesher.pts[t[3]], a, b);
+    mn = std::min(mn, a);
+    mx = std::max(mx, b);
+  }
+  st.min_dihedral_deg = mn;
+  st.max_dihedral_deg = mx;
+  st.seconds_total = total.seconds();
+  logger.verbose("aft: " + st.summary());
+  return out;
+}
+
+} // namespace cgal_vasc::aft

@@ -1,0 +1,194 @@
+// Exact conflict tests, quality measures and the tiling post-condition of the advancing-front mesher.
+#include <cgal_vasc/aft/internal/aft_internal.h>
+
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace cgal_vasc::aft::internal {
+
+namespace {
+constexpr double rad_to_deg = 57.29577951308232;
+
+inline Vector_3 outward_normal(const Point_3& p, const Point_3& q, const Point_3& r, const Point_3& opposite) {
+  Vector_3 n = CGAL::cross_product(q - p, r - p);
+  if (n * (opposite - p) > 0)
+    n = -n;
+  return n;
+}
+
+// Is x (coplanar with v, c, d) in the closed angular cone at v spanned by c and d?
+bool in_cone(const Point_3& v, const Point_3& c, const Point_3& d, const Point_3& x) {
+  const auto o1 = CGAL::coplanar_orientation(v, c, d, x);
+  const auto o2 = CGAL::coplanar_orientation(v, d, c, x);
+  if (o1 == CGAL::NEGATIVE || o2 == CGAL::NEGATIVE)
+    return false;
+  if (o1 == CGAL::COLLINEAR && CGAL::collinear_are_ordered_along_line(x, v, c))
+    return false;
+  if (o2 == CGAL::COLLINEAR && CGAL::collinear_are_ordered_along_line(x, v, d))
+    return false;
+  return true;
+}
+} // namespace
+
+double mean_ratio(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
+  const Vector_3 ab = b - a, ac = c - a, ad = d - a;
+  const double v6 = CGAL::determinant(ab, ac, ad); // 6 V
+  if (!(v6 > 0))
+    return v6 < 0 ? -1.0 : 0.0;
+  const double l2 = ab.squared_length() + ac.squared_length() + ad.squared_length() + (c - b).squared_length() +
+                    (d - b).squared_length() + (d - c).squared_length();
+  return 12.0 * std::cbrt(0.25 * v6 * v6) / l2; // (3V)^(2/3) = (v6/2)^(2/3)
+}
+
+std::array<double, 6> dihedrals(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
+  const Point_3* p[4] = {&a, &b, &c, &d};
+  Vector_3 n[4];
+  double len[4];
+  // Face opposite vertex k.
+  n[0] = outward_normal(b, c, d, a);
+  n[1] = outward_normal(a, c, d, b);
+  n[2] = outward_normal(a, b, d, c);
+  n[3] = outward_normal(a, b, c, d);
+  (void)p;
+  for (int k = 0; k < 4; ++k)
+    len[k] = std::sqrt(n[k].squared_length());
+  std::array<double, 6> out{};
+  int e = 0;
+  for (int k = 0; k < 4; ++k)
+    for (int l = k + 1; l < 4; ++l) {
+      const double denom = len[k] * len[l];
+      double cs = denom > 0 ? -(n[k] * n[l]) / denom : 1.0;
+      cs = std::max(-1.0, std::min(1.0, cs));
+      out[e++] = std::acos(cs) * rad_to_deg;
+    }
+  return out;
+}
+
+void dihedral_min_max(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d, double& min_deg,
+                      double& max_deg) {
+  const auto angles = dihedrals(a, b, c, d);
+  min_deg = *std::min_element(angles.begin(), angles.end());
+  max_deg = *std::max_element(angles.begin(), angles.end());
+}
+
+bool triangles_conflict(const std::vector<Point_3>& P, const u32* t1, const u32* t2) {
+  int shared = 0;
+  int s1[3] = {-1, -1, -1}; // s1[i] = index in t2 of t1[i], or -1
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (t1[i] == t2[j]) {
+        s1[i] = j;
+        ++shared;
+      }
+  if (shared == 0) {
+    const Kernel::Triangle_3 A(P[t1[0]], P[t1[1]], P[t1[2]]), B(P[t2[0]], P[t2[1]], P[t2[2]]);
+    return CGAL::do_intersect(A, B);
+  }
+  if (shared == 3)
+    return true;
+  if (shared == 2) {
+    int a = -1; // the non-shared vertex of t1
+    for (int i = 0; i < 3; ++i)
+      if (s1[i] < 0)
+        a = i;
+    const u32 u = t1[(a + 1) % 3], w = t1[(a + 2) % 3];
+    u32 b = 0;
+    for (int j = 0; j < 3; ++j)
+      if (t2[j] != u && t2[j] != w)
+        b = t2[j];
+    const Point_3 &pu = P[u], &pw = P[w], &pa = P[t1[a]], &pb = P[b];
+    if (CGAL::orientation(pu, pw, pa, pb) != CGAL::COPLANAR)
+      return false;
+    return CGAL::coplanar_orientation(pu, pw, pa, pb) == CGAL::POSITIVE;
+  }
+  // One shared vertex v: t1 = (v, a, b), t2 = (v, c, d).
+  int iv = 0;
+  for (int i = 0; i < 3; ++i)
+    if (s1[i] >= 0)
+      iv = i;
+  const int jv = s1[iv];
+  const Point_3& v = P[t1[iv]];
+  const Point_3& a = P[t1[(iv + 1) % 3]];
+  const Point_3& b = P[t1[(iv + 2) % 3]];
+  const Point_3& c = P[t2[(jv + 1) % 3]];
+  const Point_3& d = P[t2[(jv + 2) % 3]];
+  const Kernel::Triangle_3 T1(v, a, b), T2(v, c, d);
+  if (CGAL::do_intersect(Kernel::Segment_3(a, b), T2))
+    return true;
+  if (CGAL::do_intersect(Kernel::Segment_3(c, d), T1))
+    return true;
+  for (const Point_3* x : {&a, &b})
+    if (CGAL::orientation(v, c, d, *x) == CGAL::COPLANAR && in_cone(v, c, d, *x))
+      return true;
+  for (const Point_3* x : {&c, &d})
+    if (CGAL::orientation(v, a, b, *x) == CGAL::COPLANAR && in_cone(v, a, b, *x))
+      return true;
+  return false;
+}
+
+std::string verify_tiling(const std::vector<Point_3>& P, const std::vector<Tet>& tets,
+                          const std::vector<std::array<u32, 3>>& boundary) {
+  struct Entry {
+    std::array<u32, 3> key; // sorted
+    bool parity;            // orientation class of the oriented face
+    u32 source;             // tet index, or tets.size() + boundary index
+  };
+  auto make = [](u32 a, u32 b, u32 c, u32 source) {
+    // parity of the permutation sorting (a,b,c)
+    std::array<u32, 3> k{a, b, c};
+    bool parity = false;
+    if (k[0] > k[1]) std::swap(k[0], k[1]), parity = !parity;
+    if (k[1] > k[2]) std::swap(k[1], k[2]), parity = !parity;
+    if (k[0] > k[1]) std::swap(k[0], k[1]), parity = !parity;
+    return Entry{k, parity, source};
+  };
+  std::vector<Entry> entries;
+  entries.reserve(4 * tets.size() + boundary.size());
+  const u32 n = static_cast<u32>(P.size());
+  for (std::size_t t = 0; t < tets.size(); ++t) {
+    const Tet& T = tets[t];
+    for (int i = 0; i < 4; ++i)
+      if (T[i] >= n) {
+        std::ostringstream s;
+        s << "tetrahedron " << t << " has a point index out of range";
+        return s.str();
+      }
+    if (CGAL::orientation(P[T[0]], P[T[1]], P[T[2]], P[T[3]]) != CGAL::POSITIVE) {
+      std::ostringstream s;
+      s << "tetrahedron " << t << " is not positively oriented (exact), near " << P[T[0]];
+      return s.str();
+    }
+    const u32 src = static_cast<u32>(t);
+    entries.push_back(make(T[0], T[2], T[1], src));
+    entries.push_back(make(T[0], T[1], T[3], src));
+    entries.push_back(make(T[1], T[2], T[3], src));
+    entries.push_back(make(T[0], T[3], T[2], src));
+  }
+  // Boundary faces enter reversed: a boundary face must cancel exactly one tetrahedron face.
+  for (std::size_t f = 0; f < boundary.size(); ++f)
+    entries.push_back(make(boundary[f][0], boundary[f][2], boundary[f][1], static_cast<u32>(tets.size() + f)));
+  std::sort(entries.begin(), entries.end(), [](const Entry& x, const Entry& y) {
+    return x.key != y.key ? x.key < y.key : x.source < y.source;
+  });
+  for (std::size_t i = 0; i < entries.size();) {
+    std::size_t j = i + 1;
+    while (j < entries.size() && entries[j].key == entries[i].key)
+      ++j;
+    const bool ok = (j - i == 2) && entries[i].parity != entries[i + 1].parity &&
+                    !(entries[i].source >= tets.size() && entries[i + 1].source >= tets.size());
+    if (!ok) {
+      std::ostringstream s;
+      s << "face (" << entries[i].key[0] << "," << entries[i].key[1] << "," << entries[i].key[2] << ") near "
+        << P[entries[i].key[0]] << " is used " << (j - i) << " times"
+        << ((j - i == 2) ? " with the same orientation" : "") << " (tetrahedra + reversed boundary faces)";
+      return s.str();
+    }
+    i = j;
+  }
+  return {};
+}
+
+} // namespace cgal_vasc::aft::internal

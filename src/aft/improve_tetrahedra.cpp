@@ -1,0 +1,279 @@
+// Quality improvement of a tetrahedral mesh: edge removal (3-2, 4-4, 5-6), face swap (2-3) and
+// smoothing of interior points, each guarded by exact orientation tests. Boundary faces never change:
+// a swap replaces a set of tetrahedra by another with the same outer faces, and only interior
+// (movable) points move.
+#include <cgal_vasc/aft/internal/aft_internal.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace cgal_vasc::aft::internal {
+
+namespace {
+constexpr u32 none = 0xffffffffu;
+
+struct Csr {
+  std::vector<u32> start, items;
+  void build(std::size_t n_points, const std::vector<Tet>& tets) {
+    start.assign(n_points + 1, 0);
+    for (const Tet& t : tets)
+      for (u32 v : t) ++start[v + 1];
+    for (std::size_t i = 0; i < n_points; ++i) start[i + 1] += start[i];
+    items.resize(start[n_points]);
+    std::vector<u32> fill(start.begin(), start.end() - 1);
+    for (u32 t = 0; t < tets.size(); ++t)
+      for (u32 v : tets[t]) items[fill[v]++] = t;
+  }
+  const u32* begin(u32 v) const { return items.data() + start[v]; }
+  const u32* end(u32 v) const { return items.data() + start[v + 1]; }
+};
+
+class Improver {
+public:
+  Improver(std::vector<Point_3>& P, std::vector<Tet>& T, const std::vector<std::uint8_t>& movable,
+           const Aft_parameters& prm, Aft_statistics& st)
+      : m_P(P), m_T(T), m_movable(movable), m_prm(prm), m_st(st) {}
+
+  void run() {
+    for (int pass = 0; pass < m_prm.improve_passes; ++pass) {
+      const std::size_t swaps = swap_pass();
+      const std::size_t moves = smooth_pass();
+      if (swaps == 0 && moves == 0) break;
+    }
+  }
+
+private:
+  std::vector<Point_3>& m_P;
+  std::vector<Tet>& m_T;
+  const std::vector<std::uint8_t>& m_movable;
+  const Aft_parameters& m_prm;
+  Aft_statistics& m_st;
+  Csr m_csr;
+  std::vector<std::uint8_t> m_touched;
+  std::vector<double> m_q;
+
+  double quality(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) const {
+    double mn, mx;
+    dihedral_min_max(a, b, c, d, mn, mx);
+    return mn;
+  }
+  double quality(const Tet& t) const { return quality(m_P[t[0]], m_P[t[1]], m_P[t[2]], m_P[t[3]]); }
+  bool positive(const Tet& t) const {
+    return CGAL::orientation(m_P[t[0]], m_P[t[1]], m_P[t[2]], m_P[t[3]]) == CGAL::POSITIVE;
+  }
+
+  // Alive tetrahedra of the CSR containing all of `vs` (n of them).
+  void tets_with(const u32* vs, int n, std::vector<u32>& out) const {
+    out.clear();
+    for (const u32* it = m_csr.begin(vs[0]); it != m_csr.end(vs[0]); ++it) {
+      const Tet& t = m_T[*it];
+      bool all = true;
+      for (int k = 1; k < n && all; ++k) all = (t[0] == vs[k] || t[1] == vs[k] || t[2] == vs[k] || t[3] == vs[k]);
+      if (all) out.push_back(*it);
+    }
+  }
+
+  struct Op {
+    double gain = 0;
+    std::vector<u32> old_tets;
+    std::vector<Tet> new_tets;
+    int kind = 0; // 23, 32, 44, 56
+  };
+
+  void try_edge(u32 u, u32 v, Op& best) {
+    std::vector<u32> ring_tets;
+    const u32 e[2] = {u, v};
+    tets_with(e, 2, ring_tets);
+    const std::size_t k = ring_tets.size();
+    if (k < 3 || k > 5) return;
+    double old_min = 180;
+    u32 from[5], to[5];
+    for (std::size_t i = 0; i < k; ++i) {
+      const u32 t = ring_tets[i];
+      if (m_touched[t]) return;
+      old_min = std::min(old_min, m_q[t]);
+      const Tet& T = m_T[t];
+      u32 x = none, y = none;
+      for (u32 w : T)
+        if (w != u && w != v) (x == none ? x : y) = w;
+      // Orient so that (u, v, x, y) is an even permutation of T (positive).
+      int pos[4];
+      const u32 order[4] = {u, v, x, y};
+      for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b)
+          if (T[b] == order[a]) pos[a] = b;
+      int inversions = 0;
+      for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b)
+          if (pos[a] > pos[b]) ++inversions;
+      if (inversions % 2) std::swap(x, y);
+      from[i] = x;
+      to[i] = y;
+    }
+    // Chain the ring x -> y; it must be one closed cycle through all k tetrahedra (interior edge).
+    u32 ring[5];
+    ring[0] = from[0];
+    for (std::size_t i = 1; i <= k; ++i) {
+      const u32 cur = ring[i - 1];
+      std::size_t j = 0;
+      while (j < k && from[j] != cur) ++j;
+      if (j == k) return;
+      if (i == k) {
+        if (to[j] != ring[0]) return;
+      } else {
+        ring[i] = to[j];
+      }
+    }
+    for (std::size_t i = 0; i < k; ++i)
+      for (std::size_t j = i + 1; j < k; ++j)
+        if (ring[i] == ring[j]) return;
+    // Fans from each ring vertex; for each triangle (r_i, r_j, r_k) in ring order:
+    // (r_i, r_j, r_k, v) and (r_i, r_k, r_j, u) positive.
+    for (std::size_t apex = 0; apex < (k == 3 ? 1 : k); ++apex) {
+      std::vector<Tet> nt;
+      double new_min = 180;
+      bool ok = true;
+      for (std::size_t s = 1; s + 1 < k && ok; ++s) {
+        const u32 a = ring[apex], b = ring[(apex + s) % k], c = ring[(apex + s + 1) % k];
+        const Tet t1{a, b, c, v}, t2{a, c, b, u};
+        if (!positive(t1) || !positive(t2)) { ok = false; break; }
+        new_min = std::min({new_min, quality(t1), quality(t2)});
+        if (new_min <= old_min) ok = false;
+        nt.push_back(t1);
+        nt.push_back(t2);
+      }
+      if (!ok) continue;
+      const double gain = new_min - old_min;
+      if (gain > best.gain) {
+        best.gain = gain;
+        best.old_tets = ring_tets;
+        best.new_tets = nt;
+        best.kind = k == 3 ? 32 : (k == 4 ? 44 : 56);
+      }
+    }
+  }
+
+  void try_face(u32 t, int opposite, Op& best) {
+    static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
+    const Tet& T = m_T[t];
+    const u32 a = T[inward[opposite][0]], b = T[inward[opposite][1]], c = T[inward[opposite][2]];
+    const u32 d = T[opposite];
+    std::vector<u32> two;
+    const u32 f[3] = {a, b, c};
+    tets_with(f, 3, two);
+    if (two.size() != 2) return;
+    const u32 t2 = two[0] == t ? two[1] : two[0];
+    if (m_touched[t2]) return;
+    u32 e = none;
+    for (u32 w : m_T[t2])
+      if (w != a && w != b && w != c) e = w;
+    const double old_min = std::min(m_q[t], m_q[t2]);
+    const Tet n1{e, d, a, b}, n2{e, d, b, c}, n3{e, d, c, a};
+    if (!positive(n1) || !positive(n2) || !positive(n3)) return;
+    const double new_min = std::min({quality(n1), quality(n2), quality(n3)});
+    const double gain = new_min - old_min;
+    if (gain > best.gain) {
+      best.gain = gain;
+      best.old_tets = {t, t2};
+      best.new_tets = {n1, n2, n3};
+      best.kind = 23;
+    }
+  }
+
+  std::size_t swap_pass() {
+    m_csr.build(m_P.size(), m_T);
+    m_touched.assign(m_T.size(), 0);
+    m_q.resize(m_T.size());
+    std::vector<std::pair<double, u32>> order;
+    for (u32 t = 0; t < m_T.size(); ++t) {
+      m_q[t] = quality(m_T[t]);
+      if (m_q[t] < m_prm.improve_target_dihedral_deg) order.push_back({m_q[t], t});
+    }
+    std::sort(order.begin(), order.end());
+    std::size_t done = 0;
+    static constexpr int edges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+    for (const auto& [q, t] : order) {
+      if (m_touched[t]) continue;
+      Op best;
+      best.gain = 1e-9;
+      for (const auto& e : edges) try_edge(m_T[t][e[0]], m_T[t][e[1]], best);
+      for (int i = 0; i < 4; ++i) try_face(t, i, best);
+      if (best.kind == 0) continue;
+      for (u32 o : best.old_tets) m_touched[o] = 1;
+      for (const Tet& n : best.new_tets) {
+        m_T.push_back(n);
+        m_touched.push_back(1);
+        m_q.push_back(0);
+      }
+      switch (best.kind) {
+      case 23: ++m_st.swaps_2_3; break;
+      case 32: ++m_st.swaps_3_2; break;
+      case 44: ++m_st.swaps_4_4; break;
+      default: ++m_st.swaps_5_6; break;
+      }
+      ++done;
+    }
+    // Compact: drop the replaced tetrahedra (old ones), keep the new ones.
+    std::size_t w = 0;
+    const std::size_t first_new = m_csr.items.size() / 4;
+    for (std::size_t t = 0; t < m_T.size(); ++t) {
+      const bool replaced = t < first_new && m_touched[t];
+      if (!replaced) m_T[w++] = m_T[t];
+    }
+    m_T.resize(w);
+    return done;
+  }
+
+  std::size_t smooth_pass() {
+    m_csr.build(m_P.size(), m_T);
+    std::size_t moves = 0;
+    std::vector<u32> nbrs;
+    for (u32 v = 0; v < m_P.size(); ++v) {
+      if (!m_movable[v] || m_csr.begin(v) == m_csr.end(v)) continue;
+      nbrs.clear();
+      double old_min = 180;
+      for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) {
+        const Tet& t = m_T[*it];
+        old_min = std::min(old_min, quality(t));
+        for (u32 w : t)
+          if (w != v) nbrs.push_back(w);
+      }
+      if (old_min >= m_prm.improve_target_dihedral_deg + 10) continue;
+      std::sort(nbrs.begin(), nbrs.end());
+      nbrs.erase(std::unique(nbrs.begin(), nbrs.end()), nbrs.end());
+      double c[3] = {0, 0, 0};
+      for (u32 w : nbrs)
+        for (int k = 0; k < 3; ++k) c[k] += m_P[w][k];
+      const Point_3 target(c[0] / nbrs.size(), c[1] / nbrs.size(), c[2] / nbrs.size());
+      const Point_3 old = m_P[v];
+      bool moved = false;
+      for (double step : {1.0, 0.5, 0.25}) {
+        const Point_3 trial = old + step * (target - old);
+        m_P[v] = trial;
+        double new_min = 180;
+        bool ok = true;
+        for (const u32* it = m_csr.begin(v); it != m_csr.end(v) && ok; ++it) {
+          const Tet& t = m_T[*it];
+          if (!positive(t)) ok = false;
+          else new_min = std::min(new_min, quality(t));
+        }
+        if (ok && new_min > old_min + 1e-9) {
+          moved = true;
+          break;
+        }
+      }
+      if (!moved) m_P[v] = old;
+      else ++moves;
+    }
+    m_st.smoothing_moves += moves;
+    return moves;
+  }
+};
+} // namespace
+
+void improve_tetrahedra(std::vector<Point_3>& points, std::vector<Tet>& tets, const std::vector<std::uint8_t>& movable,
+                        const Aft_parameters& parameters, Aft_statistics& statistics) {
+  Improver(points, tets, movable, parameters, statistics).run();
+}
+
+} // namespace cgal_vasc::aft::internal
