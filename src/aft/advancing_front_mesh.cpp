@@ -8,6 +8,7 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -56,6 +57,7 @@ using internal::u32;
 using u64 = std::uint64_t;
 constexpr u32 none = 0xffffffffu;
 constexpr int max_level = 3;
+constexpr double grid_cell_rel = 2.0; // grid cell / mean boundary edge (measured: fewer nodes scanned)
 
 inline std::array<u32, 3> sorted3(u32 a, u32 b, u32 c) {
   if (a > b) std::swap(a, b);
@@ -246,6 +248,44 @@ struct Candidate {
   Point_3 position;
 };
 
+// Sign of orientation(a, b, c, d) when a double evaluation certifies it (Shewchuk's orient3d
+// error bound), 0 when uncertain (then only the exact predicates decide).
+inline int fast_orientation(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
+  const double adx = a.x() - d.x(), ady = a.y() - d.y(), adz = a.z() - d.z();
+  const double bdx = b.x() - d.x(), bdy = b.y() - d.y(), bdz = b.z() - d.z();
+  const double cdx = c.x() - d.x(), cdy = c.y() - d.y(), cdz = c.z() - d.z();
+  const double bc = bdx * cdy - bdy * cdx, ca = cdx * ady - cdy * adx, ab = adx * bdy - ady * bdx;
+  const double det = adz * bc + bdz * ca + cdz * ab;
+  const double permanent = (std::abs(bdx * cdy) + std::abs(bdy * cdx)) * std::abs(adz) +
+                           (std::abs(cdx * ady) + std::abs(cdy * adx)) * std::abs(bdz) +
+                           (std::abs(adx * bdy) + std::abs(ady * bdx)) * std::abs(cdz);
+  const double bound = 7.7715611723761027e-16 * permanent; // (7 + 56 eps) eps
+  // orient3d(a,b,c,d) of Shewchuk is positive when d is below abc: the opposite of CGAL's sign.
+  if (det > bound) return -1;
+  if (det < -bound) return 1;
+  return 0;
+}
+
+// Cheap certificate that triangles t1 and t2 (index triples) cannot conflict: the vertices of one
+// that are not shared with the other lie strictly on one side of the other's plane (certified).
+inline bool certainly_separated(const std::vector<Point_3>& P, const u32* t1, const u32* t2) {
+  for (int pass = 0; pass < 2; ++pass) {
+    const u32* x = pass == 0 ? t1 : t2;
+    const u32* y = pass == 0 ? t2 : t1;
+    int side = 0;
+    bool ok = true;
+    for (int i = 0; i < 3 && ok; ++i) {
+      const u32 v = y[i];
+      if (v == x[0] || v == x[1] || v == x[2]) continue;
+      const int o = fast_orientation(P[x[0]], P[x[1]], P[x[2]], P[v]);
+      if (o == 0 || (side != 0 && o != side)) ok = false;
+      side = o;
+    }
+    if (ok && side != 0) return true;
+  }
+  return false;
+}
+
 double point_triangle_distance2(const Point_3& p, const Point_3& a, const Point_3& b, const Point_3& c) {
   // Ericson, Real-Time Collision Detection, 5.1.5.
   const Vector_3 ab = b - a, ac = c - a, ap = p - a;
@@ -296,6 +336,7 @@ private:
   std::vector<u32> m_vhead;   // first tet of each point (linked through m_tnext)
   std::vector<std::array<u32, 4>> m_tnext;
   std::vector<std::uint8_t> m_pretreat;
+  std::vector<std::uint8_t> m_in_grid; // point linked in the point grid
 
   std::vector<Front_face> m_faces;
   std::vector<u32> m_free_faces;
@@ -335,9 +376,15 @@ private:
     m_pfront.push_back(0);
     m_vhead.push_back(none);
     m_pretreat.push_back(0);
-    const double c[3] = {p.x(), p.y(), p.z()};
-    m_point_grid.insert_box(c, c, id, 0);
+    m_in_grid.push_back(0);
+    link_point(id);
     return id;
+  }
+  void link_point(u32 id) {
+    if (m_in_grid[id]) return;
+    m_in_grid[id] = 1;
+    const double c[3] = {pts[id].x(), pts[id].y(), pts[id].z()};
+    m_point_grid.insert_box(c, c, id, 0);
   }
 
   u32 add_face(u32 a, u32 b, u32 c, int level) {
@@ -358,6 +405,7 @@ private:
     f.key = face_key(f.v);
     m_map.insert(sorted3(a, b, c), id);
     ++m_pfront[a]; ++m_pfront[b]; ++m_pfront[c];
+    link_point(a); link_point(b); link_point(c);
     ++m_front_size;
     double lo[3], hi[3];
     for (int k = 0; k < 3; ++k) {
@@ -426,7 +474,11 @@ private:
     });
     if (m_point_stamp.size() < pts.size()) m_point_stamp.resize(pts.size() + 1024, 0);
     m_point_grid.for_each_in_box(lo, hi, [&](u32 id, u32) {
-      if (m_pfront[id] > 0 && m_point_stamp[id] != m_stamp) {
+      if (m_pfront[id] == 0) { // interior now: unlink (add_face puts it back if it returns to the front)
+        m_in_grid[id] = 0;
+        return false;
+      }
+      if (m_point_stamp[id] != m_stamp) {
         m_point_stamp[id] = m_stamp;
         m_near_points.push_back(id);
       }
@@ -468,7 +520,7 @@ private:
       if (!overlap) continue;
       if (is_new && point_triangle_distance2(P, x, y, z) < margin2) return Candidate_refusal::too_close;
       for (int i = 0; i < 3; ++i)
-        if (closes[i] == none && internal::triangles_conflict(pts, nf[i], F.v))
+        if (closes[i] == none && !certainly_separated(pts, nf[i], F.v) && internal::triangles_conflict(pts, nf[i], F.v))
           return Candidate_refusal::face_intersection;
     }
     // Front points: not inside the closed tetrahedron; margins.
@@ -480,7 +532,9 @@ private:
       if (Q.x() < lo[0] || Q.x() > hi[0] || Q.y() < lo[1] || Q.y() > hi[1] || Q.z() < lo[2] || Q.z() > hi[2])
         continue;
       if (is_new && CGAL::squared_distance(Q, P) < margin2) return Candidate_refusal::too_close;
-      if (CGAL::orientation(A, B, C, Q) != CGAL::NEGATIVE && CGAL::orientation(Q, B, C, P) != CGAL::NEGATIVE &&
+      const bool outside = fast_orientation(A, B, C, Q) < 0 || fast_orientation(Q, B, C, P) < 0 ||
+                           fast_orientation(A, Q, C, P) < 0 || fast_orientation(A, B, Q, P) < 0;
+      if (!outside && CGAL::orientation(A, B, C, Q) != CGAL::NEGATIVE && CGAL::orientation(Q, B, C, P) != CGAL::NEGATIVE &&
           CGAL::orientation(A, Q, C, P) != CGAL::NEGATIVE && CGAL::orientation(A, B, Q, P) != CGAL::NEGATIVE)
         return Candidate_refusal::point_inside;
       for (int i = 0; i < 3; ++i)
@@ -607,16 +661,61 @@ private:
       if (!std::binary_search(verts.begin(), verts.end(), q)) others.push_back(q);
     // Candidate centres: the centroid first (a new point), then the cavity's own vertices.
     std::vector<std::pair<u32, Point_3>> centres;
-    centres.push_back({none, CGAL::ORIGIN + sum / static_cast<double>(verts.size())});
+    const Point_3 centroid = CGAL::ORIGIN + sum / static_cast<double>(verts.size());
+    centres.push_back({none, centroid});
+    // A point of the cavity's kernel (the intersection of the faces' inner half-spaces) by cyclic
+    // relaxation (Agmon-Motzkin): project onto the most violated half-space, shifted by a margin.
+    {
+      std::vector<Vector_3> normals;
+      std::vector<double> offsets;
+      double size = 0;
+      for (u32 f : comp) {
+        const u32* v = m_faces[f].v;
+        Vector_3 n = CGAL::cross_product(pts[v[1]] - pts[v[0]], pts[v[2]] - pts[v[0]]);
+        const double l = std::sqrt(n.squared_length());
+        if (!(l > 0)) continue;
+        n = n / l;
+        normals.push_back(n);
+        offsets.push_back(n * (pts[v[0]] - CGAL::ORIGIN));
+        size += std::sqrt(l);
+      }
+      size /= std::max<std::size_t>(1, normals.size());
+      for (double margin_rel : {0.05, 0.01, 1e-3, 1e-5}) {
+        const double margin = margin_rel * size;
+        Point_3 x = centroid;
+        bool feasible = false;
+        for (int it = 0; it < 1000; ++it) {
+          std::size_t worst = normals.size();
+          double worst_d = margin;
+          for (std::size_t i = 0; i < normals.size(); ++i) {
+            const double d = normals[i] * (x - CGAL::ORIGIN) - offsets[i];
+            if (d < worst_d) worst_d = d, worst = i;
+          }
+          if (worst == normals.size()) { feasible = true; break; }
+          x = x + (1.5 * (margin - worst_d)) * normals[worst];
+        }
+        if (feasible) {
+          centres.push_back({none, x});
+          break;
+        }
+      }
+    }
     for (u32 v : verts) centres.push_back({v, pts[v]});
-    for (const auto& [cv, cp] : centres) {
+    // Every valid centre is scored by the worst mean ratio of its tetrahedra; the best one is used.
+    double best_q = -1;
+    std::size_t best = centres.size();
+    for (std::size_t ci = 0; ci < centres.size(); ++ci) {
+      const u32 cv = centres[ci].first;
+      const Point_3 cp = centres[ci].second;
       bool ok = true;
+      double worst = 1;
       for (u32 f : comp) {
         const u32* v = m_faces[f].v;
         if (v[0] == cv || v[1] == cv || v[2] == cv) continue;
         if (CGAL::orientation(pts[v[0]], pts[v[1]], pts[v[2]], cp) != CGAL::POSITIVE) { ok = false; break; }
+        worst = std::min(worst, internal::mean_ratio(pts[v[0]], pts[v[1]], pts[v[2]], cp));
       }
-      if (!ok) continue;
+      if (!ok || worst <= best_q) continue;
       for (u32 q : others) {
         for (u32 f : comp) {
           const u32* v = m_faces[f].v;
@@ -631,6 +730,12 @@ private:
         if (!ok) break;
       }
       if (!ok) continue;
+      best_q = worst;
+      best = ci;
+    }
+    if (best < centres.size()) {
+      const u32 cv = centres[best].first;
+      const Point_3 cp = centres[best].second;
       const u32 centre = cv == none ? add_point(cp) : cv;
       std::size_t made = 0;
       for (u32 f : comp) {
@@ -738,6 +843,13 @@ private:
       std::sort(verts.begin(), verts.end());
       verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
     }
+    // Escalate the region once per retreat: a region that stalls again retreats one layer deeper.
+    std::vector<u32> region;
+    for (u32 t : removed)
+      for (u32 v : tets[t]) region.push_back(v);
+    std::sort(region.begin(), region.end());
+    region.erase(std::unique(region.begin(), region.end()), region.end());
+    for (u32 v : region) m_pretreat[v] = static_cast<std::uint8_t>(std::min(250, m_pretreat[v] + 1));
     m_st.tetrahedra_removed_by_retreat += removed.size();
     return removed.size();
   }
@@ -748,6 +860,11 @@ private:
     std::ostringstream s;
     s << "advancing_front_mesh: the front stalled at (" << g.x() << ", " << g.y() << ", " << g.z()
       << ") mm with " << m_front_size << " front faces after " << m_st.retreats << " retreats (" << why << ")";
+    if (std::getenv("CGAL_VASC_AFT_DEBUG") && m_front_size <= 16) {
+      s.precision(17);
+      for (const Front_face& ff : m_faces)
+        if (ff.alive) s << "\n  face " << ff.v[0] << " " << ff.v[1] << " " << ff.v[2] << ": " << pts[ff.v[0]] << " | " << pts[ff.v[1]] << " | " << pts[ff.v[2]];
+    }
     throw Algorithm_failure(s.str());
   }
 
@@ -762,10 +879,11 @@ private:
       int layers = 1;
       for (int k = 0; k < 3; ++k) layers = std::max(layers, 1 + static_cast<int>(m_pretreat[f.v[k]]));
       const u32 v0 = f.v[0], v1 = f.v[1], v2 = f.v[2];
-      if (layers <= 4) {
+      if (layers <= 6) {
         const std::size_t removed = retreat(fid, layers);
         ++m_st.retreats;
-        for (u32 v : {v0, v1, v2}) m_pretreat[v] = static_cast<std::uint8_t>(std::min(250, m_pretreat[v] + 1));
+        if (removed == 0) // nothing to remove here: escalate this spot anyway
+          for (u32 v : {v0, v1, v2}) m_pretreat[v] = static_cast<std::uint8_t>(std::min(250, m_pretreat[v] + 1));
         if (removed > 0) {
           if (m_faces[fid].alive) {
             m_faces[fid].level = 2;
@@ -775,8 +893,8 @@ private:
         }
       }
     }
-    if (star_fill(comp)) return;
     if (filler_fill(comp)) return;
+    if (star_fill(comp)) return;
     stalled(fid, "every relaxation level, retreat, star fill and cavity filler refused");
   }
 
@@ -811,7 +929,7 @@ public:
     const Point_3 lo(box.xmin() - pad, box.ymin() - pad, box.zmin() - pad);
     const Point_3 hi(box.xmax() + pad, box.ymax() + pad, box.zmax() + pad);
     const std::size_t max_cells = std::max<std::size_t>(4096, 4 * boundary_points.size());
-    const double cell = std::max(mean_edge, 1e-12);
+    const double cell = std::max(grid_cell_rel * mean_edge, 1e-12);
     m_point_grid.init(lo, hi, cell, 4 * max_cells);
     m_face_grid.init(lo, hi, cell, 4 * max_cells);
     for (const Point_3& p : boundary_points) add_point(p);
@@ -819,7 +937,7 @@ public:
     // Front = boundary triangles reversed (normals into the domain).
     for (const auto& f : boundary) add_face(f[0], f[2], f[1], 0);
     m_retreats_allowed = m_prm.max_retreats > 0 ? static_cast<std::size_t>(m_prm.max_retreats)
-                                                : 50 + boundary.size() / 20;
+                                                : 100 + boundary.size() / 4;
   }
 };
 
@@ -897,6 +1015,22 @@ volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_
     ++edge_count;
   }
   const double mean_edge = edge_sum / static_cast<double>(edge_count);
+  {
+    // Combinatorial closedness on our own face list: every directed edge matched by its reverse once.
+    std::vector<std::pair<std::uint64_t, int>> edges;
+    edges.reserve(3 * bfaces.size());
+    for (const auto& t : bfaces)
+      for (int k = 0; k < 3; ++k) {
+        const u32 a = t[k], b = t[(k + 1) % 3];
+        edges.push_back({(static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b), a < b ? 1 : -1});
+      }
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t i = 0; i < edges.size(); i += 2)
+      if (i + 1 >= edges.size() || edges[i].first != edges[i + 1].first || edges[i].second + edges[i + 1].second != 0 ||
+          (i + 2 < edges.size() && edges[i + 2].first == edges[i].first))
+        throw Invalid_input("advancing_front_mesh: the surface is not a closed, consistently oriented 2-manifold "
+                            "(an edge is not shared by exactly two faces traversing it in opposite directions)");
+  }
   // Enclosed volume (signed): must be positive (outward orientation).
   double volume6 = 0;
   for (const auto& t : bfaces)

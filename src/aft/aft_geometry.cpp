@@ -12,13 +12,6 @@ namespace cgal_vasc::aft::internal {
 namespace {
 constexpr double rad_to_deg = 57.29577951308232;
 
-inline Vector_3 outward_normal(const Point_3& p, const Point_3& q, const Point_3& r, const Point_3& opposite) {
-  Vector_3 n = CGAL::cross_product(q - p, r - p);
-  if (n * (opposite - p) > 0)
-    n = -n;
-  return n;
-}
-
 // Is x (coplanar with v, c, d) in the closed angular cone at v spanned by c and d?
 bool in_cone(const Point_3& v, const Point_3& c, const Point_3& d, const Point_3& x) {
   const auto o1 = CGAL::coplanar_orientation(v, c, d, x);
@@ -44,15 +37,15 @@ double mean_ratio(const Point_3& a, const Point_3& b, const Point_3& c, const Po
 }
 
 std::array<double, 6> dihedrals(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
-  const Point_3* p[4] = {&a, &b, &c, &d};
+  // Outward normals of the faces opposite each vertex, from the vertex order alone (no sign test,
+  // which is meaningless for a nearly flat tetrahedron): for a positive (a,b,c,d) the outward faces
+  // are (b,c,d), (a,d,c), (a,b,d), (a,c,b).
   Vector_3 n[4];
   double len[4];
-  // Face opposite vertex k.
-  n[0] = outward_normal(b, c, d, a);
-  n[1] = outward_normal(a, c, d, b);
-  n[2] = outward_normal(a, b, d, c);
-  n[3] = outward_normal(a, b, c, d);
-  (void)p;
+  n[0] = CGAL::cross_product(c - b, d - b);
+  n[1] = CGAL::cross_product(d - a, c - a);
+  n[2] = CGAL::cross_product(b - a, d - a);
+  n[3] = CGAL::cross_product(c - a, b - a);
   for (int k = 0; k < 4; ++k)
     len[k] = std::sqrt(n[k].squared_length());
   std::array<double, 6> out{};

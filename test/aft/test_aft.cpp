@@ -5,10 +5,14 @@
 #include <cgal_vasc/aft/internal/aft_internal.h>
 #include <cgal_vasc/aft/test_surfaces.h>
 #include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/volume/check_volume_mesh.h>
 
 #include <CGAL/Polygon_mesh_processing/measure.h>
 
 #include <cmath>
+#include <CGAL/boost/graph/Euler_operations.h>
+#include <cstring>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <map>
 
 using namespace cgal_vasc;
@@ -53,10 +57,6 @@ void require_valid(const Surface_mesh& surface, const volume::Volume_mesh& vm) {
     for (auto v : CGAL::vertices_around_face(surface.halfedge(f), surface)) t[k++] = index[v];
     REQUIRE(vm.boundary_faces[i] == t);
     REQUIRE(vm.boundary_labels[i] == labels[f]);
-    for (int j = 0; j < 3; ++j) {
-      const Point_3& p = surface.point(*std::next(surface.vertices().begin(), 0) /*unused*/);
-      (void)p;
-    }
     ++i;
   }
   for (auto v : surface.vertices()) {
@@ -65,6 +65,12 @@ void require_valid(const Surface_mesh& surface, const volume::Volume_mesh& vm) {
   }
   const double V = enclosed_volume(surface);
   REQUIRE(std::abs(tet_volume_sum(vm) - V) <= 1e-9 * std::abs(V));
+  // The volume engineer's validator is the judge.
+  volume::Check_volume_parameters cp;
+  cp.conformity = volume::Conformity_requirement::identical;
+  const auto report = volume::check_volume_mesh(vm, surface, cp);
+  INFO(volume::to_text(report));
+  REQUIRE(report.passed());
 }
 
 } // namespace
@@ -88,4 +94,107 @@ TEST_CASE("aft: capped cylinder keeps wall and cap labels", "[aft]") {
   std::map<int, int> count;
   for (int l : vm.boundary_labels) ++count[l];
   CHECK(count.size() == 3);
+}
+
+TEST_CASE("aft: the same input and options give the same mesh bit for bit", "[aft]") {
+  const Surface_mesh s = make_random_surface(Random_surface_kind::blob, 7, 1);
+  const auto a = advancing_front_mesh(s);
+  const auto b = advancing_front_mesh(s);
+  REQUIRE(a.points.size() == b.points.size());
+  REQUIRE(a.tetrahedra == b.tetrahedra);
+  REQUIRE(std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(a.points[0])) == 0);
+}
+
+TEST_CASE("aft: a size function smaller than the boundary edges refines the interior", "[aft]") {
+  const Surface_mesh s = make_icosphere(5.0, 2);
+  Aft_parameters coarse, graded;
+  graded.size_field = [](const Point_3& p) { return 0.6 + 0.1 * std::sqrt(p.x() * p.x() + p.y() * p.y() + p.z() * p.z()); };
+  const auto a = advancing_front_mesh(s, coarse);
+  const auto b = advancing_front_mesh(s, graded);
+  require_valid(s, a);
+  require_valid(s, b);
+  CHECK(b.tetrahedra.size() > a.tetrahedra.size());
+}
+
+TEST_CASE("aft: results are valid at scales 1e-3 and 1e3", "[aft]") {
+  for (double r : {1e-3, 1e3}) {
+    const Surface_mesh s = make_capped_cylinder(r, 4 * r, 16);
+    require_valid(s, advancing_front_mesh(s));
+  }
+}
+
+TEST_CASE("aft: bad input throws typed exceptions", "[aft][bad-input]") {
+  Surface_mesh open = make_icosphere(1.0, 1);
+  CGAL::Euler::remove_face(open.halfedge(*open.faces().begin()), open);
+  open.collect_garbage();
+  CHECK_THROWS_AS(advancing_front_mesh(open), Invalid_input);
+  Surface_mesh inward = make_icosphere(1.0, 1);
+  CGAL::Polygon_mesh_processing::reverse_face_orientations(inward);
+  CHECK_THROWS_AS(advancing_front_mesh(inward), Invalid_input);
+  Surface_mesh two = make_icosphere(1.0, 2);
+  append_surface(two, make_icosphere(1.0, 2, Point_3(0.5, 0, 0))); // overlapping spheres
+  CHECK_THROWS_AS(advancing_front_mesh(two), Invalid_input);
+  Aft_parameters bad;
+  bad.size_mm = -1;
+  CHECK_THROWS_AS(advancing_front_mesh(make_icosphere(1.0, 1), bad), Invalid_input);
+  Aft_parameters nan_field;
+  nan_field.size_field = [](const Point_3&) { return std::nan(""); };
+  CHECK_THROWS_AS(advancing_front_mesh(make_icosphere(1.0, 1), nan_field), Invalid_input);
+}
+
+TEST_CASE("aft: the star fill and the cavity-filler hook are exercised and verified", "[aft]") {
+  // A tiny closed surface (an octahedron) is one star-shaped cavity.
+  std::vector<Point_3> p = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  Surface_mesh s;
+  std::vector<Surface_mesh::Vertex_index> v;
+  for (const auto& q : p) v.push_back(s.add_vertex(q));
+  const int f[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  for (const auto& t : f) s.add_face(v[t[0]], v[t[1]], v[t[2]]);
+  face_labels(s);
+  Aft_statistics st;
+  require_valid(s, advancing_front_mesh(s, {}, &st));
+  // A filler returning garbage is refused by the exact verification (never trusted).
+  Aft_parameters prm;
+  prm.min_quality = {0.999, 0.999, 0.999, 0.999}; // nothing passes: force the stall strategies
+  prm.star_fill_max_faces = 0;
+  prm.max_retreats = 1;
+  int calls = 0;
+  prm.cavity_filler = [&](const Cavity&, Cavity_fill& fill) {
+    ++calls;
+    fill.tetrahedra = {{0, 1, 2, 3}};
+    return true;
+  };
+  Aft_statistics st2;
+  const auto vm = advancing_front_mesh(s, prm, &st2); // the star fill of the last resort saves it
+  require_valid(s, vm);
+  CHECK(calls > 0);
+  CHECK(st2.cavity_fills == 0);
+  CHECK(st2.star_fills > 0);
+}
+
+TEST_CASE("aft: randomised robustness run: 200 small random closed surfaces", "[aft][random]") {
+  int n = 0;
+  std::map<std::string, int> per_kind;
+  for (std::uint32_t seed = 0; seed < 50; ++seed)
+    for (int k = 0; k < static_cast<int>(Random_surface_kind::count); ++k) {
+      const auto kind = static_cast<Random_surface_kind>(k);
+      const Surface_mesh s = make_random_surface(kind, seed);
+      INFO(to_string(kind) << " seed " << seed << ", " << s.number_of_faces() << " faces");
+      Aft_statistics st;
+      const auto vm = advancing_front_mesh(s, {}, &st);
+      require_valid(s, vm);
+      ++n;
+      ++per_kind[to_string(kind)];
+    }
+  CHECK(n == 200);
+}
+
+TEST_CASE("aft: larger random closed surfaces (hidden)", "[.aft-large]") {
+  for (std::uint32_t seed = 100; seed < 140; ++seed)
+    for (int k = 0; k < static_cast<int>(Random_surface_kind::count); ++k) {
+      const auto kind = static_cast<Random_surface_kind>(k);
+      const Surface_mesh s = make_random_surface(kind, seed, 2);
+      INFO(to_string(kind) << " seed " << seed << ", " << s.number_of_faces() << " faces");
+      require_valid(s, advancing_front_mesh(s));
+    }
 }

@@ -83,7 +83,7 @@ struct Aft_parameters {
   std::array<double, 4> margin_rel = {0.35, 0.22, 0.12, 0.04};
   /// Score factor of a new point against an existing one (< 1 prefers existing points).
   double new_point_factor = 0.8;
-  /// Retreats allowed in total (0 = automatic: 50 + front faces / 20).
+  /// Retreats allowed in total (0 = automatic: 100 + boundary faces / 4).
   int max_retreats = 0;
   /// Cavities up to this many faces are tried as a star fill before retreating.
   int star_fill_max_faces = 64;
