@@ -1040,6 +1040,7 @@ volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_
   if (parameters.check_input && PMP::does_self_intersect(surface))
     throw Invalid_input("advancing_front_mesh: the surface self-intersects (exact test)");
 
+  st.mean_boundary_edge_mm = mean_edge;
   logger.verbose("aft: " + std::to_string(bfaces.size()) + " boundary faces, mean edge " + std::to_string(mean_edge) + " mm");
   Stopwatch phase;
   Mesher mesher(parameters, st);

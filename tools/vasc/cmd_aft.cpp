@@ -7,6 +7,9 @@
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/volume/check_volume_mesh.h>
 #include <cgal_vasc/volume/volume_quality.h>
+#if defined(CGAL_VASC_HAVE_TETGEN)
+#include <cgal_vasc/volume/tetgen_mesher.h>
+#endif
 
 #include <cstdio>
 #include <iostream>
@@ -43,18 +46,50 @@ void run_bench(const Bench_options& o) {
   cp.conformity = volume::Conformity_requirement::identical;
   const auto check = volume::check_volume_mesh(vm, surface, cp);
   const auto q = volume::volume_quality(vm);
-  std::printf("surface %s level %d: %zu boundary faces, cores %u\n", o.surface.c_str(), o.level,
-              surface.number_of_faces(), std::thread::hardware_concurrency());
-  std::printf("%-6s %10s %10s %12s %9s %9s %8s %10s %7s\n", "mesher", "tets", "seconds", "tets/s", "min_dih",
+  std::printf("surface %s level %d: %zu boundary faces, size %.4g mm, cores %u\n", o.surface.c_str(), o.level,
+              static_cast<std::size_t>(surface.number_of_faces()), st.mean_boundary_edge_mm,
+              std::thread::hardware_concurrency());
+  std::printf("%-22s %9s %9s %10s %8s %8s %8s %10s %6s\n", "mesher", "tets", "seconds", "tets/s", "min_dih",
               "max_dih", "slivers", "wall_sliv", "check");
-  std::printf("%-6s %10zu %10.3f %12.0f %9.2f %9.2f %8zu %10zu %7s\n", "aft", vm.tetrahedra.size(), st.seconds_total,
-              vm.tetrahedra.size() / st.seconds_total, q.min_dihedral, q.max_dihedral, q.slivers,
-              q.slivers_with_wall_vertex, check.passed() ? "pass" : "FAIL");
+  auto row = [](const char* name, const volume::Volume_mesh& m, double seconds, const volume::Volume_quality_report& r,
+                bool ok) {
+    std::printf("%-22s %9zu %9.3f %10.0f %8.2f %8.2f %8zu %10zu %6s\n", name, m.tetrahedra.size(), seconds,
+                m.tetrahedra.size() / seconds, r.min_dihedral, r.max_dihedral, r.slivers, r.slivers_with_wall_vertex,
+                ok ? "pass" : "FAIL");
+  };
+  row("aft", vm, st.seconds_total, q, check.passed());
+  std::vector<std::pair<std::string, std::vector<std::size_t>>> histograms = {{"aft", q.dihedral_histogram}};
+#if defined(CGAL_VASC_HAVE_TETGEN)
+  {
+    Labelled_surface<> ls;
+    ls.mesh = surface;
+    volume::Tetgen_parameters tp;
+    tp.keep_surface = true;            // -Y
+    tp.max_radius_edge_ratio = 1.414;  // -q1.414
+    tp.min_dihedral_angle = 0.0;       // TetGen's default angle
+    tp.target_edge_length = st.mean_boundary_edge_mm;
+    tp.isolate = false;
+    volume::Tetgen_statistics ts;
+    const auto tm = volume::tetgen_mesh(ls, tp, &ts);
+    const auto tc = volume::check_volume_mesh(tm, surface, cp);
+    const auto tq = volume::volume_quality(tm);
+    row(("tetgen " + ts.switches).substr(0, 22).c_str(), tm, ts.seconds, tq, tc.passed());
+    histograms.push_back({"tetgen", tq.dihedral_histogram});
+    std::printf("aft/tetgen speed ratio %.3f, min dihedral %.2f vs %.2f, slivers %zu vs %zu (wall %zu vs %zu)\n",
+                (vm.tetrahedra.size() / st.seconds_total) / (tm.tetrahedra.size() / ts.seconds), q.min_dihedral,
+                tq.min_dihedral, q.slivers, tq.slivers, q.slivers_with_wall_vertex, tq.slivers_with_wall_vertex);
+  }
+#else
+  std::printf("tetgen: not built (CGAL_VASC_WITH_TETGEN off or libtet missing)\n");
+#endif
   std::cout << st.summary() << "\n";
   if (o.histogram) {
-    std::printf("dihedral histogram (10-degree bins, all 6 angles per tet):\n");
-    for (std::size_t b = 0; b < q.dihedral_histogram.size(); ++b)
-      std::printf("  [%3zu,%3zu) %zu\n", b * 10, b * 10 + 10, q.dihedral_histogram[b]);
+    std::printf("dihedral histogram (all 6 angles per tet), bins of %zu degrees:\n", 180 / q.dihedral_histogram.size());
+    for (std::size_t b = 0; b < q.dihedral_histogram.size(); ++b) {
+      std::printf("  [%3zu,%3zu)", b * 180 / q.dihedral_histogram.size(), (b + 1) * 180 / q.dihedral_histogram.size());
+      for (const auto& h : histograms) std::printf(" %s %9zu", h.first.c_str(), b < h.second.size() ? h.second[b] : 0);
+      std::printf("\n");
+    }
   }
   if (!check.passed()) throw Algorithm_failure("bench aft: the mesh failed the check:\n" + volume::to_text(check));
 }

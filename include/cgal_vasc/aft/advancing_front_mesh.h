@@ -100,6 +100,7 @@ struct Aft_parameters {
 /// \brief What the mesher did.
 struct Aft_statistics {
   std::size_t tetrahedra = 0, points = 0, interior_points = 0, boundary_faces = 0;
+  double mean_boundary_edge_mm = 0;          ///< the default uniform size
   std::size_t tetrahedra_by_front = 0;       ///< formed by the advancing front
   std::size_t retreats = 0, tetrahedra_removed_by_retreat = 0;
   std::size_t star_fills = 0, tetrahedra_by_star_fill = 0;
