@@ -4,3 +4,5 @@ list(APPEND CGAL_VASC_SOURCES
   src/phantom/rasterize.cpp)
 list(APPEND CGAL_VASC_TEST_SOURCES
   test/phantom/test_phantom.cpp)
+list(APPEND CGAL_VASC_COMMAND_SOURCES
+  tools/vasc/cmd_phantom.cpp)

@@ -8,3 +8,5 @@ list(APPEND CGAL_VASC_SOURCES
   src/segment/segment.cpp)
 list(APPEND CGAL_VASC_TEST_SOURCES
   test/segment/test_segment.cpp)
+list(APPEND CGAL_VASC_COMMAND_SOURCES
+  tools/vasc/cmd_segment.cpp)

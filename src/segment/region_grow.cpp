@@ -2,6 +2,7 @@
 #include <cgal_vasc/segment/region_grow.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 namespace cgal_vasc::segment {
@@ -79,11 +80,89 @@ std::size_t flood_fill_range(const Image_f& im, const std::vector<std::size_t>& 
   return added;
 }
 
+namespace {
+// 6-neighbour erosion of a 0/1 mask, in place (outside the image counts as 0).
+void erode6(std::vector<std::uint8_t>& m, std::vector<std::uint8_t>& tmp, const image::Image_geometry& g) {
+  const std::size_t nx = g.nx(), ny = g.ny(), nz = g.nz(), plane = nx * ny;
+  tmp.assign(m.size(), 0);
+  for (std::size_t k = 1; k + 1 < nz; ++k)
+    for (std::size_t j = 1; j + 1 < ny; ++j) {
+      const std::uint8_t* s = m.data() + k * plane + j * nx;
+      std::uint8_t* d = tmp.data() + k * plane + j * nx;
+      for (std::size_t i = 1; i + 1 < nx; ++i)
+        d[i] = std::uint8_t(s[i] & s[i - 1] & s[i + 1] & s[i - nx] & s[i + nx] & s[i - plane] & s[i + plane]);
+    }
+  m.swap(tmp);
+}
+
+// Opening by reconstruction from one seed: returns voxels added to `region`.
+std::size_t grow_with_opening(const Image_f& im, std::size_t seed, float lo, float hi, int r, Label_image& region,
+                              const std::string& where) {
+  const auto& g = im.geometry();
+  const std::size_t n = im.size();
+  std::vector<std::uint8_t> mask(n), eroded, tmp;
+  const float* I = im.data();
+  for (std::size_t v = 0; v < n; ++v)
+    mask[v] = std::uint8_t((I[v] >= lo) & (I[v] <= hi) & (region[v] == 0));
+  eroded = mask;
+  for (int t = 0; t < r; ++t)
+    erode6(eroded, tmp, g);
+  // the seed may sit near the wall: start from the eroded voxels within r (L1) of it
+  std::vector<std::size_t> starts;
+  const Index3 s = g.index_of(seed);
+  for (std::int64_t dk = -r; dk <= r; ++dk)
+    for (std::int64_t dj = -r; dj <= r; ++dj)
+      for (std::int64_t di = -r; di <= r; ++di) {
+        const Index3 q{s.i + di, s.j + dj, s.k + dk};
+        if (std::abs(di) + std::abs(dj) + std::abs(dk) <= r && g.contains(q) && eroded[g.linear(q)])
+          starts.push_back(g.linear(q));
+      }
+  if (starts.empty())
+    throw Invalid_input(where + ": no voxel within " + std::to_string(r) +
+                        " voxels of it survives the opening (the structure is thinner than the opening)");
+  // grow in the eroded mask: an image that is 1 in the eroded mask, 0 elsewhere
+  Image_f core(g, 0.0f);
+  for (std::size_t v = 0; v < n; ++v)
+    core[v] = eroded[v] ? 1.0f : 0.0f;
+  Label_image grown(g, 0);
+  flood_fill_range(core, starts, 0.5f, 1.5f, grown);
+  // geodesic dilation by r steps inside the mask
+  const std::size_t nx = g.nx(), ny = g.ny(), nz = g.nz(), plane = nx * ny;
+  std::vector<std::size_t> front, next;
+  for (std::size_t v = 0; v < n; ++v)
+    if (grown[v])
+      front.push_back(v);
+  for (int t = 0; t < r; ++t) {
+    next.clear();
+    for (std::size_t v : front) {
+      const std::size_t i = v % nx, j = (v / nx) % ny, k = v / plane;
+      const std::size_t nb[6] = {i > 0 ? v - 1 : v, i + 1 < nx ? v + 1 : v, j > 0 ? v - nx : v,
+                                 j + 1 < ny ? v + nx : v, k > 0 ? v - plane : v, k + 1 < nz ? v + plane : v};
+      for (std::size_t q : nb)
+        if (!grown[q] && mask[q]) {
+          grown[q] = 1;
+          next.push_back(q);
+        }
+    }
+    front.swap(next);
+  }
+  std::size_t added = 0;
+  for (std::size_t v = 0; v < n; ++v)
+    if (grown[v] && !region[v]) {
+      region[v] = 1;
+      ++added;
+    }
+  return added;
+}
+} // namespace
+
 Region_grow_result region_grow(const Image_f& im, const Region_grow_parameters& p) {
   if (im.empty())
     throw Invalid_input("region growing: the image is empty");
   if (p.seeds.empty())
     throw Invalid_input("region growing: no seed given");
+  if (p.opening < 0 || p.opening > 32)
+    throw Invalid_input("region growing: the opening must be in 0..32 voxels, got " + std::to_string(p.opening));
   if (!std::isfinite(p.alpha) || p.alpha < 0)
     throw Invalid_input("region growing: alpha must be a finite number >= 0");
   if (std::isnan(p.i_max) || (p.i_min && std::isnan(*p.i_min)))
@@ -98,20 +177,30 @@ Region_grow_result region_grow(const Image_f& im, const Region_grow_parameters& 
     rep.voxel = seed_voxel(g, p.seeds[s], s);
     const std::size_t v = g.linear(rep.voxel);
     rep.value = im[v];
-    rep.i_min = p.i_min ? *p.i_min : p.alpha * rep.value;
+    const Seed& seed = p.seeds[s];
+    const bool explicit_min = seed.i_min || p.i_min;
+    rep.i_min = seed.i_min ? *seed.i_min : (p.i_min ? *p.i_min : p.alpha * rep.value);
+    const int opening = seed.opening ? *seed.opening : p.opening;
+    if (opening < 0 || opening > 32)
+      throw Invalid_input("region growing: the opening must be in 0..32 voxels, got " + std::to_string(opening));
     rep.i_max = p.i_max;
     const std::string where = "region growing: seed " + std::to_string(s + 1) + " at voxel (" +
                               std::to_string(rep.voxel.i) + ", " + std::to_string(rep.voxel.j) + ", " +
                               std::to_string(rep.voxel.k) + ") has intensity " + std::to_string(rep.value);
     if (!std::isfinite(rep.value))
       throw Invalid_input(where + ", not a finite number");
-    if (!p.i_min && !(rep.value > 0))
+    if (!explicit_min && !(rep.value > 0))
       throw Invalid_input(where + ": with I_min = alpha I(seed) the range would start at " +
                           std::to_string(rep.i_min) + " and take the whole image (is the seed in the background?)");
     if (!(rep.value >= rep.i_min && rep.value <= rep.i_max))
       throw Invalid_input(where + ", outside its range [" + std::to_string(rep.i_min) + ", " +
                           std::to_string(rep.i_max) + "]");
-    rep.voxels = flood_fill_range(im, {v}, float(rep.i_min), float(rep.i_max), res.region);
+    if (res.region[v])
+      rep.voxels = 0; // inside an earlier seed's region
+    else if (opening > 0)
+      rep.voxels = grow_with_opening(im, v, float(rep.i_min), float(rep.i_max), opening, res.region, where);
+    else
+      rep.voxels = flood_fill_range(im, {v}, float(rep.i_min), float(rep.i_max), res.region);
     res.voxels += rep.voxels;
     res.min_i_min = std::min(res.min_i_min, rep.i_min);
     res.seeds.push_back(rep);

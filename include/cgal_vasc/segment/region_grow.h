@@ -25,6 +25,8 @@ struct Seed {
   enum class Units { voxels, mm };
   image::Vec3 position{0, 0, 0};
   Units units = Units::voxels;
+  std::optional<double> i_min; ///< this seed's own I_min (overrides the parameters' i_min and alpha rule)
+  std::optional<int> opening;  ///< this seed's own opening (voxels), overrides Region_grow_parameters::opening
 };
 
 struct Region_grow_parameters {
@@ -32,6 +34,12 @@ struct Region_grow_parameters {
   double alpha = 0.9;            ///< I_min = alpha I(x0) (section 2: "alpha is usually 0.9")
   std::optional<double> i_min;   ///< overrides alpha I(x0) for every seed (image units)
   double i_max = 1.0;            ///< upper end of R_I (section 2: 1.0 for normalised bright vessels)
+  /// Beyond the paper: leak stopping by opening by reconstruction, in voxels (0 = the paper's plain
+  /// growing). The in-range mask is eroded `opening` times (6-neighbourhood), the region is grown
+  /// in the eroded mask, then dilated back `opening` times inside the in-range mask. Bridges
+  /// thinner than about 2 opening + 1 voxels (partial-volume contacts between neighbouring vessels)
+  /// no longer connect; vessels thinner than that are lost, as is detail finer than the opening.
+  int opening = 0;
 };
 
 struct Seed_report {
@@ -56,7 +64,8 @@ image::Index3 seed_voxel(const image::Image_geometry& g, const Seed& seed, std::
 
 /// \brief Grows the region. \throw Invalid_input when there is no seed, a seed is outside the
 /// image, a seed's own value is outside its range [I_min, I_max] (or not positive with the alpha
-/// rule: I_min would be <= 0 and the whole image would be taken), or the parameters are not finite.
+/// rule: I_min would be <= 0 and the whole image would be taken), the parameters are not finite,
+/// or (with an opening) no voxel of the eroded mask lies within `opening` voxels of a seed.
 Region_grow_result region_grow(const image::Image_f& image, const Region_grow_parameters& parameters);
 
 /// \brief I2 of section 2: the image inside the region, 0 outside.
