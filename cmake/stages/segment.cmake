@@ -7,6 +7,7 @@ list(APPEND CGAL_VASC_SOURCES
   src/segment/auto_seed.cpp
   src/segment/segment.cpp)
 list(APPEND CGAL_VASC_TEST_SOURCES
-  test/segment/test_segment.cpp)
+  test/segment/test_segment.cpp
+  test/segment/test_segment_real.cpp)
 list(APPEND CGAL_VASC_COMMAND_SOURCES
   tools/vasc/cmd_segment.cpp)

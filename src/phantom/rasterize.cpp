@@ -36,6 +36,20 @@ Image_geometry grid_around(const Phantom& phantom, const image::Vec3& spacing, d
   return g;
 }
 
+Image_geometry grid_centred(const Phantom& phantom, const image::Vec3& spacing, const std::array<std::size_t, 3>& dims) {
+  const Box b = phantom.bounds();
+  Image_geometry g;
+  for (int c = 0; c < 3; ++c) {
+    require(std::isfinite(spacing[c]) && spacing[c] > 0, "spacing must be positive");
+    require(dims[std::size_t(c)] > 0, "dimensions must be positive");
+    g.dims[std::size_t(c)] = dims[std::size_t(c)];
+    g.spacing[std::size_t(c)] = spacing[c];
+    g.origin[std::size_t(c)] = 0.5 * (b.min[c] + b.max[c]) - 0.5 * double(dims[std::size_t(c)] - 1) * spacing[c];
+  }
+  g.validate("phantom grid");
+  return g;
+}
+
 Image_f rasterize_fraction(const Phantom& phantom, const Image_geometry& g, int ss) {
   require(ss >= 1 && ss <= 16, "supersampling must be in 1..16");
   g.validate("phantom grid");

@@ -72,15 +72,42 @@ Image_f apply_window(const Image_f& im, double lo, double hi) {
 std::pair<double, double> normalize_window(const Image_f& im, const Normalize_parameters& p) {
   if (im.empty())
     throw Invalid_input("normalise: the image is empty");
-  check_finite_values(im, "normalise");
+  if (p.mode != Normalize_mode::data_range)
+    check_finite_values(im, "normalise");
   switch (p.mode) {
   case Normalize_mode::data_range: {
+    // one pass, eight lanes (vectorises): min, max, and non-finite values (x - x is NaN for them)
     const float* d = im.data();
-    float lo = d[0], hi = d[0];
-    for (std::size_t v = 1; v < im.size(); ++v) {
-      lo = std::min(lo, d[v]);
-      hi = std::max(hi, d[v]);
+    const std::size_t n = im.size();
+    float lo8[8], hi8[8];
+    std::uint32_t bad8[8];
+    for (int l = 0; l < 8; ++l) {
+      lo8[l] = hi8[l] = d[0];
+      bad8[l] = 0;
     }
+    std::size_t v = 0;
+    for (; v + 8 <= n; v += 8)
+      for (int l = 0; l < 8; ++l) {
+        const float x = d[v + std::size_t(l)];
+        lo8[l] = x < lo8[l] ? x : lo8[l];
+        hi8[l] = x > hi8[l] ? x : hi8[l];
+        bad8[l] |= std::uint32_t(!(x - x == 0.0f));
+      }
+    for (; v < n; ++v) {
+      const float x = d[v];
+      lo8[0] = x < lo8[0] ? x : lo8[0];
+      hi8[0] = x > hi8[0] ? x : hi8[0];
+      bad8[0] |= std::uint32_t(!(x - x == 0.0f));
+    }
+    float lo = lo8[0], hi = hi8[0];
+    std::uint32_t bad = 0;
+    for (int l = 0; l < 8; ++l) {
+      lo = std::min(lo, lo8[l]);
+      hi = std::max(hi, hi8[l]);
+      bad |= bad8[l];
+    }
+    if (bad)
+      check_finite_values(im, "normalise"); // throws, naming the voxel
     return {lo, hi};
   }
   case Normalize_mode::window:
@@ -191,18 +218,19 @@ void contrast(Image_f& im, const Contrast_parameters& p) {
               c11 = -1.0f / 39916800;
   const float fpi = float(pi);
   for (std::size_t v = 0; v < n; ++v) {
-    float x = d[v];
-    x = x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x);
-    for (int t = 0; t < iters; ++t) {
+    const float x = d[v];
+    d[v] = x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x);
+  }
+  for (int t = 0; t < iters; ++t)
+    for (std::size_t v = 0; v < n; ++v) {
+      const float x = d[v];
       const float th = (x - 0.5f) * fpi;
       const float t2 = th * th;
       const float s = th * (c1 + t2 * (c3 + t2 * (c5 + t2 * (c7 + t2 * (c9 + t2 * c11)))));
       // I* = I0 + 1/2 (1/2 (sin + 1) - I0) = I0 / 2 + (sin + 1) / 4
-      float y = 0.5f * x + 0.25f * (s + 1.0f);
-      x = y < 0.0f ? 0.0f : (y > 1.0f ? 1.0f : y);
+      const float y = 0.5f * x + 0.25f * (s + 1.0f);
+      d[v] = y < 0.0f ? 0.0f : (y > 1.0f ? 1.0f : y);
     }
-    d[v] = x;
-  }
 }
 
 // --- binarize (eq. 3) ----------------------------------------------------------------------------------

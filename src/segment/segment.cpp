@@ -132,7 +132,7 @@ Segment_result run_segmentation(const image::Any_image& input, const Segment_par
       if (p.automatic) {
         const Auto_seed_result a = auto_seed(gray, p.auto_seed);
         res.automatic = a;
-        gp.seeds = {Seed{{double(a.seed.i), double(a.seed.j), double(a.seed.k)}, Seed::Units::voxels}};
+        gp.seeds = {Seed{{double(a.seed.i), double(a.seed.j), double(a.seed.k)}, Seed::Units::voxels, {}, {}}};
         gp.i_min = a.i_min;
         gp.i_max = a.i_max;
         std::ostringstream o;

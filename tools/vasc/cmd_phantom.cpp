@@ -14,7 +14,7 @@
 namespace {
 
 struct Phantom_options {
-  std::string kind, output, labels_output, type = "float32", spacing = "0.5,0.5,0.5";
+  std::string kind, output, labels_output, type = "float32", spacing = "0.5,0.5,0.5", dims;
   double margin = 3.0;
   bool labels = false;
   cgal_vasc::phantom::Phantom_parameters shape;
@@ -34,7 +34,16 @@ void run(const Phantom_options& o) {
   using namespace cgal_vasc;
   auto ph = phantom::make_phantom(o.kind, o.shape);
   const auto spacing = vasc::parse_triplet(o.spacing, "--spacing");
-  const auto g = phantom::grid_around(*ph, spacing, o.margin);
+  image::Image_geometry g;
+  if (o.dims.empty())
+    g = phantom::grid_around(*ph, spacing, o.margin);
+  else {
+    const auto d = vasc::parse_triplet(o.dims, "--dims");
+    for (double x : d)
+      if (!(x >= 1 && x <= 1e5) || x != std::floor(x))
+        throw Invalid_input("--dims: expected three positive integers, got '" + o.dims + "'");
+    g = phantom::grid_centred(*ph, spacing, {std::size_t(d[0]), std::size_t(d[1]), std::size_t(d[2])});
+  }
   if (o.labels) {
     io::write_image(o.output, phantom::rasterize_labels(*ph, g));
   } else {
@@ -62,6 +71,7 @@ void setup(CLI::App& app) {
   app.add_option("OUT", o->output, "output image (.nii, .nii.gz, .mha, ...)")->required();
   app.add_option("--spacing", o->spacing, "voxel spacing x,y,z (mm; anisotropy allowed)");
   app.add_option("--margin", o->margin, "background around the phantom's bounds (mm)");
+  app.add_option("--dims", o->dims, "grid size NX,NY,NZ centred on the phantom instead of --margin (voxels)");
   app.add_option("--radius", o->shape.radius, "sphere / tube radius; common carotid radius for y_bifurcation (mm)");
   app.add_option("--length", o->shape.length, "straight / parallel tube length (mm)");
   app.add_option("--major-radius", o->shape.major_radius, "curved tube centre-line radius (mm)");

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <malloc.h>
 #include <sstream>
 
 namespace {
@@ -205,6 +206,10 @@ double best_seconds(int repeats, F&& f) {
 volatile double bench_sink = 0;
 
 void bench(const Bench_options& o) {
+  // Keep freed blocks in the heap: glibc otherwise maps and unmaps every large image, and on this
+  // kind of machine a first touch costs more than the operators themselves (measured below).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, -1);
   std::vector<std::array<std::size_t, 3>> sizes;
   {
     std::string s = o.sizes;
@@ -234,16 +239,20 @@ void bench(const Bench_options& o) {
           const double u = std::sin(0.11 * double(i)) * std::sin(0.13 * double(j) + 0.02 * double(k));
           state = state * 6364136223846793005ULL + 1442695040888963407ULL;
           const double noise = (double(state >> 40) / double(1 << 24) - 0.5) * 0.1;
-          im(i, j, k) = float(0.3 + 0.5 * (u > 0.3 ? 1.0 : 0.0) + noise);
+          // tubes along k, joined every 64 slices by a slab: one large connected bright region
+          const bool bright = u > 0.3 || (k % 64) < 3;
+          im(i, j, k) = float(0.3 + 0.5 * (bright ? 1.0 : 0.0) + noise);
         }
     const image::Label_image labels = binarize(im, Binarize_parameters{0.55, 1.0});
     const double n = double(im.size());
+    // the float scan reads the 32-bit words as integers so that the sum vectorises (a float sum is
+    // a serial dependency chain under the strict FP semantics CGAL needs)
     const double scan_f = best_seconds(o.repeats, [&] {
-      double s = 0;
-      const float* p = im.data();
+      std::uint64_t s = 0;
+      const auto* p = reinterpret_cast<const std::uint32_t*>(im.data());
       for (std::size_t v = 0; v < im.size(); ++v)
         s += p[v];
-      bench_sink = s;
+      bench_sink = double(s);
     });
     const double scan_u8 = best_seconds(o.repeats, [&] {
       std::uint64_t s = 0;
@@ -252,6 +261,15 @@ void bench(const Bench_options& o) {
         s += p[v];
       bench_sink = double(s);
     });
+    // cost of a fresh image: allocate and first touch
+    const double t_alloc = [&] {
+      Stopwatch w;
+      std::vector<float>* fresh = new std::vector<float>(im.size());
+      (*fresh)[7] = 1.0f;
+      const double sec = w.seconds();
+      delete fresh;
+      return sec;
+    }();
     std::cout << "\nimage " << d[0] << "x" << d[1] << "x" << d[2] << " (" << n / 1e6 << " M voxels)\n";
     std::cout << std::left << std::setw(34) << "operator" << std::right << std::setw(14) << "voxels/s" << std::setw(14)
               << "scan voxels/s" << std::setw(9) << "ratio" << std::setw(9) << "target" << "\n";
@@ -263,6 +281,8 @@ void bench(const Bench_options& o) {
                 << "\n";
     };
     row("scan float32 (reference)", scan_f, false, 1.0);
+    std::cout << "(allocating and zeroing a fresh float image: " << std::fixed << std::setprecision(3) << t_alloc
+              << " s, " << std::scientific << std::setprecision(2) << n / t_alloc << " voxels/s)\n";
     row("scan uint8 (reference)", scan_u8, true, 1.0);
     row("normalise (data min/max)", best_seconds(o.repeats, [&] { bench_sink = normalize(im)[7]; }), false, 0.5);
     {
@@ -287,12 +307,12 @@ void bench(const Bench_options& o) {
           true, 0.1);
     }
     // region growing: seed at a bright voxel, range [0.55, 1]
-    std::size_t seed = 0;
+    std::size_t seed = g.linear(d[0] / 2, d[1] / 2, 1);
     while (seed < im.size() && labels[seed] == 0)
       ++seed;
     const auto s = g.index_of(seed);
     Region_grow_parameters rp;
-    rp.seeds = {Seed{{double(s.i), double(s.j), double(s.k)}, Seed::Units::voxels}};
+    rp.seeds = {Seed{{double(s.i), double(s.j), double(s.k)}, Seed::Units::voxels, {}, {}}};
     rp.i_min = 0.55;
     std::size_t grown = 0;
     const double t_grow = best_seconds(o.repeats, [&] { grown = region_grow(im, rp).voxels; });

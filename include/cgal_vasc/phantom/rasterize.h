@@ -29,6 +29,12 @@ namespace cgal_vasc::phantom {
 /// box centre. \throw Invalid_input for non-positive spacing or negative margin.
 image::Image_geometry grid_around(const Phantom& phantom, const image::Vec3& spacing, double margin);
 
+/// \brief A grid of the given dimensions and spacing (mm), identity direction, centred on the
+/// centre of the phantom's bounds (it may cut the phantom if too small).
+/// \throw Invalid_input for non-positive spacing or zero dimensions.
+image::Image_geometry grid_centred(const Phantom& phantom, const image::Vec3& spacing,
+                                   const std::array<std::size_t, 3>& dims);
+
 struct Raster_parameters {
   double background = 0.1;   ///< gray value outside the vessel (arbitrary units; 0..1 for a normalised image)
   double vessel = 0.8;       ///< gray value inside the vessel (contrast-filled lumen)
