@@ -50,20 +50,27 @@ double percentile_of(const Image_f& im, double pct) {
   return lo + (pos - double(k)) * (hi - lo);
 }
 
-Image_f apply_window(const Image_f& im, double lo, double hi) {
-  Image_f out(im.geometry());
+void apply_window(const Image_f& im, double lo, double hi, Image_f& out) {
+  if (out.dims() != im.dims())
+    out = Image_f(im.geometry());
+  else
+    out.set_placement(im.geometry().spacing, im.geometry().origin, im.geometry().direction);
   const float* s = im.data();
   float* d = out.data();
   const std::size_t n = im.size();
   if (!(hi > lo)) { // constant image: all zero
     std::fill(d, d + n, 0.0f);
-    return out;
+    return;
   }
   const float a = float(lo), scale = float(1.0 / (hi - lo));
   for (std::size_t v = 0; v < n; ++v) {
     const float x = (s[v] - a) * scale;
     d[v] = x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x);
   }
+}
+Image_f apply_window(const Image_f& im, double lo, double hi) {
+  Image_f out;
+  apply_window(im, lo, hi, out);
   return out;
 }
 } // namespace
@@ -128,6 +135,11 @@ std::pair<double, double> normalize_window(const Image_f& im, const Normalize_pa
 Image_f normalize(const Image_f& im, const Normalize_parameters& p) {
   const auto [lo, hi] = normalize_window(im, p);
   return apply_window(im, lo, hi);
+}
+
+void normalize(const Image_f& im, Image_f& out, const Normalize_parameters& p) {
+  const auto [lo, hi] = normalize_window(im, p);
+  apply_window(im, lo, hi, out);
 }
 
 Image_f normalize(const image::Any_image& any, const Normalize_parameters& p) {
@@ -235,33 +247,47 @@ void contrast(Image_f& im, const Contrast_parameters& p) {
 
 // --- binarize (eq. 3) ----------------------------------------------------------------------------------
 Label_image binarize(const Image_f& im, const Binarize_parameters& p) {
+  Label_image out;
+  binarize(im, out, p);
+  return out;
+}
+
+void binarize(const Image_f& im, Label_image& out, const Binarize_parameters& p) {
   if (std::isnan(p.i_min) || std::isnan(p.i_max) || p.i_min > p.i_max)
     throw Invalid_input("binarize: needs I_min <= I_max, got [" + std::to_string(p.i_min) + ", " +
                         std::to_string(p.i_max) + "]");
-  Label_image out(im.geometry());
+  if (out.dims() != im.dims())
+    out = Label_image(im.geometry());
+  else
+    out.set_placement(im.geometry().spacing, im.geometry().origin, im.geometry().direction);
   const float lo = float(p.i_min), hi = float(p.i_max);
   const float* s = im.data();
   std::uint8_t* d = out.data();
   const std::size_t n = im.size();
   for (std::size_t v = 0; v < n; ++v)
     d[v] = std::uint8_t((s[v] >= lo) & (s[v] <= hi));
-  return out;
 }
 
 // --- blur (eq. 4, normalised) ---------------------------------------------------------------------------
 namespace {
 // out = (box27 + faces6 + (c - 1) I) / (32 + c), replicated borders. Row-wise passes:
 // A = 3-tap sum along i; B = 3-row sum of A along j; out row = 3-plane sum of B along k + faces.
-Image_f blur_impl(const Image_f& im, double centre) {
+void blur_impl(const Image_f& im, double centre, Image_f& out, Blur_workspace& ws) {
   const double total = 32.0 + centre;
   if (!(total > 0) || !std::isfinite(centre))
     throw Invalid_input("blur: centre weight must be finite and > -32, got " + std::to_string(centre));
   const auto& g = im.geometry();
   const std::size_t nx = g.nx(), ny = g.ny(), nz = g.nz(), plane = nx * ny;
-  Image_f out(g);
+  if (out.dims() != im.dims())
+    out = Image_f(g);
+  else
+    out.set_placement(g.spacing, g.origin, g.direction);
   if (im.empty())
-    return out;
-  std::vector<float> A(im.size()), B(im.size());
+    return;
+  ws.a.resize(im.size());
+  ws.b.resize(im.size());
+  std::vector<float>& A = ws.a;
+  std::vector<float>& B = ws.b;
   const float* I = im.data();
   for (std::size_t r = 0; r < ny * nz; ++r) {
     const float* s = I + r * nx;
@@ -312,11 +338,20 @@ Image_f blur_impl(const Image_f& im, double centre) {
         o[i] = (bm[i] + b0[i] + bp[i] + faces_i[i] + sjm[i] + sjp[i] + skm[i] + skp[i] + cm1 * s[i]) * w;
     }
   }
+}
+Image_f blur_impl(const Image_f& im, double centre) {
+  Image_f out;
+  Blur_workspace ws;
+  blur_impl(im, centre, out, ws);
   return out;
 }
 } // namespace
 
 Image_f blur(const Image_f& im, const Blur_parameters& p) { return blur_impl(im, p.centre_weight); }
+
+void blur(const Image_f& im, Image_f& out, const Blur_parameters& p, Blur_workspace& ws) {
+  blur_impl(im, p.centre_weight, out, ws);
+}
 
 Image_f blur(const Label_image& labels, const Blur_parameters& p) {
   Image_f f(labels.geometry());
@@ -361,7 +396,8 @@ Label_image count_white_neighbours(const Label_image& labels) {
   return cnt;
 }
 
-Statistical_filter_statistics statistical_filter(Label_image& labels, const Statistical_filter_parameters& p) {
+Statistical_filter_statistics statistical_filter(Label_image& labels, const Statistical_filter_parameters& p,
+                                                 std::vector<std::uint8_t>* workspace) {
   auto check = [](int t, const char* name) {
     if (t < 0 || t > 7)
       throw Invalid_input(std::string("statistical filter: ") + name + " must be in 0..7, got " + std::to_string(t));
@@ -379,7 +415,9 @@ Statistical_filter_statistics statistical_filter(Label_image& labels, const Stat
   std::uint8_t* b = labels.data();
   for (std::size_t v = 0; v < n; ++v)
     b[v] = b[v] ? 1 : 0;
-  std::vector<std::uint8_t> cnt(n), zero(g.nx(), 0);
+  std::vector<std::uint8_t> own, zero(g.nx(), 0);
+  std::vector<std::uint8_t>& cnt = workspace ? *workspace : own;
+  cnt.resize(n);
   for (int it = 0; it < p.iterations; ++it) {
     if (p.step1) {
       count6(b, cnt.data(), g.nx(), g.ny(), g.nz(), zero.data());

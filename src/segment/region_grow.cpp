@@ -1,6 +1,7 @@
 // Seeded 6-connected region growing (section 2), as a scan-line flood fill.
 #include <cgal_vasc/segment/region_grow.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -157,6 +158,12 @@ std::size_t grow_with_opening(const Image_f& im, std::size_t seed, float lo, flo
 } // namespace
 
 Region_grow_result region_grow(const Image_f& im, const Region_grow_parameters& p) {
+  Region_grow_result res;
+  region_grow(im, p, res);
+  return res;
+}
+
+void region_grow(const Image_f& im, const Region_grow_parameters& p, Region_grow_result& res) {
   if (im.empty())
     throw Invalid_input("region growing: the image is empty");
   if (p.seeds.empty())
@@ -168,8 +175,14 @@ Region_grow_result region_grow(const Image_f& im, const Region_grow_parameters& 
   if (std::isnan(p.i_max) || (p.i_min && std::isnan(*p.i_min)))
     throw Invalid_input("region growing: the intensity range is NaN");
   const auto& g = im.geometry();
-  Region_grow_result res;
-  res.region = Label_image(g, 0);
+  if (res.region.dims() != g.dims)
+    res.region = Label_image(g, 0);
+  else {
+    res.region.set_placement(g.spacing, g.origin, g.direction);
+    std::fill(res.region.values().begin(), res.region.values().end(), std::uint8_t(0));
+  }
+  res.seeds.clear();
+  res.voxels = 0;
   res.i_max = p.i_max;
   res.min_i_min = std::numeric_limits<double>::infinity();
   for (std::size_t s = 0; s < p.seeds.size(); ++s) {
@@ -205,7 +218,6 @@ Region_grow_result region_grow(const Image_f& im, const Region_grow_parameters& 
     res.min_i_min = std::min(res.min_i_min, rep.i_min);
     res.seeds.push_back(rep);
   }
-  return res;
 }
 
 Image_f masked(const Image_f& im, const Label_image& region) {

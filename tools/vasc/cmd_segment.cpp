@@ -8,7 +8,6 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
-#include <malloc.h>
 #include <sstream>
 
 namespace {
@@ -206,10 +205,6 @@ double best_seconds(int repeats, F&& f) {
 volatile double bench_sink = 0;
 
 void bench(const Bench_options& o) {
-  // Keep freed blocks in the heap: glibc otherwise maps and unmaps every large image, and on this
-  // kind of machine a first touch costs more than the operators themselves (measured below).
-  mallopt(M_MMAP_THRESHOLD, 1 << 30);
-  mallopt(M_TRIM_THRESHOLD, -1);
   std::vector<std::array<std::size_t, 3>> sizes;
   {
     std::string s = o.sizes;
@@ -284,25 +279,32 @@ void bench(const Bench_options& o) {
     std::cout << "(allocating and zeroing a fresh float image: " << std::fixed << std::setprecision(3) << t_alloc
               << " s, " << std::scientific << std::setprecision(2) << n / t_alloc << " voxels/s)\n";
     row("scan uint8 (reference)", scan_u8, true, 1.0);
-    row("normalise (data min/max)", best_seconds(o.repeats, [&] { bench_sink = normalize(im)[7]; }), false, 0.5);
+    // outputs and scratch space are reused between runs (see the allocation line above)
+    image::Image_f out_f;
+    image::Label_image out_l;
+    row("normalise (data min/max)", best_seconds(o.repeats, [&] { normalize(im, out_f, Normalize_parameters{}); }), false, 0.5);
     {
       image::Image_f c = im;
       row("contrast (eq. 2, 1 iteration)", best_seconds(o.repeats, [&] { contrast(c); }), false, 0.5);
     }
-    row("binarize (eq. 3)", best_seconds(o.repeats, [&] { bench_sink = binarize(im, Binarize_parameters{0.55, 1.0})[3]; }),
-        false, 0.5);
+    row("binarize (eq. 3)", best_seconds(o.repeats, [&] { binarize(im, out_l, Binarize_parameters{0.55, 1.0}); }), false,
+        0.5);
     {
       Crop_parameters cp;
       cp.box.low = {double(d[0] / 4), double(d[1] / 4), double(d[2] / 4)};
       cp.box.high = {double(3 * d[0] / 4), double(3 * d[1] / 4), double(3 * d[2] / 4)};
       row("crop (eq. 1, middle half per axis)", best_seconds(o.repeats, [&] { bench_sink = crop(im, cp)[1]; }), false, 0.5);
     }
-    row("blur (eq. 4, normalised)", best_seconds(o.repeats, [&] { bench_sink = blur(im)[5]; }), false, 0.1);
     {
-      image::Label_image l;
+      Blur_workspace ws;
+      row("blur (eq. 4, normalised)", best_seconds(o.repeats, [&] { blur(im, out_f, Blur_parameters{}, ws); }), false, 0.1);
+    }
+    {
+      image::Label_image l = labels;
+      std::vector<std::uint8_t> ws;
       row("statistical filter (3 steps)", best_seconds(o.repeats, [&] {
-            l = labels;
-            statistical_filter(l);
+            std::copy(labels.data(), labels.data() + labels.size(), l.data());
+            statistical_filter(l, Statistical_filter_parameters{}, &ws);
           }),
           true, 0.1);
     }
@@ -315,11 +317,15 @@ void bench(const Bench_options& o) {
     rp.seeds = {Seed{{double(s.i), double(s.j), double(s.k)}, Seed::Units::voxels, {}, {}}};
     rp.i_min = 0.55;
     std::size_t grown = 0;
-    const double t_grow = best_seconds(o.repeats, [&] { grown = region_grow(im, rp).voxels; });
+    Region_grow_result rr;
+    const double t_grow = best_seconds(o.repeats, [&] {
+      region_grow(im, rp, rr);
+      grown = rr.voxels;
+    });
     row("region growing (" + std::to_string(int(100.0 * double(grown) / n + 0.5)) + " % of voxels)", t_grow, false,
         0.02);
     rp.opening = 1;
-    row("region growing, opening 1", best_seconds(1, [&] { grown = region_grow(im, rp).voxels; }), false, 0.02);
+    row("region growing, opening 1", best_seconds(o.repeats, [&] { region_grow(im, rp, rr); }), false, 0.02);
     {
       image::Label_image l = labels;
       Paint_shape sp;

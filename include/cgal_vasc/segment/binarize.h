@@ -13,5 +13,7 @@ struct Binarize_parameters {
 
 /// \brief Eq. 3. \throw Invalid_input if i_min > i_max or either is NaN.
 image::Label_image binarize(const image::Image_f& image, const Binarize_parameters& parameters = {});
+/// \brief The same into `out` (its storage is reused when the dimensions match).
+void binarize(const image::Image_f& image, image::Label_image& out, const Binarize_parameters& parameters);
 
 } // namespace cgal_vasc::segment

@@ -13,14 +13,23 @@
 
 #include <cgal_vasc/image/image.h>
 
+#include <vector>
+
 namespace cgal_vasc::segment {
 
 struct Blur_parameters {
   double centre_weight = 4.0; ///< weight of the voxel itself (paper: -26, see above); faces 2, others 1 (eq. 4); > -32
 };
 
+/// \brief Scratch arrays of blur, reusable between calls on images of one size.
+struct Blur_workspace {
+  std::vector<float> a, b;
+};
+
 /// \brief Eq. 4 with normalised weights. \throw Invalid_input if 32 + centre_weight <= 0.
 image::Image_f blur(const image::Image_f& image, const Blur_parameters& parameters = {});
+/// \brief The same into `out`, with caller-owned scratch space (no allocation when sizes repeat).
+void blur(const image::Image_f& image, image::Image_f& out, const Blur_parameters& parameters, Blur_workspace& workspace);
 /// \brief Eq. 4 on a binary image (0/1, nonzero = 1), giving gray values in [0, 1].
 image::Image_f blur(const image::Label_image& labels, const Blur_parameters& parameters = {});
 

@@ -35,6 +35,8 @@ std::pair<double, double> normalize_window(const image::Image_f& image, const No
 /// \brief Normalised copy, values in [0, 1]. \throw Invalid_input as normalize_window, or for
 /// NaN/Inf voxels.
 image::Image_f normalize(const image::Image_f& image, const Normalize_parameters& parameters = {});
+/// \brief The same into `out` (its storage is reused when the dimensions match).
+void normalize(const image::Image_f& image, image::Image_f& out, const Normalize_parameters& parameters);
 
 /// \brief Normalises an image read from a file: real values (rescale applied); type_range uses the
 /// stored type's limits mapped through the rescale.

@@ -67,6 +67,8 @@ image::Index3 seed_voxel(const image::Image_geometry& g, const Seed& seed, std::
 /// rule: I_min would be <= 0 and the whole image would be taken), the parameters are not finite,
 /// or (with an opening) no voxel of the eroded mask lies within `opening` voxels of a seed.
 Region_grow_result region_grow(const image::Image_f& image, const Region_grow_parameters& parameters);
+/// \brief The same into `result` (its region's storage is reused when the dimensions match).
+void region_grow(const image::Image_f& image, const Region_grow_parameters& parameters, Region_grow_result& result);
 
 /// \brief I2 of section 2: the image inside the region, 0 outside.
 image::Image_f masked(const image::Image_f& image, const image::Label_image& region);

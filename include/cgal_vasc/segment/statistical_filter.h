@@ -14,6 +14,8 @@
 #include <cgal_vasc/image/image.h>
 
 #include <cstddef>
+#include <cstdint>
+#include <vector>
 
 namespace cgal_vasc::segment {
 
@@ -31,10 +33,12 @@ struct Statistical_filter_statistics {
   std::size_t bridged = 0; ///< voxels turned white by step 3
 };
 
-/// \brief Applies the filter in place; the output is 0/1. \throw Invalid_input for thresholds
+/// \brief Applies the filter in place; the output is 0/1. `workspace` (optional) holds the
+/// neighbour counts between calls, so that repeated calls do not allocate. \throw Invalid_input for thresholds
 /// outside 0..7 or iterations < 0.
 Statistical_filter_statistics statistical_filter(image::Label_image& labels,
-                                                 const Statistical_filter_parameters& parameters = {});
+                                                 const Statistical_filter_parameters& parameters = {},
+                                                 std::vector<std::uint8_t>* workspace = nullptr);
 
 /// \brief Number of white 6-neighbours of each voxel (0..6), outside = black.
 image::Label_image count_white_neighbours(const image::Label_image& labels);
