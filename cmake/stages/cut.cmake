@@ -8,3 +8,5 @@ list(APPEND CGAL_VASC_TEST_SOURCES
   test/cut/cut_phantoms.cpp
   test/cut/test_cut.cpp
   test/cut/test_cut_labels_survive.cpp)
+list(APPEND CGAL_VASC_COMMAND_SOURCES
+  tools/vasc/cmd_cut.cpp)

@@ -9,10 +9,14 @@
 #include <cgal_vasc/cut/cut_surface.h>
 #include <cgal_vasc/cut/geodesic_distance.h>
 #include <cgal_vasc/cut/labels.h>
+#include <cgal_vasc/io/surface_io.h>
 #include <cgal_vasc/phantom/phantom.h>
 #include <cgal_vasc/surface/check_surface.h>
 
+#include <nlohmann/json.hpp>
+
 #include <fstream>
+#include <sstream>
 #include <map>
 #include <set>
 
@@ -492,4 +496,114 @@ TEST_CASE("real data: VMTK aorta surface, every end cut at one diameter and capp
     INFO("cap " << id << " area " << g.area << " planarity " << g.planarity);
     CHECK(g.planarity < 1e-9 * size);
   }
+}
+
+// ------------------------------------------------------------------------------------------ tools
+namespace {
+nlohmann::json labels_json(const std::string& surface) {
+  const auto r = test::run_vasc("labels \"" + surface + "\" --json");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  return nlohmann::json::parse(r.output);
+}
+} // namespace
+
+TEST_CASE("tools: vasc cut, cap and labels on the Y phantom", "[cut][tool]") {
+  test::Temp_dir dir("cut_tool");
+  Labelled_surface<Surface_mesh> s;
+  s.mesh = y_mesh();
+  io::write_surface(dir / "y.off", s);
+  const auto& segs = y_phantom();
+  auto fmt = [](const Point_3& p) {
+    std::ostringstream o;
+    o.precision(17);
+    o << p.x() << "," << p.y() << "," << p.z();
+    return o.str();
+  };
+  std::string in = (dir / "y.off").string();
+  for (int i = 0; i < 3; ++i) {
+    const std::string out = (dir / ("cut" + std::to_string(i) + ".vtp")).string();
+    const auto r = test::run_vasc("cut \"" + in + "\" \"" + out + "\" --at " + fmt(wall_point(segs[i], 4 * segs[i].r)) +
+                                  (i == 0 ? " --distance-field \"" + (dir / "d.vtp").string() + "\"" : std::string()));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    in = out;
+  }
+  CHECK(std::filesystem::exists(dir / "d.vtp"));
+  const auto d = io::read_surface(dir / "d.vtp");
+  CHECK(d.mesh.number_of_vertices() == s.mesh.number_of_vertices());
+  const std::string capped = (dir / "capped.vtp").string();
+  auto r = test::run_vasc("cap \"" + in + "\" \"" + capped + "\"");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.output.find("inlet") != std::string::npos);
+  auto j = labels_json(capped);
+  REQUIRE(j["labels"].size() == 4);
+  CHECK(j["labels"][0]["name"] == "wall");
+  CHECK(j["labels"][1]["name"] == "inlet");
+  CHECK(j["labels"][1]["centroid"][2].get<double>() < 0); // the trunk: largest cap
+  CHECK(j["labels"][3]["name"] == "outlet_2");
+  // the surface read back holds the same labels
+  const auto back = io::read_surface(capped);
+  CHECK(label_set(back) == std::set<int>{1, 2, 3, 4});
+  check_valid_closed(back.mesh);
+  // rename, then the sidecar has the new name
+  r = test::run_vasc("labels \"" + capped + "\" --rename 3=ica");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(read_label_sidecar(label_sidecar_path(capped))[2].name == "ica");
+  // a chosen inlet
+  r = test::run_vasc("cap \"" + in + "\" \"" + (dir / "capped2.vtp").string() + "\" --inlet 4");
+  REQUIRE(r.exit_code == 0);
+  // plane + box and auto-ends
+  r = test::run_vasc("cut \"" + (dir / "y.off").string() + "\" \"" + (dir / "p.vtp").string() +
+                     "\" --plane 0,0,9,0,0,1 --box 0.5,-5,5,20,5,13");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  r = test::run_vasc("cut \"" + (dir / "y.off").string() + "\" \"" + (dir / "a.vtp").string() + "\" --auto-ends 1.5");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  r = test::run_vasc("geodesic \"" + (dir / "y.off").string() + "\" \"" + (dir / "g.vtp").string() + "\" --source 0,0,-14");
+  CHECK(r.exit_code == 0);
+}
+
+TEST_CASE("tools: bad arguments give a one-line error and exit 1", "[cut][tool][bad-input]") {
+  test::Temp_dir dir("cut_tool");
+  Labelled_surface<Surface_mesh> s;
+  s.mesh = test::open_tube(1.0, 0, 10, 24, 20);
+  io::write_surface(dir / "t.off", s);
+  const std::string in = (dir / "t.off").string(), out = (dir / "o.vtp").string();
+  CHECK(test::run_vasc("cut \"" + in + "\" \"" + out + "\"").exit_code == 1);
+  CHECK(test::run_vasc("cut \"" + in + "\" \"" + out + "\" --plane 1,2,3").exit_code == 1);
+  CHECK(test::run_vasc("cut \"" + in + "\" \"" + out + "\" --plane 0,0,5,0,0,0").exit_code == 1);
+  CHECK(test::run_vasc("cut \"" + in + "\" \"" + out + "\" --auto-ends -1").exit_code == 1);
+  CHECK(test::run_vasc("cut \"" + in + "\" \"" + out + "\" --at 100,100,100").exit_code == 1);
+  CHECK(test::run_vasc("cap \"" + in + "\" \"" + out + "\" --inlet 99").exit_code == 1);
+  CHECK(test::run_vasc("cap \"" + in + "\" \"" + out + "\" --inlet x").exit_code == 1);
+  CHECK(test::run_vasc("labels \"" + in + "\" --rename 7=x").exit_code == 1);
+  CHECK(test::run_vasc("labels \"" + in + "\" --rename nonsense").exit_code == 1);
+  CHECK(test::run_vasc("cap \"" + (dir / "missing.off").string() + "\" \"" + out + "\"").exit_code == 1);
+  CHECK_FALSE(std::filesystem::exists(out));
+}
+
+TEST_CASE("tools: SimVascular demo.vtp keeps its five face ids through vasc read, write and read", "[cut][tool][real-data]") {
+  test::Temp_dir dir("cut_tool");
+  const auto demo = test::shared_data("simvascular-demo/demo.vtp").string();
+  const auto before = labels_json(demo);
+  REQUIRE(before["labels"].size() == 5);
+  // vasc geodesic reads the surface and writes it back with its labels (and a point field)
+  const std::string out = (dir / "demo_out.vtp").string();
+  const auto r = test::run_vasc("geodesic \"" + demo + "\" \"" + out + "\" --source 0,0,0");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto after = labels_json(out);
+  REQUIRE(after["labels"].size() == 5);
+  for (std::size_t i = 0; i < 5; ++i) {
+    CHECK(after["labels"][i]["id"] == before["labels"][i]["id"]);
+    CHECK(after["labels"][i]["faces"] == before["labels"][i]["faces"]);
+    CHECK(after["labels"][i]["area"].get<double>() == Approx(before["labels"][i]["area"].get<double>()));
+  }
+  // the ids are the five of the file: 1..5
+  for (std::size_t i = 0; i < 5; ++i)
+    CHECK(before["labels"][i]["id"] == int(i) + 1);
 }
