@@ -6,6 +6,7 @@
 #include <cgal_vasc/volume/boundary.h>
 #include <cgal_vasc/volume/check_volume_mesh.h>
 #include <cgal_vasc/volume/isolated_run.h>
+#include <cgal_vasc/volume/mesh3_mesher.h>
 #include <cgal_vasc/volume/test_surfaces.h>
 #include <cgal_vasc/volume/volume_quality.h>
 #ifdef CGAL_VASC_HAVE_TETGEN
@@ -228,3 +229,92 @@ TEST_CASE("tetgen: bad input and hangs give clear errors", "[volume][bad-input]"
   }
 }
 #endif
+
+TEST_CASE("mesh3 surface form: valid, labelled, planar caps, serial and parallel", "[volume]") {
+  const auto cylinder = make_capped_cylinder(1.0, 4.0, 32);
+  for (bool parallel : {false, true}) {
+    if (parallel && !mesh3_parallel_available())
+      continue;
+    INFO("parallel " << parallel);
+    Mesh3_parameters p;
+    p.size = 0.3;
+    p.parallel = parallel;
+    Mesh3_statistics s;
+    const Volume_mesh mesh = mesh3_from_surface(cylinder, p, &s);
+    CHECK(s.parallel == parallel);
+    CHECK(s.protected_polylines == 2); // the two cap rims
+    Check_volume_parameters c;
+    c.conformity = Conformity_requirement::approximate;
+    c.approximation_tolerance = 0.1;
+    const auto r = check_volume_mesh(mesh, cylinder.mesh, c);
+    INFO(to_text(r));
+    CHECK(r.passed());
+    CHECK(r.faces_per_label.size() == 3);
+    CHECK(r.cells_volume == Approx(enclosed_volume(cylinder.mesh)).epsilon(0.02));
+    // Caps stay planar: every vertex of a cap face is on its cap plane.
+    double worst = 0.0;
+    for (std::size_t f = 0; f < mesh.boundary_faces.size(); ++f)
+      if (mesh.boundary_labels[f] != wall_label)
+        for (auto v : mesh.boundary_faces[f])
+          worst = std::max(worst, std::abs(mesh.points[v][2] - (mesh.boundary_labels[f] == 2 ? 0.0 : 4.0)));
+    CHECK(worst < 1e-9);
+  }
+  const auto sphere = make_sphere_surface(1.5, 3);
+  Mesh3_parameters p;
+  p.size = 0.3;
+  p.lloyd = true;
+  p.optimiser_time_limit = 5.0;
+  const auto mesh = mesh3_from_surface(sphere, p);
+  Check_volume_parameters c;
+  c.conformity = Conformity_requirement::approximate;
+  c.approximation_tolerance = 0.1;
+  const auto r = check_volume_mesh(mesh, sphere.mesh, c);
+  INFO(to_text(r));
+  CHECK(r.passed());
+  CHECK(volume_quality(mesh).min_dihedral > 1.0);
+
+  Mesh3_parameters bad;
+  bad.size = -1.0;
+  CHECK_THROWS_AS(mesh3_from_surface(cylinder, bad), Invalid_input);
+  bad.size = 1.0;
+  bad.facet_angle = 60.0;
+  CHECK_THROWS_AS(mesh3_from_surface(cylinder, bad), Invalid_input);
+}
+
+TEST_CASE("mesh3 image form: placement kept, regions, labels from the surface", "[volume]") {
+  const Point_3 centre(100.0, -50.0, 20.0);
+  const auto sphere = make_sphere_surface(2.0, 4, centre);
+  const auto image = voxelize_surface(sphere.mesh, 0.2);
+  CHECK(image.geometry().origin[0] > 90.0);
+  Mesh3_parameters p;
+  p.size = 0.5;
+  const auto mesh = mesh3_from_image(image, p, &sphere);
+  Check_volume_parameters c;
+  c.conformity = Conformity_requirement::approximate;
+  c.approximation_tolerance = 0.3; // voxel-scale approximation of the surface
+  const auto r = check_volume_mesh(mesh, sphere.mesh, c);
+  INFO(to_text(r));
+  CHECK(r.passed());
+  CHECK(r.cells_volume == Approx(4.0 / 3.0 * pi * 8.0).epsilon(0.05));
+  REQUIRE(mesh.regions.size() == mesh.tetrahedra.size());
+  CHECK(std::all_of(mesh.regions.begin(), mesh.regions.end(), [](int x) { return x == 1; }));
+  double cx = 0.0;
+  for (const auto& q : mesh.points)
+    cx += q[0];
+  CHECK(cx / double(mesh.points.size()) == Approx(100.0).margin(0.2));
+
+  // A reflecting direction (x flipped): still positively oriented, placed in the world.
+  image::Label_image flipped = image;
+  auto g = flipped.geometry();
+  flipped.set_placement(g.spacing, {-g.origin[0], g.origin[1], g.origin[2]}, {-1, 0, 0, 0, 1, 0, 0, 0, 1});
+  const auto mf = mesh3_from_image(flipped, p);
+  const auto rf = check_volume_mesh(mf);
+  INFO(to_text(rf));
+  CHECK(rf.passed());
+  double fx = 0.0;
+  for (const auto& q : mf.points)
+    fx += q[0];
+  CHECK(fx / double(mf.points.size()) == Approx(-100.0).margin(0.2));
+
+  CHECK_THROWS_AS(mesh3_from_image(image::Label_image(image.geometry(), 0), p), Invalid_input);
+}
