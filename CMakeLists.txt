@@ -94,7 +94,7 @@ if(CGAL_VASC_BUILD_TESTS)
   find_package(Catch2 2 REQUIRED)
   include(Catch)
   add_executable(cgal_vasc_tests test/test_main.cpp ${CGAL_VASC_TEST_SOURCES})
-  target_include_directories(cgal_vasc_tests PRIVATE test ${NLOHMANN_JSON_INCLUDE_DIR})
+  target_include_directories(cgal_vasc_tests PRIVATE test tools/vasc ${NLOHMANN_JSON_INCLUDE_DIR})
   target_link_libraries(cgal_vasc_tests PRIVATE cgal_vasc_default Catch2::Catch2 ${CGAL_VASC_EXTRA_LIBS})
   target_compile_definitions(cgal_vasc_tests PRIVATE
     CGAL_VASC_SHARED_DATA="${CGAL_VASC_SHARED_DATA}"

@@ -102,3 +102,106 @@ TEST_CASE("html report: self-contained, checks banner says pass or fail", "[pipe
   ok.checks({{"closed", true, ""}});
   CHECK(ok.html().find("All 1 checks pass") != std::string::npos);
 }
+
+// ---- the whole pipeline ---------------------------------------------------------------------------
+#include <cgal_vasc/io/image_io.h>
+#include <cgal_vasc/io/volume_io.h>
+#include <cgal_vasc/phantom/phantom.h>
+#include <cgal_vasc/phantom/rasterize.h>
+#include <cgal_vasc/pipeline/pipeline.h>
+#include <cgal_vasc/volume/check_volume_mesh.h>
+
+#include "volume_mesher_binding.h"
+
+#include <fstream>
+
+namespace {
+bool file_exists(const std::filesystem::path& p) { return std::filesystem::exists(p); }
+} // namespace
+
+TEST_CASE("vasc run: the bundled phantom gives a valid labelled tetrahedral mesh and a report",
+          "[pipeline][tool][slow]") {
+  test::Temp_dir dir("run");
+  const auto out = dir / "out";
+  const auto r = test::run_vasc("run --quiet --out \"" + out.string() + "\"");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  for (const char* f : {"labels.nii.gz", "surface_raw.vtp", "surface_smoothed.vtp", "surface_improved.vtp",
+                        "surface_capped.vtp", "surface_capped.labels.json", "mesh.vtu", "mesh.msh", "report.html",
+                        "report.json"})
+    CHECK(file_exists(out / f));
+  // The mesh is checked again here, independently of the pipeline's own check.
+  const auto mesh = io::read_volume_mesh(out / "mesh.vtu");
+  const auto report = volume::check_volume_mesh(mesh);
+  INFO(volume::to_text(report));
+  CHECK(report.passed());
+  CHECK(mesh.number_of_tetrahedra() > 1000);
+  std::set<int> labels(mesh.boundary_labels.begin(), mesh.boundary_labels.end());
+  CHECK(labels.count(1) == 1);   // wall
+  CHECK(labels.size() >= 3);     // wall + inlet + at least one outlet (the phantom is a Y: 3 ends)
+  const auto json = nlohmann::json::parse(read_file_bytes(out / "report.json"));
+  CHECK(json["ok"].get<bool>());
+  for (const auto& c : json["checks"])
+    CHECK(c["pass"].get<bool>());
+  const std::string html = read_file_bytes(out / "report.html");
+  CHECK(html.find("checks pass") != std::string::npos);
+  CHECK(html.find("data:image/png;base64,") != std::string::npos);
+  // --from restarts from a kept file and gives the same mesh size.
+  const auto again = test::run_vasc("run --quiet --out \"" + out.string() + "\" --from volume");
+  INFO(again.output);
+  CHECK(again.exit_code == 0);
+  CHECK(io::read_volume_mesh(out / "mesh.vtu").number_of_tetrahedra() == mesh.number_of_tetrahedra());
+}
+
+TEST_CASE("vasc run: broken configs, a missing input, an empty segmentation stop with the stage and cause",
+          "[pipeline][tool][bad-input]") {
+  test::Temp_dir dir("runbad");
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  auto r = test::run_vasc("run \"" + write("a.json", R"({"smooth": {"iteratons": 3}})") + "\"");
+  CHECK(r.exit_code != 0);
+  CHECK(r.output.find("smooth.iteratons") != std::string::npos);
+  r = test::run_vasc("run \"" + write("b.json", R"({"smooth": {"iterations": "many"}})") + "\"");
+  CHECK(r.exit_code != 0);
+  CHECK(r.output.find("smooth.iterations: expected an integer") != std::string::npos);
+  r = test::run_vasc("run \"" + write("c.json", R"({"volume": {"mesher": "gmsh"}})") + "\"");
+  CHECK(r.exit_code != 0);
+  CHECK(r.output.find("volume.mesher") != std::string::npos);
+  r = test::run_vasc("run \"" + write("d.json", "{ not json") + "\"");
+  CHECK(r.exit_code != 0);
+  CHECK(r.output.find("d.json") != std::string::npos);
+  r = test::run_vasc("run \"" + write("e.json", R"({"input": "no_such_image.nii.gz"})") + "\"");
+  CHECK(r.exit_code != 0);
+  CHECK(r.output.find("no_such_image.nii.gz") != std::string::npos);
+
+  // An image with no vessel: the segmentation is empty; nothing that looks like a mesh is left.
+  image::Image_geometry g;
+  g.dims = {16, 16, 16};
+  io::write_image(dir / "blank.nii.gz", image::Label_image(g, 0));
+  const auto out = dir / "out";
+  r = test::run_vasc("run \"" +
+                     write("f.json", R"({"input": "blank.nii.gz", "output": ")" + out.string() +
+                                         R"(", "segment": {"input_is_labels": true}})") +
+                     "\"");
+  CHECK(r.exit_code != 0);
+  CHECK(r.output.find("stage 'segment'") != std::string::npos);
+  CHECK(r.output.find("empty") != std::string::npos);
+  CHECK_FALSE(file_exists(out / "mesh.vtu"));
+  CHECK_FALSE(file_exists(out / "mesh.msh"));
+  CHECK_FALSE(file_exists(out / "surface_raw.vtp"));
+}
+
+TEST_CASE("vasc run --print-config writes a complete config that reads back", "[pipeline][tool]") {
+  test::Temp_dir dir("printcfg");
+  const auto r = test::run_vasc("run --print-config");
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.output);
+  for (const char* key : {"input", "output", "segment", "tessellate", "smooth", "improve", "cap", "volume", "report"})
+    CHECK(j.contains(key));
+  CHECK(j["smooth"]["lambda"].get<double>() == Approx(0.6307));
+  CHECK(j["segment"]["alpha"].get<double>() == Approx(0.9));
+  const auto back = pipeline::config_from_json(j, dir.path());
+  CHECK(back.improve.edge_ratio_tolerance == 10.0);
+}
