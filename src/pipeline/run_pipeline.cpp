@@ -63,7 +63,7 @@ Render_mesh to_render_mesh(const Labelled_surface<Surface_mesh>& s) {
     const auto& p = m.point(v);
     r.points.push_back({p.x(), p.y(), p.z()});
   }
-  auto labels = m.property_map<Surface_mesh::Face_index, int>(face_label_property);
+  auto [labels, has_labels] = m.property_map<Surface_mesh::Face_index, int>(face_label_property);
   for (auto f : m.faces()) {
     std::array<std::uint32_t, 3> t{};
     int k = 0;
@@ -71,7 +71,7 @@ Render_mesh to_render_mesh(const Labelled_surface<Surface_mesh>& s) {
       if (k < 3)
         t[k++] = index[v.idx()];
     r.triangles.push_back(t);
-    r.labels.push_back(labels ? (*labels)[f] : wall_label);
+    r.labels.push_back(has_labels ? labels[f] : wall_label);
   }
   return r;
 }
@@ -95,9 +95,9 @@ std::string views_png(const Render_mesh& mesh, int px) {
 
 /// Keeps the component with the most faces (3.3); returns how many were dropped.
 std::size_t keep_largest(Surface_mesh& mesh) {
-  const std::size_t before = PMP::connected_components(
-      mesh, mesh.add_property_map<Surface_mesh::Face_index, std::size_t>("f:cc_tmp", 0).first);
-  mesh.remove_property_map(mesh.property_map<Surface_mesh::Face_index, std::size_t>("f:cc_tmp").value());
+  auto component = mesh.add_property_map<Surface_mesh::Face_index, std::size_t>("f:cc_tmp", 0).first;
+  const std::size_t before = PMP::connected_components(mesh, component);
+  mesh.remove_property_map(component);
   if (before <= 1)
     return 0;
   PMP::keep_largest_connected_components(mesh, 1);
