@@ -2,6 +2,7 @@
 #include "command.h"
 #include "volume_mesher_binding.h"
 
+#include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/pipeline/pipeline.h>
 
 #include <filesystem>
