@@ -127,7 +127,7 @@ TEST_CASE("vasc run: the bundled phantom gives a valid labelled tetrahedral mesh
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   for (const char* f : {"labels.nii.gz", "surface_raw.vtp", "surface_smoothed.vtp", "surface_improved.vtp",
-                        "surface_capped.vtp", "surface_capped.labels.json", "mesh.vtu", "mesh.msh", "report.html",
+                        "surface_capped.vtp", "surface_capped.vtp.labels.json", "mesh.vtu", "mesh.msh", "report.html",
                         "report.json"})
     CHECK(file_exists(out / f));
   // The mesh is checked again here, independently of the pipeline's own check.
