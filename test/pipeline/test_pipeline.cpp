@@ -104,6 +104,7 @@ TEST_CASE("html report: self-contained, checks banner says pass or fail", "[pipe
 }
 
 // ---- the whole pipeline ---------------------------------------------------------------------------
+#include <cgal_vasc/core/atomic_file.h>
 #include <cgal_vasc/io/image_io.h>
 #include <cgal_vasc/io/volume_io.h>
 #include <cgal_vasc/phantom/phantom.h>
@@ -114,6 +115,7 @@ TEST_CASE("html report: self-contained, checks banner says pass or fail", "[pipe
 #include "volume_mesher_binding.h"
 
 #include <fstream>
+#include <set>
 
 namespace {
 bool file_exists(const std::filesystem::path& p) { return std::filesystem::exists(p); }
