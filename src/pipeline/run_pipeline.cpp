@@ -165,6 +165,7 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
   volume::Volume_quality_report vq;
   double size_mm = config.volume.size;
 
+  bool have_input = false;
   auto fail_here = [&](Stage s, const std::exception& e) {
     failed_stage = s;
     failure = std::string("stage '") + stage_name(s) + "': " + e.what();
@@ -174,6 +175,7 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
   try {
     // The input image is always read: the report shows it, and the label image needs its grid.
     input = io::read_image(config.input);
+    have_input = true;
 
     // ---- segment ---------------------------------------------------------------------------------
     if (runs(Stage::segment)) {
@@ -426,6 +428,7 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
   // ---- report (also after a failure: it says where and why) ----------------------------------------
   if (runs(Stage::report) || !failure.empty()) {
     Stage_scope scope(result.stages[6], logger, 6);
+    try {
     Html_report html("cgal_vasc mesh report: " + fs::path(config.input).filename().string());
     const int px = config.report.picture_px;
 
@@ -472,31 +475,35 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
 
     // The input image and its segmentation.
     html.heading("Input image");
-    const auto sum = io::summarize_image(input);
-    const auto& g = sum.geometry;
-    html.table({"file", "voxel type", "dimensions", "spacing (mm)", "value range", "mean"},
-               {{config.input, image::voxel_type_name(sum.voxel_type),
-                 std::to_string(g.dims[0]) + " x " + std::to_string(g.dims[1]) + " x " + std::to_string(g.dims[2]),
-                 fmt(g.spacing[0]) + " x " + fmt(g.spacing[1]) + " x " + fmt(g.spacing[2]),
-                 fmt(sum.min) + " .. " + fmt(sum.max), fmt(sum.mean)}});
-    json["input"] = {{"file", config.input},
-                     {"dims", {g.dims[0], g.dims[1], g.dims[2]}},
-                     {"spacing", {g.spacing[0], g.spacing[1], g.spacing[2]}},
-                     {"min", sum.min},
-                     {"max", sum.max}};
-    try {
-      io::Mip_parameters mp;
-      mp.size_px = 3 * px / 2;
-      const bool same_grid = have_labels && labels.geometry().dims == g.dims;
-      const auto mip = io::mip_picture(input, same_grid ? &labels : nullptr, mp);
-      html.picture(io::encode_png(mip), same_grid ? "maximum-intensity projections along i, j, k with the segmentation outlined"
-                                                  : "maximum-intensity projections along i, j, k");
-      if (have_labels && !same_grid) {
-        const auto lm = io::mip_picture(labels, nullptr, mp);
-        html.picture(io::encode_png(lm), "projections of the (cropped) segmentation");
+    if (!have_input) {
+      html.paragraph("the input image " + config.input + " could not be read");
+    } else {
+      const auto sum = io::summarize_image(input);
+      const auto& g = sum.geometry;
+      html.table({"file", "voxel type", "dimensions", "spacing (mm)", "value range", "mean"},
+                 {{config.input, image::voxel_type_name(sum.voxel_type),
+                   std::to_string(g.dims[0]) + " x " + std::to_string(g.dims[1]) + " x " + std::to_string(g.dims[2]),
+                   fmt(g.spacing[0]) + " x " + fmt(g.spacing[1]) + " x " + fmt(g.spacing[2]),
+                   fmt(sum.min) + " .. " + fmt(sum.max), fmt(sum.mean)}});
+      json["input"] = {{"file", config.input},
+                       {"dims", {g.dims[0], g.dims[1], g.dims[2]}},
+                       {"spacing", {g.spacing[0], g.spacing[1], g.spacing[2]}},
+                       {"min", sum.min},
+                       {"max", sum.max}};
+      try {
+        io::Mip_parameters mp;
+        mp.size_px = 3 * px / 2;
+        const bool same_grid = have_labels && labels.geometry().dims == g.dims;
+        const auto mip = io::mip_picture(input, same_grid ? &labels : nullptr, mp);
+        html.picture(io::encode_png(mip), same_grid ? "maximum-intensity projections along i, j, k with the segmentation outlined"
+                                                    : "maximum-intensity projections along i, j, k");
+        if (have_labels && !same_grid) {
+          const auto lm = io::mip_picture(labels, nullptr, mp);
+          html.picture(io::encode_png(lm), "projections of the (cropped) segmentation");
+        }
+      } catch (const Error& e) {
+        html.paragraph(std::string("projection not drawn: ") + e.what());
       }
-    } catch (const Error& e) {
-      html.paragraph(std::string("projection not drawn: ") + e.what());
     }
 
     // Surfaces at each stage.
@@ -618,6 +625,12 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
     result.report_html = out / "report.html";
     result.report_json = out / "report.json";
     scope.done("report.html, report.json");
+    } catch (const std::exception& e) {
+      // A report that cannot be drawn must not hide why the pipeline stopped.
+      if (failure.empty())
+        throw;
+      failure += std::string(" (and the report could not be written: ") + e.what() + ")";
+    }
   }
 
   if (!failure.empty())
