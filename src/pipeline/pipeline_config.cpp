@@ -29,6 +29,71 @@ Stage parse_stage(const std::string& name) {
 }
 
 namespace {
+using Seed_point = Pipeline_config::Segment::Seed_point;
+
+// Seeds: [x, y, z] (world mm) or {"mm": [x, y, z]} / {"voxel": [i, j, k]} with optional "i_min", "opening".
+void seeds(Config_reader& r, const char* key, std::vector<Seed_point>& out) {
+  const nlohmann::json* j = r.raw(key);
+  if (!j)
+    return;
+  const std::string name = r.name(key);
+  if (!j->is_array())
+    throw Invalid_input(name + ": expected a list of seeds ([x, y, z] or {\"mm\"|\"voxel\": [..], ...}), got " + j->dump());
+  out.clear();
+  for (std::size_t i = 0; i < j->size(); ++i) {
+    const auto& e = (*j)[i];
+    const std::string ename = name + "[" + std::to_string(i) + "]";
+    Seed_point sp;
+    if (e.is_object()) {
+      Config_reader er(e, ename);
+      std::optional<std::array<double, 3>> mm, voxel;
+      std::optional<double> i_min;
+      int opening = -1;
+      er("mm", mm);
+      er("voxel", voxel);
+      er("i_min", i_min, 0.0, 1.0);
+      er("opening", opening, -1, 50);
+      er.finish();
+      if (mm.has_value() == voxel.has_value())
+        throw Invalid_input(ename + ": give exactly one of \"mm\" (world position) and \"voxel\" (index of the input file)");
+      sp.position = mm ? *mm : *voxel;
+      sp.voxel = voxel.has_value();
+      sp.i_min = i_min;
+      if (opening >= 0)
+        sp.opening = opening;
+    } else {
+      std::vector<std::array<double, 3>> one;
+      nlohmann::json wrapped = nlohmann::json::object();
+      wrapped["p"] = nlohmann::json::array({e});
+      Config_reader er(wrapped, "");
+      try {
+        er("p", one);
+      } catch (const Invalid_input&) {
+        throw Invalid_input(ename + ": expected [x, y, z] or {\"mm\"|\"voxel\": [..], \"i_min\", \"opening\"}, got " + e.dump());
+      }
+      sp.position = one.at(0);
+    }
+    out.push_back(sp);
+  }
+}
+void seeds(Config_writer& w, const char* key, std::vector<Seed_point>& in) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& sp : in) {
+    if (!sp.voxel && !sp.i_min && !sp.opening) {
+      a.push_back(sp.position);
+      continue;
+    }
+    nlohmann::json o = nlohmann::json::object();
+    o[sp.voxel ? "voxel" : "mm"] = sp.position;
+    if (sp.i_min)
+      o["i_min"] = *sp.i_min;
+    if (sp.opening)
+      o["opening"] = *sp.opening;
+    a.push_back(o);
+  }
+  w.raw(key, a);
+}
+
 // One description of every key serves reading, writing and validation (config_io.h).
 template <class V>
 void describe(V& v, Pipeline_config& c) {
@@ -39,13 +104,18 @@ void describe(V& v, Pipeline_config& c) {
     s("input_is_labels", p.input_is_labels);
     s("label", p.label, 0, 255);
     s("operations", p.operations);
-    s.choice("normalise", p.normalise, {"data_range", "percentiles", "type_range"});
+    s.choice("normalise", p.normalise, {"data_range", "window", "percentiles", "type_range"});
+    s("window", p.window);
     s("low_percentile", p.low_percentile, 0.0, 100.0);
     s("high_percentile", p.high_percentile, 0.0, 100.0);
     s("contrast_iterations", p.contrast_iterations, 0, 100);
     s("automatic", p.automatic);
-    s("seeds", p.seeds);
+    seeds(s, "seeds", p.seeds);
     s("alpha", p.alpha, 0.0, 1.0);
+    s("i_min", p.i_min, 0.0, 1.0);
+    s("i_max", p.i_max, 0.0, 1.0);
+    s("opening", p.opening, 0, 50);
+    s("binarize", p.binarize);
     s("paint_file", p.paint_file);
     s("crop_low", p.crop_low);
     s("crop_high", p.crop_high);
@@ -59,6 +129,7 @@ void describe(V& v, Pipeline_config& c) {
     s("lambda", p.lambda, 0.0, 1.0);
     s("mu", p.mu, -1.0, 0.0);
     s("sphere_scale", p.sphere_scale, 0.0, 1.0);
+    s("untangle", p.untangle);
   });
   v.section("improve", [&](auto& s) {
     auto& p = c.improve;

@@ -14,6 +14,7 @@
 #include <cgal_vasc/io/volume_io.h>
 #include <cgal_vasc/pipeline/html_report.h>
 #include <cgal_vasc/pipeline/render.h>
+#include <cgal_vasc/pipeline/untangle.h>
 #include <cgal_vasc/quality/quality.h>
 #include <cgal_vasc/segment/segment.h>
 #include <cgal_vasc/smooth/smooth_surface.h>
@@ -195,16 +196,33 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
           segment::Segment_parameters sp;
           sp.operations = segment::parse_operations(config.segment.operations);
           const std::string& mode = config.segment.normalise;
-          sp.normalize.mode = mode == "percentiles" ? segment::Normalize_mode::percentiles
+          sp.normalize.mode = mode == "percentiles"  ? segment::Normalize_mode::percentiles
                               : mode == "type_range" ? segment::Normalize_mode::type_range
+                              : mode == "window"     ? segment::Normalize_mode::window
                                                      : segment::Normalize_mode::data_range;
+          sp.normalize.low = config.segment.window[0];
+          sp.normalize.high = config.segment.window[1];
           sp.normalize.low_percentile = config.segment.low_percentile;
           sp.normalize.high_percentile = config.segment.high_percentile;
           sp.contrast.iterations = config.segment.contrast_iterations;
           sp.automatic = config.segment.automatic;
-          for (const auto& s : config.segment.seeds)
-            sp.grow.seeds.push_back({{s[0], s[1], s[2]}, segment::Seed::Units::mm});
+          // Voxel seeds are indices of the input file: given to the grow step in world mm, so that
+          // a crop before it does not move them.
+          for (const auto& s : config.segment.seeds) {
+            segment::Seed seed;
+            seed.units = segment::Seed::Units::mm;
+            seed.position = s.voxel ? input.geometry().index_to_world(image::Vec3{s.position[0], s.position[1], s.position[2]})
+                                    : image::Vec3{s.position[0], s.position[1], s.position[2]};
+            seed.i_min = s.i_min;
+            seed.opening = s.opening;
+            sp.grow.seeds.push_back(seed);
+          }
           sp.grow.alpha = config.segment.alpha;
+          sp.grow.i_min = config.segment.i_min;
+          sp.grow.i_max = config.segment.i_max;
+          sp.grow.opening = config.segment.opening;
+          if (config.segment.binarize)
+            sp.binarize = segment::Binarize_parameters{(*config.segment.binarize)[0], (*config.segment.binarize)[1]};
           sp.filter.iterations = config.segment.filter_iterations;
           if (config.segment.crop_low) {
             segment::Crop_parameters crop;
@@ -287,6 +305,19 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
                     fmt(st.mean_displacement) + " mm, max " + fmt(st.max_displacement) + " mm";
         }
         surface::Surface_report r;
+        if (config.smooth.enabled && config.smooth.untangle) {
+          r = surface::check_surface(smoothed.mesh, {});
+          if (r.self_intersecting_pairs > 0 || r.degenerate_faces > 0) {
+            const auto ut = untangle_toward(smoothed.mesh, raw.mesh);
+            summary += "; untangled " + std::to_string(ut.initial_pairs) + " self-intersecting pairs, " +
+                       std::to_string(ut.degenerate_faces) + " degenerate faces by moving " +
+                       std::to_string(ut.moved_vertices) + " vertices back toward the raw surface (" +
+                       std::to_string(ut.rounds) + " rounds)";
+            json["smooth"]["untangle"] = {{"pairs", ut.initial_pairs}, {"degenerate", ut.degenerate_faces},
+                                          {"moved_vertices", ut.moved_vertices}, {"rounds", ut.rounds},
+                                          {"reverted_region", ut.reverted_region}};
+          }
+        }
         check_surface_or_throw(smoothed.mesh, "the smoothed surface", r);
         io::write_surface(path_of(Stage::smooth), smoothed);
         have_smoothed = true;

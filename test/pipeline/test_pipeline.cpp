@@ -106,6 +106,7 @@ TEST_CASE("html report: self-contained, checks banner says pass or fail", "[pipe
 // ---- the whole pipeline ---------------------------------------------------------------------------
 #include <cgal_vasc/core/atomic_file.h>
 #include <cgal_vasc/io/image_io.h>
+#include <cgal_vasc/io/surface_io.h>
 #include <cgal_vasc/io/volume_io.h>
 #include <cgal_vasc/phantom/phantom.h>
 #include <cgal_vasc/phantom/rasterize.h>
@@ -206,4 +207,135 @@ TEST_CASE("vasc run --print-config writes a complete config that reads back", "[
   CHECK(j["segment"]["alpha"].get<double>() == Approx(0.9));
   const auto back = pipeline::config_from_json(j, dir.path());
   CHECK(back.improve.edge_ratio_tolerance == 10.0);
+}
+
+// ---- the real images of ../shared/data, end to end, with the configs of examples/ -------------------
+namespace {
+// Runs `vasc run examples/NAME.json` into a temporary folder and checks the mesh again here.
+void run_example(const std::string& name, std::size_t min_caps) {
+  const auto config_path = test::source_file("examples/" + name + ".json");
+  REQUIRE(file_exists(config_path));
+  const auto config = pipeline::read_pipeline_config(config_path);
+  if (!file_exists(config.input)) {
+    WARN("SKIPPED: the real image " << config.input << " of examples/" << name
+                                     << ".json is absent (../shared/data is not next to the repository)");
+    return;
+  }
+  test::Temp_dir dir("example");
+  const auto out = dir / "out";
+  const auto r = test::run_vasc("run \"" + config_path.string() + "\" --quiet --out \"" + out.string() + "\"");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto json = nlohmann::json::parse(read_file_bytes(out / "report.json"));
+  CHECK(json["ok"].get<bool>());
+  for (const auto& c : json["checks"]) {
+    INFO(c.dump());
+    CHECK(c["pass"].get<bool>());
+  }
+  // The mesh read back from its file passes the volume check against the capped surface.
+  const auto mesh = io::read_volume_mesh(out / "mesh.vtu");
+  const auto capped = io::read_surface(out / "surface_capped.vtp");
+  volume::Check_volume_parameters cp;
+  cp.conformity = volume::Conformity_requirement::identical; // TetGen -Y, the examples' mesher
+  const auto report = volume::check_volume_mesh(mesh, capped.mesh, cp);
+  INFO(volume::to_text(report));
+  CHECK(report.passed());
+  std::set<int> labels(mesh.boundary_labels.begin(), mesh.boundary_labels.end());
+  CHECK(labels.count(1) == 1);              // the wall
+  CHECK(labels.size() >= 1 + min_caps);     // and the caps: inlet and outlets
+  double stage_seconds = 0;
+  for (const auto& s : json["stages"])
+    stage_seconds += s["seconds"].get<double>();
+  WARN("examples/" << name << ".json: " << mesh.number_of_tetrahedra() << " tetrahedra, " << labels.size() - 1
+                   << " caps, stages " << stage_seconds << " s");
+}
+} // namespace
+
+TEST_CASE("vasc run examples/intracranial-carotid.json: PC-MRA speed image to a valid labelled mesh",
+          "[pipeline][real-data][tool]") {
+  run_example("intracranial-carotid", 4);
+}
+
+TEST_CASE("vasc run examples/vmtk-aorta.json: MR angiography of the aorta to a valid labelled mesh",
+          "[pipeline][real-data][tool]") {
+  run_example("vmtk-aorta", 4); // aorta, two iliacs, renal arteries
+}
+
+TEST_CASE("config: seeds as points or objects, window, binarize and grow options", "[pipeline][config]") {
+  const auto c = pipeline::config_from_json(nlohmann::json::parse(R"({
+    "input": "x.nii.gz",
+    "segment": {"normalise": "window", "window": [-200, 800], "binarize": [0.4, 1.0], "opening": 1,
+                "i_min": 0.45, "automatic": false,
+                "seeds": [[1, 2, 3], {"voxel": [4, 5, 6], "i_min": 0.5, "opening": 2}, {"mm": [7, 8, 9]}]}})"),
+                                            "/base");
+  CHECK(c.input == "/base/x.nii.gz");
+  CHECK(c.segment.window[0] == -200.0);
+  REQUIRE(c.segment.binarize.has_value());
+  CHECK((*c.segment.binarize)[0] == 0.4);
+  CHECK(c.segment.opening == 1);
+  REQUIRE(c.segment.i_min.has_value());
+  REQUIRE(c.segment.seeds.size() == 3);
+  CHECK_FALSE(c.segment.seeds[0].voxel);
+  CHECK(c.segment.seeds[1].voxel);
+  CHECK(c.segment.seeds[1].i_min.value() == 0.5);
+  CHECK(c.segment.seeds[1].opening.value() == 2);
+  CHECK(c.segment.seeds[2].position[2] == 9.0);
+  // written back and read again: the same seeds
+  const auto back = pipeline::config_from_json(pipeline::config_to_json(c), "/");
+  REQUIRE(back.segment.seeds.size() == 3);
+  CHECK(back.segment.seeds[1].voxel);
+  CHECK(back.segment.seeds[1].opening.value() == 2);
+  CHECK_FALSE(back.segment.seeds[2].i_min.has_value());
+
+  auto message = [](const std::string& segment) {
+    try {
+      (void)pipeline::config_from_json(nlohmann::json::parse(R"({"segment": )" + segment + "}"), "/");
+    } catch (const Invalid_input& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK(message(R"({"seeds": [{"voxel": [1, 2, 3], "mm": [1, 2, 3]}]})").find("segment.seeds[0]") != std::string::npos);
+  CHECK(message(R"({"seeds": [{"voxel": [1, 2, 3], "imin": 0.5}]})").find("segment.seeds[0].imin") != std::string::npos);
+  CHECK(message(R"({"seeds": [[1, 2]]})").find("segment.seeds[0]") != std::string::npos);
+  CHECK(message(R"({"seeds": [{"voxel": [1, 2, 3], "opening": 99}]})").find("segment.seeds[0].opening") != std::string::npos);
+  CHECK(message(R"({"window": [800, -200]})").find("segment.window") != std::string::npos);
+  CHECK(message(R"({"binarize": [0.5]})").find("segment.binarize") != std::string::npos);
+  CHECK(message(R"({"i_min": 1.5})").find("segment.i_min") != std::string::npos);
+}
+
+// ---- untangle ---------------------------------------------------------------------------------------
+#include <cgal_vasc/pipeline/untangle.h>
+#include <cgal_vasc/surface/check_surface.h>
+
+#include <CGAL/boost/graph/generators.h>
+
+TEST_CASE("untangle: vertices pushed through another wall go back until no face intersects", "[pipeline][untangle]") {
+  // Two disjoint icosahedra (the valid reference); the moved copy pushes the second into the first.
+  Surface_mesh reference;
+  CGAL::make_icosahedron(reference, Point_3(0, 0, 0), 1.0);
+  CGAL::make_icosahedron(reference, Point_3(3, 0, 0), 1.0);
+  REQUIRE(surface::check_surface(reference, {}).valid());
+  Surface_mesh moved = reference;
+  std::size_t shifted = 0;
+  for (auto v : moved.vertices())
+    if (moved.point(v).x() > 1.5) {
+      moved.point(v) = moved.point(v) + Vector_3(-1.6, 0, 0);
+      ++shifted;
+    }
+  REQUIRE(surface::check_surface(moved, {}).self_intersecting_pairs > 0);
+  const auto st = untangle_toward(moved, reference);
+  CHECK(st.initial_pairs > 0);
+  CHECK(st.clean);
+  CHECK(st.moved_vertices > 0);
+  CHECK(surface::check_surface(moved, {}).valid());
+  // Vertices far from the contact keep the moved positions (only the offending region went back).
+  std::size_t kept = 0;
+  for (auto v : moved.vertices())
+    kept += moved.point(v) != reference.point(v);
+  CHECK(kept > 0);
+  // Meshes that are not copies of each other are refused.
+  Surface_mesh other;
+  CGAL::make_icosahedron(other, Point_3(0, 0, 0), 1.0);
+  CHECK_THROWS_AS(untangle_toward(other, reference), Invalid_input);
 }

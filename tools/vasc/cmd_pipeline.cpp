@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 namespace {
 
@@ -15,6 +16,7 @@ using namespace cgal_vasc;
 struct Run_cli {
   std::string config_path;
   std::string output;
+  std::string input;
   std::string from = "segment";
   std::string to = "report";
   std::string mesher;
@@ -31,6 +33,8 @@ void run(const Run_cli& cli) {
     if (std::filesystem::exists(bundled))
       config.input = bundled.string();
   }
+  if (!cli.input.empty())
+    config.input = cli.input;
   if (!cli.output.empty())
     config.output = cli.output;
   if (!cli.mesher.empty())
@@ -48,8 +52,17 @@ void run(const Run_cli& cli) {
   auto& log = vasc::logger();
   Stopwatch clock;
   const auto result = pipeline::run_pipeline(config, options, log);
-  log.info("vasc run: done in " + std::to_string(clock.seconds()) + " s; mesh " + result.mesh.string() + ", report " +
-           result.report_html.string());
+  std::string made;
+  if (!result.mesh.empty())
+    made += "; mesh " + result.mesh.string();
+  if (!result.report_html.empty())
+    made += "; report " + result.report_html.string();
+  if (made.empty())
+    made = "; files in " + config.output;
+  std::ostringstream took;
+  took.precision(3);
+  took << clock.seconds();
+  log.info("vasc run: done in " + took.str() + " s" + made);
 }
 
 void setup(CLI::App& app) {
@@ -58,6 +71,8 @@ void setup(CLI::App& app) {
                  "Pipeline configuration (JSON; `vasc run --print-config` writes a complete one). Without it: the "
                  "bundled phantom data/phantom_carotid.nii.gz with the defaults")
       ->check(CLI::ExistingFile);
+  app.add_option("-i,--input", cli->input,
+                 "Input image (overrides the config's \"input\"; relative to the current folder)");
   app.add_option("-o,--out", cli->output, "Output folder (overrides the config's \"output\"; default out/)");
   app.add_option("--from", cli->from,
                  "Restart from this stage, reading the files the previous stages left: segment, tessellate, smooth, "

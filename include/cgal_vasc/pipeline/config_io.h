@@ -100,6 +100,32 @@ public:
         value.push_back(triplet((*j)[i], name(key) + "[" + std::to_string(i) + "]"));
     }
   }
+  /// \brief Two numbers [low, high] with low < high.
+  void operator()(const char* key, std::array<double, 2>& value) {
+    if (const nlohmann::json* j = find(key))
+      value = pair(*j, name(key));
+  }
+  /// \brief An optional interval: null or absent leaves it empty.
+  void operator()(const char* key, std::optional<std::array<double, 2>>& value) {
+    if (const nlohmann::json* j = find(key)) {
+      if (j->is_null())
+        value.reset();
+      else
+        value = pair(*j, name(key));
+    }
+  }
+  /// \brief An optional number in [lo, hi]: null or absent leaves it empty.
+  void operator()(const char* key, std::optional<double>& value, double lo, double hi) {
+    if (const nlohmann::json* j = find(key)) {
+      if (j->is_null()) {
+        value.reset();
+        return;
+      }
+      double v = 0;
+      (*this)(key, v, lo, hi);
+      value = v;
+    }
+  }
   /// \brief An optional triplet: null or absent leaves it empty.
   void operator()(const char* key, std::optional<std::array<double, 3>>& value) {
     if (const nlohmann::json* j = find(key)) {
@@ -126,6 +152,11 @@ public:
         throw Invalid_input("config: unknown key '" + name(it.key().c_str()) + "'");
   }
   const std::string& path() const { return m_path; }
+  /// \brief The raw value of `key` (marked as used), or null when absent: for lists of objects
+  /// that a caller reads with nested readers.
+  const nlohmann::json* raw(const char* key) { return find(key); }
+  /// \brief "section.key" as errors name it.
+  std::string name(const char* key) const { return m_path.empty() ? std::string(key) : m_path + "." + key; }
 
 private:
   const nlohmann::json* find(const char* key) {
@@ -133,12 +164,19 @@ private:
     auto it = m_json.find(key);
     return it == m_json.end() ? nullptr : &*it;
   }
-  std::string name(const char* key) const { return m_path.empty() ? std::string(key) : m_path + "." + key; }
   std::string where() const { return m_path.empty() ? "config: " : m_path + ": "; }
   static std::string num(double v) {
     std::ostringstream s;
     s << v;
     return s.str();
+  }
+  static std::array<double, 2> pair(const nlohmann::json& j, const std::string& what) {
+    if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
+      throw Invalid_input(what + ": expected [low, high], got " + j.dump());
+    const std::array<double, 2> v{j[0].get<double>(), j[1].get<double>()};
+    if (!(v[0] < v[1]))
+      throw Invalid_input(what + ": low must be below high, got " + j.dump());
+    return v;
   }
   static std::array<double, 3> triplet(const nlohmann::json& j, const std::string& what) {
     if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
@@ -171,6 +209,13 @@ public:
   void operator()(const char* key, std::optional<std::array<double, 3>>& value) {
     m_json[key] = value ? nlohmann::json(*value) : nlohmann::json();
   }
+  void operator()(const char* key, std::array<double, 2>& value) { m_json[key] = value; }
+  void operator()(const char* key, std::optional<std::array<double, 2>>& value) {
+    m_json[key] = value ? nlohmann::json(*value) : nlohmann::json();
+  }
+  void operator()(const char* key, std::optional<double>& value, double = 0, double = 0) {
+    m_json[key] = value ? nlohmann::json(*value) : nlohmann::json();
+  }
   template <class F>
   void section(const char* key, F&& describe) {
     nlohmann::json sub = nlohmann::json::object();
@@ -179,6 +224,8 @@ public:
     m_json[key] = sub;
   }
   void finish() const {}
+  /// \brief Sets `key` to a value built by the caller.
+  void raw(const char* key, nlohmann::json value) { m_json[key] = std::move(value); }
 
 private:
   nlohmann::json& m_json;

@@ -45,14 +45,26 @@ struct Pipeline_config {
     bool input_is_labels = false;   ///< the input is already a segmentation: skip the image operators
     int label = 0;                  ///< input_is_labels: the label to mesh (0: every nonzero voxel)
     std::string operations = "normalise,contrast,grow,binarize,filter"; ///< section 2, in order
-    std::string normalise = "data_range"; ///< data_range | percentiles | type_range
+    std::string normalise = "data_range"; ///< data_range | window | percentiles | type_range (doc/image.md)
+    std::array<double, 2> window{0.0, 1.0}; ///< normalise = window: image values (rescale applied) mapped to 0 and 1
     double low_percentile = 0.5, high_percentile = 99.5; ///< percent, for normalise = percentiles
     int contrast_iterations = 1;    ///< eq. 2 applications
     bool automatic = true;          ///< automatic seed and range (beyond the paper; doc/image.md)
-    std::vector<std::array<double, 3>> seeds; ///< seed points (world mm, LPS) when not automatic
+    /// A seed of the region growing (section 2: "selected interactively").
+    struct Seed_point {
+      std::array<double, 3> position{0, 0, 0}; ///< world mm (LPS, as read), or a voxel of the input file
+      bool voxel = false;                      ///< position is a voxel index (i, j, k) of the input file
+      std::optional<double> i_min;             ///< this seed's own I_min (normalised units)
+      std::optional<int> opening;              ///< this seed's own opening (voxels)
+    };
+    std::vector<Seed_point> seeds;  ///< when not automatic: [x, y, z] (mm) or {"mm"|"voxel": [..], "i_min", "opening"}
     double alpha = 0.9;             ///< I_min = alpha I(seed), section 2
+    std::optional<double> i_min;    ///< overrides alpha I(seed) for every seed (normalised units)
+    double i_max = 1.0;             ///< upper end of the growing range R_I, section 2
+    int opening = 0;                ///< leak stopping: opening by reconstruction, voxels (0: the paper's plain growing; doc/image.md)
+    std::optional<std::array<double, 2>> binarize; ///< eq. 3 interval; null: the grow's range, or [0.5, 1] without a grow
     std::string paint_file;         ///< voxel painting script (doc/image.md), relative to the config
-    std::optional<std::array<double, 3>> crop_low, crop_high; ///< crop box, voxel indices, inclusive
+    std::optional<std::array<double, 3>> crop_low, crop_high; ///< crop box, voxel indices of the input file, inclusive
     int filter_iterations = 1;      ///< statistical filter repetitions
   } segment;
 
@@ -66,6 +78,7 @@ struct Pipeline_config {
     double lambda = 0.6307;         ///< eq. 5, Taubin 1995
     double mu = -0.6732;            ///< eq. 8, Taubin 1995
     double sphere_scale = 0.3;      ///< sphere-neighbour term scale, 3.2
+    bool untangle = true;           ///< move vertices near self-intersections back toward the raw surface (pipeline/untangle.h)
   } smooth;
 
   struct Improve {
