@@ -1,0 +1,165 @@
+/// \file remesh_surface.h
+/// \brief Surface re-triangulation by an advancing front on discrete surface patches (Cebral &
+/// Löhner 2001, section 4), new points placed on a local quadratic reconstruction of the old
+/// surface (the default) or on the old triangles themselves (linear).
+///
+/// Algorithm:
+/// 1. Every feature line (features/features.h) is discretised by the size field: points along the
+///    old polyline at a spacing equal to the local size (the number of segments is the rounded
+///    integral of ds / h(s)), corners kept. A line is discretised once, so the two patches it
+///    separates share its points and sides: the new mesh is conforming across lines.
+/// 2. Each patch in turn: the initial front is the discretised lines around it, oriented with the
+///    patch on their left (seen from outside). A patch without boundary (a sphere) starts from a
+///    seed triangle. The smallest front side first: an ideal point at the distance the size asks,
+///    in the tangent plane of the old surface, projected onto the surface; candidates are the ideal
+///    point and the nearby front points; a candidate triangle is accepted when it is oriented with
+///    the old surface's normal, its new sides cross no front side and leave the front's free
+///    sector at their ends, no front point lies inside it (all in the local tangent frame, with
+///    CGAL's exact 2D orientation predicate on the projected points), a new point is not too close to
+///    the front, and its minimum angle passes the current quality level. When the front stalls,
+///    the quality level is relaxed step by step (the documented recovery); if the front still
+///    cannot be closed, Algorithm_failure is thrown.
+/// 3. Cleanup per patch: diagonal swaps (max-min angle, guarded by the old surface's normals,
+///    never across a line) and Laplacian smoothing of interior points re-projected on the surface.
+///
+/// Every new face carries its patch's label ("f:label"); label names are copied.
+#pragma once
+
+#include <cgal_vasc/core/logger.h>
+#include <cgal_vasc/core/mesh_types.h>
+#include <cgal_vasc/features/features.h>
+
+#include <array>
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace cgal_vasc::remesh {
+
+/// \brief Element size in mm at a point (the same type as aft::Size_function).
+using Size_function = std::function<double(const Point_3&)>;
+
+/// \brief A uniform size field.
+inline Size_function uniform_size(double size_mm) {
+  return [size_mm](const Point_3&) { return size_mm; };
+}
+
+/// \brief Where new points go.
+enum class Placement {
+  quadratic, ///< on a least-squares quadric fitted to the old vertices around the nearest old face (paper 4, default)
+  linear     ///< on the old triangles (closest point, AABB tree) (paper 4, "linear interpolation")
+};
+
+/// \brief Parameters of remesh_surface().
+struct Remesh_parameters {
+  /// Point placement (section 4: "local parabolic element", the commonly used option).
+  Placement placement = Placement::quadratic;
+  /// Ideal triangle: equilateral with side = size (section 4, "desired element size").
+  /// An existing front point within this fraction of the size from the ideal point is preferred
+  /// to a new point (dimensionless; Löhner's AFT, project value).
+  double snap_distance_rel = 0.6;
+  /// A new point must be at least this fraction of the local size from every front point
+  /// other than the side's ends (dimensionless; project value).
+  double min_point_distance_rel = 0.55;
+  /// Minimum angle (degrees) a new triangle must have at the first quality level; the front's
+  /// recovery relaxes it level by level (project values: 30, 20, 12, 6, 2, 0).
+  std::vector<double> quality_levels_deg{30.0, 20.0, 12.0, 6.0, 2.0, 0.0};
+  /// A new triangle's normal must agree with the old surface's normal within this angle
+  /// (degrees; project value).
+  double max_normal_deviation_deg = 60.0;
+  /// Cleanup: swap sweeps (max-min angle criterion, normal guard max_swap_normal_deg).
+  int swap_passes = 4;
+  /// Cleanup: a swap is refused if a new face normal turns from the old surface's normal by more
+  /// than this (degrees; section 3.5 uses 10 degrees between elements; project value here).
+  double max_swap_normal_deg = 30.0;
+  /// Cleanup: Laplacian smoothing sweeps of the interior points, re-projected on the surface.
+  int smoothing_passes = 4;
+  /// Refuse to create more than this many vertices (Resource_error): a size far too small.
+  std::size_t max_vertices = 20'000'000;
+  /// Check the result (closed, 2-manifold, oriented, no self-intersection) and throw
+  /// Algorithm_failure if it is not valid.
+  bool check_result = true;
+};
+
+/// [[nodiscard]] reason why a candidate triangle was refused (counted in the statistics).
+enum class [[nodiscard]] Candidate_outcome {
+  accepted,
+  wrong_orientation,    ///< normal against the old surface's normal, or flat
+  crosses_front,        ///< a new side crosses a front side
+  outside_sector,       ///< a new side leaves the free sector of the front at one of its ends
+  contains_front_point, ///< a front point lies inside the new triangle
+  too_close,            ///< a new point too close to a front point or side
+  poor_quality,         ///< minimum angle below the current quality level
+  count
+};
+const char* to_string(Candidate_outcome outcome);
+
+/// [[nodiscard]] reason why a swap was refused in the cleanup.
+enum class [[nodiscard]] Swap_outcome {
+  swapped, not_better, on_line, edge_exists, normal_turn, count
+};
+const char* to_string(Swap_outcome outcome);
+
+/// \brief Statistics of one run.
+struct Remesh_statistics {
+  std::size_t patches = 0, lines = 0;
+  std::size_t line_points = 0;       ///< points created on the feature lines (corners included)
+  std::size_t seeded_patches = 0;    ///< patches without boundary started from a seed triangle
+  std::size_t vertices = 0, faces = 0;
+  std::size_t new_points = 0;        ///< points created inside patches by the front
+  std::size_t existing_point_closures = 0; ///< triangles closed on an existing front point
+  std::size_t relaxations = 0;       ///< times the quality level was relaxed (front recovery)
+  std::array<std::size_t, std::size_t(Candidate_outcome::count)> refusals{};
+  std::array<std::size_t, std::size_t(Swap_outcome::count)> swaps{};
+  std::size_t smoothing_moves = 0, smoothing_refused = 0;
+  double seconds_lines = 0, seconds_front = 0, seconds_cleanup = 0, seconds_total = 0;
+};
+std::string to_string(const Remesh_statistics& statistics);
+
+/// \brief A new feature line: new vertices in order (closed lines do not repeat the first).
+struct New_line {
+  std::vector<Surface_mesh::Vertex_index> vertices;
+  bool closed = false;
+  std::size_t source_line = 0; ///< index into Feature_set::lines
+};
+
+/// \brief Result of remesh_surface().
+struct Remesh_result {
+  Labelled_surface<Surface_mesh> surface;
+  std::vector<New_line> lines;
+  Remesh_statistics statistics;
+};
+
+/// \brief Re-triangulates `input` patch by patch (see the file comment).
+/// \pre `features` describes `input` (detect_features, or label_features()).
+/// \throw Invalid_input if the mesh has removed elements, a non-triangle face, a non-manifold
+/// vertex, a border edge that is not on a feature line, features of another mesh, or a size that
+/// is not positive and finite at an input vertex; Resource_error if more than max_vertices points
+/// would be created; Algorithm_failure if a front cannot be closed or the result is not valid.
+Remesh_result remesh_surface(const Labelled_surface<Surface_mesh>& input, const features::Feature_set& features,
+                             const Size_function& size, const Remesh_parameters& parameters = {},
+                             Logger& logger = null_logger());
+
+/// \brief Features made of the label boundaries and border edges only (no angle criterion): one
+/// patch per connected set of faces of one label; corners where three or more lines meet or a
+/// line ends. What detect_features gives with a 180 degree ridge angle.
+/// \throw Invalid_input if the mesh has removed elements or non-triangle faces.
+features::Feature_set label_features(const Labelled_surface<Surface_mesh>& input);
+
+/// \brief Edge length / size at the edge's midpoint, for every edge of `mesh`.
+std::vector<double> edge_size_ratios(const Surface_mesh& mesh, const Size_function& size);
+
+/// \brief Symmetric Hausdorff distance between two polylines (mm), sampled on both (each segment
+/// at `samples_per_segment` points) against the exact segments of the other.
+double polyline_hausdorff(const std::vector<Point_3>& a, bool a_closed, const std::vector<Point_3>& b, bool b_closed,
+                          int samples_per_segment = 8);
+
+/// \brief Reference: CGAL::Polygon_mesh_processing::isotropic_remeshing of a copy of `input` with
+/// the given target edge length and iterations, label boundaries protected (constrained and
+/// kept), face labels carried.
+Labelled_surface<Surface_mesh> isotropic_reference(const Labelled_surface<Surface_mesh>& input,
+                                                   double target_edge_length_mm, unsigned iterations = 5);
+
+} // namespace cgal_vasc::remesh

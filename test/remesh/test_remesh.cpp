@@ -1,0 +1,185 @@
+// Tests of the remesh stage: advancing-front re-triangulation on discrete surface patches (paper 4).
+#include "test_support.h"
+
+#include <cgal_vasc/aft/test_surfaces.h>
+#include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/io/surface_io.h>
+#include <cgal_vasc/quality/quality.h>
+#include <cgal_vasc/remesh/remesh_surface.h>
+#include <cgal_vasc/surface/check_surface.h>
+
+#include <CGAL/boost/graph/Euler_operations.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+using namespace cgal_vasc;
+using namespace cgal_vasc::remesh;
+
+namespace {
+
+Labelled_surface<Surface_mesh> labelled(Surface_mesh m) {
+  Labelled_surface<Surface_mesh> s;
+  s.mesh = std::move(m);
+  face_labels(s.mesh);
+  s.names = {{1, "wall"}, {2, "inlet"}, {3, "outlet_1"}};
+  return s;
+}
+
+void require_valid(const Surface_mesh& m, bool allow_open = false) {
+  const auto rep = surface::check_surface(m);
+  INFO(surface::to_text(rep, allow_open));
+  REQUIRE(rep.valid(allow_open));
+}
+
+double share_within(const std::vector<double>& r, double lo, double hi) {
+  std::size_t k = 0;
+  for (double x : r)
+    if (x >= lo && x <= hi) ++k;
+  return r.empty() ? 0.0 : double(k) / double(r.size());
+}
+
+std::set<int> label_set(const Surface_mesh& m) {
+  std::set<int> s;
+  auto lab = m.property_map<Surface_mesh::Face_index, int>(face_label_property).first;
+  for (auto f : m.faces()) s.insert(lab[f]);
+  return s;
+}
+
+struct Sphere_distance {
+  double max = 0, mean = 0;
+};
+Sphere_distance sphere_distance(const Surface_mesh& m, double r) {
+  Sphere_distance d;
+  for (auto v : m.vertices()) {
+    const double e = std::abs(std::sqrt((m.point(v) - CGAL::ORIGIN).squared_length()) - r);
+    d.max = std::max(d.max, e);
+    d.mean += e;
+  }
+  d.mean /= double(m.number_of_vertices());
+  return d;
+}
+
+std::vector<Point_3> line_points(const Surface_mesh& m, const std::vector<Surface_mesh::Vertex_index>& vs) {
+  std::vector<Point_3> p;
+  for (auto v : vs) p.push_back(m.point(v));
+  return p;
+}
+
+} // namespace
+
+TEST_CASE("remesh: sphere, one patch seeded, quadratic placement closer to the sphere than linear", "[remesh]") {
+  const double R = 10.0, h = 1.0;
+  const auto input = labelled(aft::make_icosphere(R, 2)); // old edges ~2.7 mm: coarser than the new size
+  const auto fs = label_features(input);
+  REQUIRE(fs.patch_count == 1);
+  REQUIRE(fs.lines.empty());
+  Remesh_parameters pq;
+  const auto q = remesh_surface(input, fs, uniform_size(h), pq);
+  INFO(to_string(q.statistics));
+  require_valid(q.surface.mesh);
+  CHECK(q.statistics.seeded_patches == 1);
+  CHECK(label_set(q.surface.mesh) == std::set<int>{1});
+  const auto ratios = edge_size_ratios(q.surface.mesh, uniform_size(h));
+  CHECK(share_within(ratios, 0.7, 1.4) >= 0.9);
+
+  Remesh_parameters pl;
+  pl.placement = Placement::linear;
+  const auto l = remesh_surface(input, fs, uniform_size(h), pl);
+  require_valid(l.surface.mesh);
+  const auto dq = sphere_distance(q.surface.mesh, R), dl = sphere_distance(l.surface.mesh, R);
+  INFO("quadratic: max " << dq.max << " mean " << dq.mean << "; linear: max " << dl.max << " mean " << dl.mean);
+  CHECK(dq.mean < 0.5 * dl.mean);
+  CHECK(dq.max < dl.max);
+  // the old triangles' chord error is ~R (1 - cos(theta/2)); the quadric removes most of it
+  CHECK(dq.max < 0.05 * h);
+  const auto qq = quality::measure_quality(q.surface.mesh);
+  CHECK(qq.min_angle.min > 20.0);
+}
+
+TEST_CASE("remesh: capped cylinder, 3 patches, 2 rims kept within 1% of the size", "[remesh]") {
+  const double R = 5.0, Lz = 8.0, h = 0.25;
+  const auto input = labelled(aft::make_capped_cylinder(R, Lz, 256));
+  const auto fs = label_features(input);
+  REQUIRE(fs.patch_count == 3);
+  REQUIRE(fs.lines.size() == 2);
+  const auto r = remesh_surface(input, fs, uniform_size(h));
+  INFO(to_string(r.statistics));
+  require_valid(r.surface.mesh);
+  CHECK(label_set(r.surface.mesh) == std::set<int>{1, 2, 3});
+  CHECK(r.surface.names == input.names);
+  REQUIRE(r.lines.size() == 2);
+  for (const auto& nl : r.lines) {
+    const auto& ol = fs.lines[nl.source_line];
+    const double hd = polyline_hausdorff(line_points(input.mesh, ol.vertices), ol.closed,
+                                         line_points(r.surface.mesh, nl.vertices), nl.closed);
+    INFO("rim Hausdorff " << hd << " mm, size " << h);
+    CHECK(hd < 0.01 * h);
+  }
+  // every rim edge of the new mesh separates two labels: the rims are edges of the new mesh
+  const auto ratios = edge_size_ratios(r.surface.mesh, uniform_size(h));
+  CHECK(share_within(ratios, 0.7, 1.4) >= 0.9);
+  const auto qq = quality::measure_quality(r.surface.mesh);
+  CHECK(qq.min_angle.min > 15.0);
+}
+
+TEST_CASE("remesh: a point-source size field is honoured", "[remesh]") {
+  const double R = 10.0;
+  const auto input = labelled(aft::make_icosphere(R, 3));
+  const Point_3 source(0, 0, R);
+  // Löhner-type point source: h0 within r0, growing linearly with the distance beyond it
+  const Size_function field = [source](const Point_3& p) {
+    const double d = std::sqrt(CGAL::squared_distance(p, source));
+    return std::min(2.5, 0.5 + 0.15 * std::max(0.0, d - 2.0));
+  };
+  const auto fs = label_features(input);
+  const auto r = remesh_surface(input, fs, field);
+  INFO(to_string(r.statistics));
+  require_valid(r.surface.mesh);
+  const auto ratios = edge_size_ratios(r.surface.mesh, field);
+  CHECK(share_within(ratios, 0.7, 1.4) >= 0.9);
+}
+
+TEST_CASE("remesh: bad input throws typed exceptions", "[remesh][bad-input]") {
+  auto input = labelled(aft::make_icosphere(5.0, 1));
+  const auto fs = label_features(input);
+  CHECK_THROWS_AS(remesh_surface(input, fs, uniform_size(0.0)), Invalid_input);
+  CHECK_THROWS_AS(remesh_surface(input, fs, uniform_size(-1.0)), Invalid_input);
+  CHECK_THROWS_AS(remesh_surface(input, fs, uniform_size(std::nan(""))), Invalid_input);
+  CHECK_THROWS_AS(remesh_surface(input, fs, Size_function{}), Invalid_input);
+  CHECK_THROWS_AS(remesh_surface(input, fs, uniform_size(1e-5)), Resource_error);
+  {
+    // features of another mesh
+    const auto other = labelled(aft::make_icosphere(5.0, 2));
+    CHECK_THROWS_AS(remesh_surface(input, label_features(other), uniform_size(1.0)), Invalid_input);
+  }
+  {
+    // open surface whose border is not a feature line
+    auto open = input;
+    CGAL::Euler::remove_face(open.mesh.halfedge(*open.mesh.faces().begin()), open.mesh);
+    open.mesh.collect_garbage();
+    features::Feature_set none;
+    none.ridge_edge.assign(open.mesh.number_of_edges(), 0);
+    none.corner_vertex.assign(open.mesh.number_of_vertices(), 0);
+    none.face_patch.assign(open.mesh.number_of_faces(), 0);
+    none.patch_label = {1};
+    none.patch_count = 1;
+    CHECK_THROWS_AS(remesh_surface(open, none, uniform_size(1.0)), Invalid_input);
+    // with its border as a line it is accepted and stays open with the same border
+    const auto r = remesh_surface(open, label_features(open), uniform_size(1.0));
+    require_valid(r.surface.mesh, true);
+  }
+  {
+    // non-manifold vertex: two triangles sharing one vertex
+    Labelled_surface<Surface_mesh> bow;
+    auto& m = bow.mesh;
+    const auto o = m.add_vertex(Point_3(0, 0, 0));
+    const auto a = m.add_vertex(Point_3(1, 0, 0)), b = m.add_vertex(Point_3(0, 1, 0));
+    const auto c = m.add_vertex(Point_3(-1, 0, 0)), d = m.add_vertex(Point_3(0, -1, 0));
+    m.add_face(o, a, b);
+    m.add_face(o, c, d);
+    face_labels(m);
+    CHECK_THROWS_AS(remesh_surface(bow, label_features(bow), uniform_size(0.5)), Invalid_input);
+  }
+}
