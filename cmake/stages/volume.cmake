@@ -16,7 +16,8 @@ list(APPEND CGAL_VASC_COMMAND_SOURCES
   tools/vasc/cmd_volume.cpp)
 list(APPEND CGAL_VASC_TEST_SOURCES
   test/volume/test_check_volume.cpp
-  test/volume/test_volume_meshers.cpp)
+  test/volume/test_volume_meshers.cpp
+  test/volume/test_volume_tools.cpp)
 
 # CGAL Mesh_3: each instantiation in its own translation unit; with TBB, the parallel ones too.
 # CGAL_LINKED_WITH_TBB is set on every Mesh_3 unit alike (one definition of CGAL's classes).

@@ -8,6 +8,7 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Aff_transformation_3.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/transform.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Subdivision_method_3/subdivision_methods_3.h>
@@ -191,16 +192,38 @@ Labelled_surface<> make_capped_y_bifurcation(double radius, double daughter_radi
     parts.push_back(d);
   }
   // A bulb at the junction (radius 1.3 parent radii) swallows the three inner caps.
-  Labelled_surface<> bulb = make_sphere_surface(1.3 * radius, 4);
-  parts.push_back(bulb.mesh);
-
-  Surface_mesh result = parts[0];
-  for (std::size_t i = 1; i < parts.size(); ++i) {
-    Surface_mesh a_copy = result, b_copy = parts[i], out;
-    if (!PMP::corefine_and_compute_union(a_copy, b_copy, out))
-      throw Algorithm_failure("make_capped_y_bifurcation: the union of the branches could not be computed");
-    result = std::move(out);
+  // Corefinement with Epick rounds each intersection point as it goes; where the daughters graze
+  // the bulb this can leave self-intersecting slivers (16 pairs at radius 2, 48 segments; exact
+  // constructions (Epeck) rounded at the end fail too, at radius 1, 32 segments). The result is
+  // therefore checked (exact predicates) and, if it self-intersects, the union is recomputed with
+  // the bulb turned about a generic axis (a sphere: the same shape, other triangles).
+  const Labelled_surface<> bulb = make_sphere_surface(1.3 * radius, 4);
+  Surface_mesh result, turned;
+  bool clean = false;
+  int attempt = 0;
+  for (; attempt < 12 && !clean; ++attempt) {
+    turned = bulb.mesh;
+    if (attempt > 0) {
+      const double angle = 0.7371 * attempt, c = std::cos(angle), s = std::sin(angle), t = 1.0 - c;
+      const double x = 0.3, y = 0.5, z = std::sqrt(1.0 - 0.34); // unit axis
+      PMP::transform(CGAL::Aff_transformation_3<Kernel>(t * x * x + c, t * x * y - s * z, t * x * z + s * y,
+                                                        t * x * y + s * z, t * y * y + c, t * y * z - s * x,
+                                                        t * x * z - s * y, t * y * z + s * x, t * z * z + c),
+                     turned);
+    }
+    result = parts[0];
+    for (std::size_t i = 1; i <= parts.size(); ++i) {
+      Surface_mesh a_copy = result, b_copy = i < parts.size() ? parts[i] : turned, out;
+      if (!PMP::corefine_and_compute_union(a_copy, b_copy, out))
+        throw Algorithm_failure("make_capped_y_bifurcation: the union of the branches could not be computed");
+      result = std::move(out);
+    }
+    clean = !PMP::does_self_intersect(result);
   }
+  if (!clean)
+    throw Algorithm_failure("make_capped_y_bifurcation: the union self-intersects for every bulb orientation tried (" +
+                            std::to_string(attempt) + ")");
+  parts.push_back(turned); // for the labels below (all wall)
   // Labels: the union's faces lie in faces of the parts; take the label of the nearest one.
   using Primitive = CGAL::AABB_face_graph_triangle_primitive<Surface_mesh>;
   using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;

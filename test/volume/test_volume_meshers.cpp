@@ -3,6 +3,10 @@
 #include "test_support.h"
 
 #include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/cut/cap_holes.h>
+#include <cgal_vasc/cut/cut_surface.h>
+#include <cgal_vasc/cut/labels.h>
+#include <cgal_vasc/io/surface_io.h>
 #include <cgal_vasc/volume/boundary.h>
 #include <cgal_vasc/volume/check_volume_mesh.h>
 #include <cgal_vasc/volume/isolated_run.h>
@@ -317,4 +321,73 @@ TEST_CASE("mesh3 image form: placement kept, regions, labels from the surface", 
   CHECK(fx / double(mf.points.size()) == Approx(-100.0).margin(0.2));
 
   CHECK_THROWS_AS(mesh3_from_image(image::Label_image(image.geometry(), 0), p), Invalid_input);
+}
+
+// ------------------------------------------------------------------------------------------ real data
+namespace {
+/// The VMTK aorta surface (closed, inward in its STL), reversed, every end cut at one diameter and
+/// capped (cut stage), caps numbered by the labelling rule: the capped real aorta.
+Labelled_surface<> capped_vmtk_aorta() {
+  Labelled_surface<> s = io::read_surface(test::shared_data("vmtk-aorta-mra/aorta-surface.stl"));
+  if (!PMP::is_outward_oriented(s.mesh))
+    PMP::reverse_face_orientations(s.mesh); // VMTK's aorta-surface.stl is inward
+  const auto ends = cut::cut_vessel_ends(s, 1.0);
+  REQUIRE(ends.cut >= 3);
+  const auto caps = cut::cap_holes(s);
+  REQUIRE(caps.capped == ends.cut);
+  cut::order_cap_labels(s);
+  require_valid_surface(s.mesh);
+  return s;
+}
+} // namespace
+
+// (The image form on aorta.mha segmented is run by `vasc volume --mesher mesh3-image`, doc/volume.md:
+// about 45 s of CPU at 1.5 mm, too slow for the suite.)
+TEST_CASE("real data: the capped VMTK aorta meshed by TetGen and Mesh_3 (surface form) passes the check",
+          "[volume][real-data]") {
+  const auto aorta = capped_vmtk_aorta();
+  const std::size_t n_labels = labels_of(aorta.mesh).size();
+  REQUIRE(n_labels >= 4);
+  const double enclosed = enclosed_volume(aorta.mesh);
+#ifdef CGAL_VASC_HAVE_TETGEN
+  {
+    Tetgen_parameters p;
+    p.keep_surface = true;
+    p.target_edge_length = 1.2; // mm
+    Tetgen_statistics s;
+    const auto mesh = tetgen_mesh(aorta, p, &s);
+    Check_volume_parameters c;
+    c.conformity = Conformity_requirement::identical;
+    const auto r = check_volume_mesh(mesh, aorta.mesh, c);
+    INFO(to_text(r));
+    CHECK(r.passed());
+    CHECK(r.conformity == Conformity::identical);
+    CHECK(r.inverted_tetrahedra == 0);
+    CHECK(r.zero_volume_tetrahedra == 0);
+    CHECK(r.volume_difference_rel <= 1e-9);
+    CHECK(r.cells_volume == Approx(enclosed).epsilon(1e-9));
+    CHECK(r.faces_per_label.size() == n_labels);
+    CHECK(mesh.tetrahedra.size() > 10000);
+    WARN("VMTK aorta, TetGen " << s.switches << ": " << mesh.tetrahedra.size() << " tetrahedra, min dihedral "
+                               << volume_quality(mesh).min_dihedral << " deg, " << s.seconds << " s");
+  }
+#endif
+  {
+    Mesh3_parameters p;
+    p.size = 2.5; // mm (about 15 K tetrahedra: the test stays short)
+    Mesh3_statistics s;
+    const auto mesh = mesh3_from_surface(aorta, p, &s);
+    Check_volume_parameters c;
+    c.conformity = Conformity_requirement::approximate;
+    c.approximation_tolerance = 1.25; // size / 2
+    const auto r = check_volume_mesh(mesh, aorta.mesh, c);
+    INFO(to_text(r));
+    CHECK(r.passed());
+    CHECK(r.inverted_tetrahedra == 0);
+    CHECK(r.faces_per_label.size() == n_labels);
+    CHECK(r.cells_volume == Approx(enclosed).epsilon(0.03));
+    CHECK(s.protected_polylines == n_labels - 1); // one rim per cap
+    WARN("VMTK aorta, Mesh_3 surface form: " << mesh.tetrahedra.size() << " tetrahedra, min dihedral "
+                                             << volume_quality(mesh).min_dihedral << " deg, " << s.seconds << " s");
+  }
 }

@@ -1,10 +1,12 @@
 // vasc tessellate / vasc check / vasc bench surface: the surface stage's subcommands (thin wrappers).
 #include "command.h"
+#include "volume_check_command.h"
 
 #include <cgal_vasc/core/atomic_file.h>
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/image/any_image.h>
 #include <cgal_vasc/io/image_io.h>
+#include <cgal_vasc/io/volume_io.h>
 #include <cgal_vasc/surface/check_surface.h>
 #include <cgal_vasc/surface/marching_tetrahedra.h>
 #include <cgal_vasc/surface/tessellate_direct.h>
@@ -75,11 +77,18 @@ int check_surface_file(const Check_options& o) {
 
 void setup_check(CLI::App& app) {
   auto o = std::make_shared<Check_options>();
-  app.add_option("SURFACE", o->file, "surface file (.off, .ply, .stl, .obj)")->required();
+  app.add_option("SURFACE", o->file, "surface file (.off, .ply, .stl, .obj), or volume mesh (.vtu .msh .mesh .node/.ele)")->required();
   app.add_flag("--json", o->json, "print the report as JSON");
   app.add_flag("--allow-open", o->allow_open, "accept open boundaries (still 2-manifold, oriented, no self-intersection)");
   app.add_flag("--no-self-intersections", o->no_self_intersections, "skip the self-intersection test (large surfaces)");
-  app.callback([o] { check_surface_file(*o); });
+  auto volume = std::make_shared<vasc::Volume_check_options>(); // volume meshes: cmd_volume.cpp
+  vasc::add_volume_check_options(app, *volume);
+  app.callback([o, volume] {
+    if (io::is_volume_mesh_path(o->file))
+      vasc::check_volume_file(o->file, o->json, *volume);
+    else
+      check_surface_file(*o);
+  });
 }
 
 // ---- vasc tessellate ----------------------------------------------------------------------------------

@@ -1,15 +1,27 @@
 #include "volume_mesher_binding.h"
 
+#include <cgal_vasc/aft/advancing_front_mesh.h>
 #include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/volume/mesh3_mesher.h>
 #ifdef CGAL_VASC_HAVE_TETGEN
 #include <cgal_vasc/volume/tetgen_mesher.h>
 #endif
 
 #include <cmath>
+#include <sstream>
 
 namespace vasc {
 
 using namespace cgal_vasc;
+
+namespace {
+std::string mm(double x) {
+  std::ostringstream s;
+  s.precision(4);
+  s << x << " mm";
+  return s.str();
+}
+} // namespace
 
 pipeline::Volume_mesher make_volume_mesher() {
   return [](const Labelled_surface<Surface_mesh>& surface, const pipeline::Pipeline_config::Volume& p, double size_mm,
@@ -25,12 +37,42 @@ pipeline::Volume_mesher make_volume_mesher() {
       volume::Tetgen_statistics st;
       auto mesh = volume::tetgen_mesh(surface, tp, &st, logger);
       summary = "TetGen" + std::string(st.surface_kept ? " -Y (surface kept)" : " (surface may be split)") + ", " +
-                std::to_string(st.steiner_points) + " Steiner points, target edge " + std::to_string(size_mm) + " mm";
+                std::to_string(st.steiner_points) + " Steiner points, target edge " + mm(size_mm);
       return mesh;
     }
 #endif
+    if (p.mesher == "mesh3") {
+      // CGAL Mesh_3, surface form: the boundary approximates the capped surface (cap rims
+      // protected, caps planar); the pipeline checks it as "approximate" within size_mm.
+      volume::Mesh3_parameters mp;
+      mp.size = size_mm;
+      // No overall time limit in Mesh_3: bound each optimiser by a share of the stage's limit.
+      mp.optimiser_time_limit = p.time_limit > 0 ? p.time_limit / 4 : 0.0;
+      volume::Mesh3_statistics st;
+      auto mesh = volume::mesh3_from_surface(surface, mp, &st, logger);
+      summary = std::string("CGAL Mesh_3 surface form (") + (st.parallel ? "parallel" : "serial") + ", " +
+                std::to_string(st.protected_polylines) + " protected rims, perturb+exude), target edge " +
+                mm(size_mm) + ", boundary approximates the surface";
+      return mesh;
+    }
+    if (p.mesher == "aft") {
+      // Our advancing front: the boundary is the capped surface triangle for triangle.
+      aft::Aft_parameters ap;
+      ap.size_mm = size_mm;
+      aft::Aft_statistics st;
+      auto mesh = aft::advancing_front_mesh(surface.mesh, ap, &st, logger);
+      if (mesh.label_names.empty())
+        mesh.label_names = surface.names;
+      summary = "advancing front (surface kept), " + std::to_string(st.interior_points) + " interior points, " +
+                std::to_string(st.retreats) + " retreats, target edge " + mm(size_mm);
+      return mesh;
+    }
     (void)surface, (void)size_mm, (void)summary, (void)logger;
-    throw Invalid_input("volume.mesher '" + p.mesher + "' is not available in this build (available: tetgen)");
+    throw Invalid_input("volume.mesher '" + p.mesher + "' is not available in this build (available: " +
+#ifdef CGAL_VASC_HAVE_TETGEN
+                        "tetgen, "
+#endif
+                        "mesh3, aft)");
   };
 }
 
