@@ -44,6 +44,20 @@ struct Feature_line {
   int left_patch = -1, right_patch = -1;            ///< patches on either side (equal: line inside one patch)
 };
 
+/// \brief Counts of what detect_features found and why (a ridge may have several reasons; each
+/// ridge edge is counted once, under the first reason in this order: border, label, angle).
+struct Feature_statistics {
+  std::size_t ridges_border = 0;   ///< border edges of an open surface
+  std::size_t ridges_label = 0;    ///< edges between faces of different labels
+  std::size_t ridges_angle = 0;    ///< edges whose normals differ by more than ridge_angle_deg
+  std::size_t corners_end = 0;     ///< corners on exactly one ridge edge (paper 4, case a)
+  std::size_t corners_junction = 0;///< corners on more than two ridge edges (case b)
+  std::size_t corners_turn = 0;    ///< corners on two ridge edges turning more than corner_angle_deg (case c)
+  std::size_t degenerate_faces = 0;///< faces of zero area: no normal, their edges are never angle ridges
+  std::size_t closed_lines = 0;    ///< lines without corner (loops)
+  std::size_t embedded_lines = 0;  ///< lines with the same patch on both sides (used twice)
+};
+
 /// \brief The features of a surface.
 struct Feature_set {
   std::vector<char> ridge_edge;      ///< per edge: 1 if ridge
@@ -52,10 +66,22 @@ struct Feature_set {
   std::vector<int> patch_label;      ///< per patch: the boundary label of its faces
   std::vector<Feature_line> lines;
   std::size_t patch_count = 0;
+  std::vector<int> edge_line;        ///< per edge: index into `lines` of the line it belongs to, -1 if not a ridge
+  Feature_statistics statistics;     ///< counts per reason
+
+  std::size_t ridge_count() const;   ///< number of ridge edges
+  std::size_t corner_count() const;  ///< number of corner vertices
 };
 
 /// \brief Detects ridges, corners, lines and patches of `surface` (see the file comment).
-/// \throws Invalid_input if the mesh has removed elements or is not a pure triangle mesh.
+/// Numbering is deterministic: patches in the order of their smallest face index, lines first from
+/// corners (in vertex order, then halfedge order around the corner), then loops (in edge order).
+/// A line from a corner back to the same corner (a loop with one corner) is open (`closed` false)
+/// and lists that corner at both ends. `left_patch` is the patch of the face on the left of the
+/// halfedge from vertices[0] to vertices[1] (CGAL: `face(h)`), `right_patch` the one across it;
+/// -1 for the missing side of a border edge.
+/// \throws Invalid_input if the mesh has removed elements or is not a pure triangle mesh, or a
+/// parameter is out of range (angles must be finite, in [0, 180]).
 Feature_set detect_features(const Labelled_surface<Surface_mesh>& surface, const Feature_parameters& parameters = {});
 
 } // namespace cgal_vasc::features
