@@ -188,7 +188,10 @@ image::Image_f Size_field::sample_grid() const {
 }
 
 // ------------------------------------------------------------------------------------------------
-std::vector<double> vertex_radius_of_curvature(const Labelled_surface<Surface_mesh>& surface, double crease_angle_deg) {
+std::vector<double> vertex_radius_of_curvature(const Labelled_surface<Surface_mesh>& surface, double crease_angle_deg,
+                                               int median_passes) {
+  if (median_passes < 0 || median_passes > 100)
+    throw Invalid_input("radius of curvature: " + std::to_string(median_passes) + " median passes is out of [0, 100]");
   const Surface_mesh& m = surface.mesh;
   check_mesh(m, "radius of curvature");
   if (!std::isfinite(crease_angle_deg) || crease_angle_deg < 0.0 || crease_angle_deg > 180.0)
@@ -232,6 +235,21 @@ std::vector<double> vertex_radius_of_curvature(const Labelled_surface<Surface_me
     const double r = chord / (2.0 * std::sin(0.5 * theta));
     for (V v : {m.source(h), m.target(h)})
       radius[std::size_t(v)] = std::min(radius[std::size_t(v)], r);
+  }
+  // Median over the vertex and its neighbours: an isolated noisy estimate (a sliver, a voxel
+  // step) does not survive, a curved region does.
+  std::vector<double> next(radius.size()), ring;
+  for (int pass = 0; pass < median_passes; ++pass) {
+    for (V v : m.vertices()) {
+      ring.assign(1, radius[std::size_t(v)]);
+      if (m.halfedge(v) != Surface_mesh::null_halfedge())
+        for (V u : CGAL::vertices_around_target(m.halfedge(v), m))
+          ring.push_back(radius[std::size_t(u)]);
+      auto mid = ring.begin() + std::ptrdiff_t(ring.size() / 2);
+      std::nth_element(ring.begin(), mid, ring.end());
+      next[std::size_t(v)] = *mid;
+    }
+    radius.swap(next);
   }
   return radius;
 }
@@ -332,7 +350,7 @@ Size_field build_size_field(const Labelled_surface<Surface_mesh>& surface, const
   st.min_local_diameter = inf;
   st.max_local_diameter = 0.0;
   if (P.curvature_fraction > 0.0) {
-    const auto R = vertex_radius_of_curvature(surface, P.curvature_crease_angle_deg);
+    const auto R = vertex_radius_of_curvature(surface, P.curvature_crease_angle_deg, P.curvature_median_passes);
     for (std::size_t i = 0; i < R.size(); ++i) {
       st.min_radius_of_curvature = std::min(st.min_radius_of_curvature, R[i]);
       const double h = P.curvature_fraction * R[i];

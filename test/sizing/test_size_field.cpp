@@ -280,3 +280,27 @@ TEST_CASE("sizing: vasc sizing writes the field as an image", "[sizing][tool]") 
     CHECK(!std::filesystem::exists(dir / "x.vti"));
   }
 }
+
+TEST_CASE("sizing: the VMTK aorta surface", "[sizing][real-data]") {
+  const auto s = io::read_surface(test::shared_data("vmtk-aorta-mra/aorta-surface.vtp"));
+  Size_field_parameters p;
+  p.background_size_mm = 2.0;
+  p.curvature_fraction = 0.0;
+  p.elements_across_diameter = 10.0;
+  const auto f = build_size_field(s, p);
+  const auto& st = f.statistics;
+  CHECK(st.radius_rays_missed == 0);
+  CHECK(st.min_local_diameter > 3.0);  // the renal arteries are the thinnest vessels, several mm wide
+  CHECK(st.max_local_diameter < 100.0);
+  CHECK(st.min_vertex_size >= st.min_local_diameter / 10.0 * 0.999);
+  CHECK(st.max_vertex_size <= 2.0);
+  check_gradation(f, p.gradation);
+  p.curvature_fraction = 0.5;
+  const auto g = build_size_field(s, p);
+  CHECK(g.statistics.min_vertex_size >= g.min_size() * 0.999);
+  CHECK(g.statistics.mean_vertex_size <= st.mean_vertex_size);
+  WARN("aorta: local diameters " << st.min_local_diameter << ".." << st.max_local_diameter << " mm, sizes "
+                                 << st.min_vertex_size << ".." << st.max_vertex_size << " (mean " << st.mean_vertex_size
+                                 << ") mm; with curvature " << g.statistics.min_vertex_size << ".."
+                                 << g.statistics.max_vertex_size << " (mean " << g.statistics.mean_vertex_size << ")");
+}

@@ -57,6 +57,9 @@ void add_sizing_options(CLI::App& app, Sizing_options& o) {
   app.add_option("--crease-angle", p.curvature_crease_angle_deg,
                  "edges folding more than this (degrees) give no curvature estimate (creases, cap rims)")
       ->capture_default_str();
+  app.add_option("--curvature-median", p.curvature_median_passes,
+                 "median filter passes over the radius of curvature (0: the paper's raw per-edge estimate)")
+      ->capture_default_str();
   app.add_option("--across-diameter", p.elements_across_diameter,
                  "local vessel radius as a source: elements across the local diameter (0: off; CFD uses 10-20)")
       ->capture_default_str();

@@ -77,6 +77,10 @@ struct Size_field_parameters {
   /// separates two labels gives no curvature estimate: creases are kept by the feature lines, not by
   /// refinement (project choice).
   double curvature_crease_angle_deg = 45.0;
+  /// Passes of a median filter over each vertex and its neighbours applied to the radius of
+  /// curvature (0 = the paper's raw per-edge estimate). Project choice: on marching-tetrahedra and
+  /// VMTK surfaces the raw estimate has isolated outliers 100 times below the true radius.
+  int curvature_median_passes = 2;
   /// Vessel's local radius as a source (issue 8, CFD practice: N elements across the diameter):
   /// size = local diameter / elements_across_diameter. 0 = off. The diameter at a vertex is the
   /// distance along the inward vertex normal to the opposite wall (AABB tree ray, first hit).
@@ -177,8 +181,9 @@ void check_source(const Line_source& s, const std::string& what);
 /// from the change of normals across each edge (paper 4): R_e = |c1 - c0| / (2 sin(theta / 2)), c
 /// the face centroids, theta the angle between the face normals; R_v = min over the edges at v
 /// whose angle is below `crease_angle_deg` and whose faces have the same label.
+/// Then `median_passes` passes of a median over the vertex and its neighbours.
 std::vector<double> vertex_radius_of_curvature(const Labelled_surface<Surface_mesh>& surface,
-                                               double crease_angle_deg = 45.0);
+                                               double crease_angle_deg = 45.0, int median_passes = 0);
 
 /// \brief Local vessel diameter per vertex (mm, +inf where the ray misses): distance from the
 /// vertex along its inward normal (area-weighted face normals, outward orientation assumed; the
