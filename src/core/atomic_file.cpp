@@ -14,15 +14,22 @@ namespace fs = std::filesystem;
 Atomic_output_file::Atomic_output_file(const fs::path& path) : m_final(path) {
   if (path.empty())
     throw Io_error("output path is empty");
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (fs::is_directory(status))
+    throw Io_error("cannot write output file '" + path.string() + "': it is a directory");
   m_temporary = path;
-  m_temporary += ".partial-" + std::to_string(::getpid());
+  // An existing device, FIFO or socket (/dev/stdout, /dev/full, a pipe) is written in place: renaming
+  // a temporary file over it would replace the node itself (as root, /dev/full would become a file).
+  if (!fs::exists(status) || fs::is_regular_file(status))
+    m_temporary += ".partial-" + std::to_string(::getpid());
   m_stream.open(m_temporary, std::ios::binary | std::ios::trunc);
   if (!m_stream)
     throw Io_error("cannot create output file '" + path.string() + "': " + std::strerror(errno));
 }
 
 Atomic_output_file::~Atomic_output_file() {
-  if (!m_committed) {
+  if (!m_committed && m_temporary != m_final) {
     m_stream.close();
     std::error_code ec;
     fs::remove(m_temporary, ec);
@@ -30,11 +37,17 @@ Atomic_output_file::~Atomic_output_file() {
 }
 
 void Atomic_output_file::commit() {
+  errno = 0;
   m_stream.flush();
   const bool ok = static_cast<bool>(m_stream);
   m_stream.close();
   if (!ok || m_stream.fail())
-    throw Io_error("writing '" + m_final.string() + "' failed (disk full or I/O error)");
+    throw Io_error("writing '" + m_final.string() + "' failed (disk full or I/O error" +
+                   (errno != 0 ? std::string(": ") + std::strerror(errno) : std::string()) + ")");
+  if (m_temporary == m_final) { // a device or FIFO written in place
+    m_committed = true;
+    return;
+  }
   std::error_code ec;
   fs::rename(m_temporary, m_final, ec);
   if (ec)

@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <ostream>
+#include <string_view>
 #include <type_traits>
 
 namespace cgal_vasc::io {
@@ -93,7 +95,40 @@ Any_image allocate_index(std::size_t index, const Image_geometry& g) {
 }
 } // namespace
 
-Any_image allocate_image(Voxel_type t, const Image_geometry& g) { return allocate_index(static_cast<std::size_t>(t), g); }
+namespace {
+/// Bytes of memory the system can give now: MemAvailable + SwapFree of /proc/meminfo, capped by the
+/// environment variable CGAL_VASC_MEMORY_LIMIT (bytes) when set; 0 when unknown (no check).
+std::uint64_t available_memory_bytes() {
+  std::uint64_t available = 0;
+  if (FILE* f = std::fopen("/proc/meminfo", "r")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, f)) {
+      unsigned long long kb = 0;
+      if (std::sscanf(line, "MemAvailable: %llu kB", &kb) == 1 || std::sscanf(line, "SwapFree: %llu kB", &kb) == 1)
+        available += std::uint64_t(kb) * 1024;
+    }
+    std::fclose(f);
+  }
+  if (const char* env = std::getenv("CGAL_VASC_MEMORY_LIMIT")) {
+    const std::uint64_t limit = std::strtoull(env, nullptr, 10);
+    if (limit > 0 && (available == 0 || limit < available))
+      available = limit;
+  }
+  return available;
+}
+} // namespace
+
+Any_image allocate_image(Voxel_type t, const Image_geometry& g) {
+  // Refuse up front what cannot fit, with the number needed, instead of being killed mid-read.
+  const std::uint64_t need = data_bytes(g, t);
+  const std::uint64_t available = available_memory_bytes();
+  if (available > 0 && need > available)
+    throw Resource_error("an image of " + std::to_string(g.dims[0]) + "x" + std::to_string(g.dims[1]) + "x" +
+                         std::to_string(g.dims[2]) + " voxels of " + std::to_string(voxel_size(t)) +
+                         " bytes needs " + std::to_string(need) + " bytes, more than the " +
+                         std::to_string(available) + " bytes of memory available; refused before allocating");
+  return allocate_index(static_cast<std::size_t>(t), g);
+}
 
 void* voxel_data(Any_image& image) {
   return std::visit([](auto& im) -> void* { return im.data(); }, image.stored);
@@ -377,13 +412,20 @@ void check_finite(const image::Any_image& image, const std::string& what) {
 
 image::Any_image read_image(const std::filesystem::path& path, const Image_read_options& options) {
   image::Any_image im;
-  switch (format_of(path)) {
-  case Format::nifti: im = internal::read_nifti(path); break;
-  case Format::metaimage: im = internal::read_metaimage(path); break;
-  case Format::inrimage: im = internal::read_inrimage(path); break;
-  case Format::vtk_legacy: im = internal::read_vtk_legacy(path); break;
-  case Format::vti: im = internal::read_vti(path); break;
-  case Format::unknown: unknown_format(path);
+  try {
+    switch (format_of(path)) {
+    case Format::nifti: im = internal::read_nifti(path); break;
+    case Format::metaimage: im = internal::read_metaimage(path); break;
+    case Format::inrimage: im = internal::read_inrimage(path); break;
+    case Format::vtk_legacy: im = internal::read_vtk_legacy(path); break;
+    case Format::vti: im = internal::read_vti(path); break;
+    case Format::unknown: unknown_format(path);
+    }
+  } catch (const Resource_error& e) {
+    const std::string name = "'" + path.string() + "'";
+    if (std::string_view(e.what()).substr(0, name.size()) == name)
+      throw;
+    throw Resource_error(name + ": " + e.what()); // allocate_image does not know the file
   }
   if (!options.allow_non_finite)
     check_finite(im, "'" + path.string() + "'");

@@ -79,8 +79,11 @@ Any_image read_metaimage(const std::filesystem::path& path) {
     pos = std::min(bytes.size(), eol + 1);
     if (line.empty())
       continue;
-    if (++lines > 10000 || line.size() > 100000)
-      throw Format_error(what + ": no ElementDataFile line in the MetaImage header");
+    if (++lines > 10000)
+      throw Format_error(what + ": oversized MetaImage header (more than 10000 lines before ElementDataFile)");
+    if (line.size() > 100000)
+      throw Format_error(what + ": oversized MetaImage header (line " + std::to_string(lines) + " is longer than " +
+                         "100000 bytes)");
     const auto eq = line.find('=');
     if (eq == std::string_view::npos) {
       if (lines == 1)

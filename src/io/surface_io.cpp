@@ -386,6 +386,8 @@ Triangle_soup soup_from_surface(const Labelled_surface<Surface_mesh>& surface) {
 Labelled_surface<Surface_mesh> surface_from_soup(const Triangle_soup& soup_in, const std::string& what) {
   Triangle_soup soup = soup_in;
   check_soup(soup, what);
+  if (soup.triangles.empty()) // no stage can work on it, and writing it back would look like a result
+    throw Format_error("'" + what + "': the surface has no triangle");
   Labelled_surface<Surface_mesh> s;
   s.names = soup.names;
   Surface_mesh& m = s.mesh;

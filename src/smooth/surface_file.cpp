@@ -46,7 +46,11 @@ Labelled_surface<Surface_mesh> read_surface_file(const std::filesystem::path& pa
           throw Format_error(path.string() + ": vertex index out of range");
     }
     PMP::repair_polygon_soup(points, polygons);
-    PMP::orient_polygon_soup(points, polygons);
+    // orient_polygon_soup returns false when it had to split non-manifold edges or vertices: the
+    // result would have cracks there, so refuse instead of smoothing it.
+    if (!PMP::orient_polygon_soup(points, polygons))
+      throw Format_error(path.string() + ": non-manifold edge or vertex (or a surface that cannot be "
+                         "oriented consistently); `vasc check` lists them");
     if (!PMP::is_polygon_soup_a_polygon_mesh(polygons))
       throw Format_error(path.string() + ": the triangles do not form a manifold surface");
     PMP::polygon_soup_to_polygon_mesh(points, polygons, s.mesh);

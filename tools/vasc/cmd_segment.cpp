@@ -1,6 +1,7 @@
 // vasc segment IMAGE LABELS: the section-2 operators in a chosen order; vasc bench image.
 #include "command.h"
 
+#include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/io/image_io.h>
 #include <cgal_vasc/segment/segment.h>
 
@@ -142,12 +143,18 @@ void run(Segment_options& o) {
   const Segment_result r = run_segmentation(input, p, vasc::logger());
   for (const auto& line : r.log)
     vasc::logger().info(line);
+  std::size_t n = 0;
+  for (std::size_t v = 0; v < r.labels.size(); ++v)
+    n += r.labels[v] != 0;
+  // Neither an empty label image nor one that is all vessel is a segmentation: refuse to write it.
+  if (n == 0)
+    throw Algorithm_failure(o.input + ": the segmentation is empty (no voxel is vessel)");
+  if (n == r.labels.size())
+    throw Algorithm_failure(o.input + ": the segmentation covers every voxel of the image (the range includes "
+                            "the background: raise --i-min, or use --opening)");
   io::write_image(o.output, r.labels);
   if (!o.blurred.empty())
     io::write_image(o.blurred, blur(r.labels));
-  std::size_t n = 0;
-  for (std::size_t v = 0; v < r.labels.size(); ++v)
-    n += r.labels[v];
   std::ostringstream msg;
   msg << n << " voxels (" << double(n) * r.labels.geometry().voxel_volume() << " mm^3) -> " << o.output;
   vasc::logger().info(msg.str());

@@ -1,0 +1,67 @@
+// A small fixed subset of the corpus run (test/robustness/corpus.sh, doc/robustness.md): meshes of
+// CGAL's data (Debian libcgal-demo, data/meshes in /usr/share/doc/libcgal-dev/data.tar.gz) through
+// check, smooth, improve and cap; each output that a stage writes must pass `vasc check`, each
+// refusal must be a clear one-line error.
+#include "test_support.h"
+
+#include <filesystem>
+#include <string>
+
+namespace fs = std::filesystem;
+using namespace cgal_vasc::test;
+using Catch::Matchers::Contains;
+
+namespace {
+const char* cgal_data = "/usr/share/doc/libcgal-dev/data.tar.gz";
+
+fs::path extract(const Temp_dir& dir, const std::string& mesh) {
+  INFO("CGAL's data (Debian libcgal-demo): " << cgal_data);
+  REQUIRE(fs::exists(cgal_data));
+  const std::string cmd = std::string("tar xzf ") + cgal_data + " -C '" + dir.path().string() + "' data/meshes/" + mesh;
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  return dir.path() / "data" / "meshes" / mesh;
+}
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+void ok_and_valid(const std::string& command, const fs::path& output, const std::string& check_flags = "") {
+  const auto r = run_vasc(command);
+  INFO(command << "\n" << r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto c = run_vasc("check " + check_flags + " " + q(output));
+  INFO("check of the output:\n" << c.output);
+  CHECK(c.exit_code == 0);
+}
+
+void refused(const std::string& command, const std::string& needle) {
+  const auto r = run_vasc(command);
+  INFO(command << "\n" << r.output);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains(needle));
+  CHECK_THAT(r.output, !Contains("Sanitizer") && !Contains("runtime error"));
+}
+} // namespace
+
+TEST_CASE("corpus subset: closed CGAL meshes through check, smooth, improve, cap", "[robustness][corpus]") {
+  for (const std::string mesh : {"sphere.off", "elephant.off"}) {
+    Temp_dir dir("corpus");
+    const auto in = extract(dir, mesh);
+    INFO("mesh " << mesh);
+    ok_and_valid("check " + q(in), in);
+    ok_and_valid("smooth " + q(in) + " " + q(dir / "s.ply"), dir / "s.ply");
+    ok_and_valid("improve " + q(in) + " " + q(dir / "i.ply"), dir / "i.ply");
+    ok_and_valid("cap " + q(in) + " " + q(dir / "c.ply"), dir / "c.ply"); // nothing to cap: unchanged
+  }
+}
+
+TEST_CASE("corpus subset: CGAL meshes the stages must refuse clearly", "[robustness][corpus]") {
+  Temp_dir dir("corpus");
+  const auto holes = extract(dir, "elephant-with-holes.off");
+  refused("check " + q(holes), "open boundary: border edge");
+  refused("cap " + q(holes) + " " + q(dir / "c.ply"), "boundary loops not capped");
+  CHECK_FALSE(fs::exists(dir / "c.ply"));
+  const auto quads = extract(dir, "cube_quad.off");
+  refused("check " + q(quads), "has 4 vertices");
+  refused("smooth " + q(quads) + " " + q(dir / "s.ply"), "4 vertices");
+  CHECK_FALSE(fs::exists(dir / "s.ply"));
+}
