@@ -115,9 +115,6 @@ std::pair<double, double> normalize_window(const Image_f& im, const Normalize_pa
     }
     if (bad)
       check_finite_values(im, "normalise"); // throws, naming the voxel
-    if (!(hi > lo))
-      throw Invalid_input("normalise: the image is constant (every voxel is " + std::to_string(lo) +
-                          "): there is no vessel to segment");
     return {lo, hi};
   }
   case Normalize_mode::window:

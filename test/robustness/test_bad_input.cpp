@@ -100,8 +100,11 @@ void reader_refuses(const fs::path& file, F&& read, const std::vector<std::strin
     const std::string m = e.what();
     INFO("message: " << m);
     CHECK_THAT(m, Contains(file.string()));
+    std::string rest = m; // the needles are looked for outside the (random) file name
+    for (std::size_t at; (at = rest.find(file.string())) != std::string::npos;)
+      rest.erase(at, file.string().size());
     for (const auto& n : needles)
-      CHECK_THAT(m, Contains(n));
+      CHECK_THAT(rest, Contains(n));
   }
 }
 
@@ -364,7 +367,7 @@ TEST_CASE("B41 empty image (every voxel 0)", "[robustness][bad-input]") {
   s.dims = {8, 8, 8};
   write_bytes(dir / "zero.nii", nifti_bytes(s));
   expect_refusal(run_vasc("segment " + q(dir / "zero.nii") + " " + q(dir / "l.nii") + " --seed 2,2,2"),
-                 {"the image is constant (every voxel is 0.000000)"}, dir / "l.nii");
+                 {"zero.nii: the image is constant (every voxel is 0.000000)"}, dir / "l.nii");
 }
 TEST_CASE("B42 all-foreground segmentation (the range includes the background)", "[robustness][bad-input]") {
   Temp_dir dir("bad");
@@ -604,7 +607,7 @@ TEST_CASE("B64 OFF: vertex index out of range", "[robustness][bad-input]") {
   soup_refuses("a.off", off_bytes(octahedron_points(), f), {"9"});
 }
 TEST_CASE("B65 OFF: NaN coordinate", "[robustness][bad-input]") {
-  soup_refuses("a.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n", {"1"});
+  soup_refuses("a.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n", {"not finite"});
 }
 TEST_CASE("B66 OFF: truncated vertex list", "[robustness][bad-input]") {
   soup_refuses("a.off", "OFF\n6 8 0\n1 0 0\n-1 0 0\n", {"truncated"});

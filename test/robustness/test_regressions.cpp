@@ -17,21 +17,11 @@ using namespace cgal_vasc;
 namespace {
 std::string bytes_of(const fs::path& p) { return read_file_bytes(p); }
 
-bool skipped(const std::string& format) {
-#ifdef CGAL_VASC_FUZZ_NO_PIPELINE
-  return format == "config";
-#else
-  (void)format;
-  return false;
-#endif
-}
 } // namespace
 
 TEST_CASE("fuzz seed corpus: every hand-made seed is read", "[robustness][fuzz]") {
   test::Temp_dir dir("seeds");
   for (const auto& format : fuzz::formats()) {
-    if (skipped(format))
-      continue;
     const fs::path folder = test::source_file("fuzz/corpus/" + format);
     INFO("format " << format << ", folder " << folder.string());
     REQUIRE(fs::is_directory(folder));
@@ -51,7 +41,7 @@ TEST_CASE("fuzz regressions: every kept input is read or refused with a typed er
   std::size_t n = 0;
   for (const auto& format : fuzz::formats()) {
     const fs::path folder = test::source_file("test/robustness/regressions/" + format);
-    if (skipped(format) || !fs::is_directory(folder))
+    if (!fs::is_directory(folder))
       continue;
     for (const auto& e : fs::directory_iterator(folder)) {
       INFO("regression file " << e.path().string());

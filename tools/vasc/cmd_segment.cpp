@@ -140,6 +140,16 @@ void run(Segment_options& o) {
   if (!o.paint.empty())
     p.paint = read_paint_file(o.paint);
   const image::Any_image input = io::read_image(o.input);
+  // A constant image has no vessel: normalise maps it to 0 and growing would take every voxel.
+  const auto [lo, hi] = std::visit(
+      [](const auto& im) {
+        const auto mm = std::minmax_element(im.data(), im.data() + im.size());
+        return std::pair<double, double>(double(*mm.first), double(*mm.second));
+      },
+      input.stored);
+  if (!(hi > lo))
+    throw Invalid_input(o.input + ": the image is constant (every voxel is " + std::to_string(lo) +
+                        "): there is no vessel to segment");
   const Segment_result r = run_segmentation(input, p, vasc::logger());
   for (const auto& line : r.log)
     vasc::logger().info(line);
