@@ -96,8 +96,10 @@ std::vector<Volume_bench_case> standard_volume_bench_cases() {
   }
   {
     Volume_bench_case c;
+    // 56 segments: at 48 the Epick corefinement of the union leaves self-intersecting slivers for
+    // every bulb orientation tried, at 64 it fails an assertion; 40 and 56 are clean (measured).
     c.name = "capped Y r2/1.6 L12 30deg";
-    c.surface = make_capped_y_bifurcation(2.0, 1.6, 12.0, 30.0, 48);
+    c.surface = make_capped_y_bifurcation(2.0, 1.6, 12.0, 30.0, 56);
     c.labels = voxelize_surface(c.surface.mesh, 2.0 / 12.0);
     c.nominal_size = 1.0;
     cases.push_back(std::move(c));

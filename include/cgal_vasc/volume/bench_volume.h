@@ -64,7 +64,8 @@ struct Volume_bench_row {
   double volume_difference_rel = 0.0;
 };
 
-/// \brief The standard cases: capped cylinder and capped Y-bifurcation (radius 2 mm).
+/// \brief The standard cases: capped cylinder (radius 2 mm, 48 segments) and capped Y-bifurcation
+/// (radius 2 / 1.6 mm, 56 segments).
 std::vector<Volume_bench_case> standard_volume_bench_cases();
 
 /// \brief Runs every (case, mesher) pair; prints progress to `logger`.
