@@ -57,7 +57,7 @@ using internal::u32;
 using u64 = std::uint64_t;
 constexpr u32 none = 0xffffffffu;
 constexpr int max_level = 3;
-constexpr double grid_cell_rel = 2.0; // grid cell / mean boundary edge (measured: fewer nodes scanned)
+constexpr double grid_cell_rel = 1.5; // grid cell / mean boundary edge
 
 inline std::array<u32, 3> sorted3(u32 a, u32 b, u32 c) {
   if (a > b) std::swap(a, b);
@@ -146,7 +146,40 @@ private:
   std::size_t m_size = 0;
 };
 
-// Uniform grid of singly linked lists in one node pool (no per-item allocation).
+// Conservative float bounds of a double (the float box always contains the double box).
+inline float float_down(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+inline float float_up(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+// A front face as stored in the grid cells: its vertices and a conservative float box, so a scan
+// filters by box without touching the face array or the points (streaming, no pointer chasing).
+struct Face_entry {
+  u32 id, v[3];
+  float lo[3], hi[3];
+  bool overlaps(const double* qlo, const double* qhi) const {
+    return !(hi[0] < qlo[0] || lo[0] > qhi[0] || hi[1] < qlo[1] || lo[1] > qhi[1] || hi[2] < qlo[2] ||
+             lo[2] > qhi[2]);
+  }
+};
+// An active front point as stored in the grid cells (a copy of its coordinates).
+struct Point_entry {
+  u32 id;
+  double p[3];
+  bool inside(const double* qlo, const double* qhi) const {
+    return !(p[0] < qlo[0] || p[0] > qhi[0] || p[1] < qlo[1] || p[1] > qhi[1] || p[2] < qlo[2] || p[2] > qhi[2]);
+  }
+};
+
+// Uniform grid whose cells are contiguous arrays of entries, updated eagerly (an entry is removed
+// from the cells it was inserted in, with the same box), so scans see live entries only.
+template <class Entry>
 class Grid {
 public:
   void init(const Point_3& lo, const Point_3& hi, double cell, std::size_t max_cells) {
@@ -163,68 +196,68 @@ public:
     }
     m_lo[0] = lo.x(); m_lo[1] = lo.y(); m_lo[2] = lo.z();
     m_inv = 1.0 / c;
-    m_head.assign(static_cast<std::size_t>(m_n[0]) * m_n[1] * m_n[2], none);
+    m_cells.assign(static_cast<std::size_t>(m_n[0]) * m_n[1] * m_n[2], {});
   }
-  void cell_range(double lo, double hi, int k, int& a, int& b) const {
-    a = clampi(static_cast<int>(std::floor((lo - m_lo[k]) * m_inv)), k);
-    b = clampi(static_cast<int>(std::floor((hi - m_lo[k]) * m_inv)), k);
-  }
-  void insert_box(const double* lo, const double* hi, u32 item, u32 tag) {
+  void insert(const double* lo, const double* hi, const Entry& e) {
     int a[3], b[3];
-    for (int k = 0; k < 3; ++k) cell_range(lo[k], hi[k], k, a[k], b[k]);
+    range(lo, hi, a, b);
     for (int z = a[2]; z <= b[2]; ++z)
       for (int y = a[1]; y <= b[1]; ++y)
-        for (int x = a[0]; x <= b[0]; ++x) push(index(x, y, z), item, tag);
+        for (int x = a[0]; x <= b[0]; ++x) m_cells[index(x, y, z)].push_back(e);
   }
-  // f(item, tag) returns false to unlink the node (a stale entry).
-  template <class F>
-  void for_each_in_box(const double* lo, const double* hi, F&& f) {
+  // `lo`, `hi` must be the box the entry was inserted with.
+  void erase(const double* lo, const double* hi, u32 id) {
     int a[3], b[3];
-    for (int k = 0; k < 3; ++k) cell_range(lo[k], hi[k], k, a[k], b[k]);
+    range(lo, hi, a, b);
     for (int z = a[2]; z <= b[2]; ++z)
       for (int y = a[1]; y <= b[1]; ++y)
         for (int x = a[0]; x <= b[0]; ++x) {
-          u32* link = &m_head[index(x, y, z)];
-          while (*link != none) {
-            Node& node = m_nodes[*link];
-            if (f(node.item, node.tag)) {
-              link = &node.next;
-            } else {
-              const u32 dead = *link;
-              *link = node.next;
-              m_nodes[dead].next = m_free;
-              m_free = dead;
+          std::vector<Entry>& c = m_cells[index(x, y, z)];
+          for (std::size_t k = 0; k < c.size(); ++k)
+            if (c[k].id == id) {
+              c[k] = c.back();
+              c.pop_back();
+              break;
             }
-          }
         }
+  }
+  template <class F>
+  void visit(const double* lo, const double* hi, F&& f) const {
+    int a[3], b[3];
+    range(lo, hi, a, b);
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x)
+          for (const Entry& e : m_cells[index(x, y, z)]) f(e);
+  }
+  // Like visit, but stops (and returns true) as soon as f returns true.
+  template <class F>
+  bool any(const double* lo, const double* hi, F&& f) const {
+    int a[3], b[3];
+    range(lo, hi, a, b);
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x)
+          for (const Entry& e : m_cells[index(x, y, z)])
+            if (f(e)) return true;
+    return false;
   }
 
 private:
-  struct Node {
-    u32 item, tag, next;
-  };
+  void range(const double* lo, const double* hi, int* a, int* b) const {
+    for (int k = 0; k < 3; ++k) {
+      a[k] = clampi(static_cast<int>(std::floor((lo[k] - m_lo[k]) * m_inv)), k);
+      b[k] = clampi(static_cast<int>(std::floor((hi[k] - m_lo[k]) * m_inv)), k);
+    }
+  }
   int clampi(int i, int k) const { return i < 0 ? 0 : (i >= m_n[k] ? m_n[k] - 1 : i); }
   std::size_t index(int x, int y, int z) const {
     return (static_cast<std::size_t>(z) * m_n[1] + y) * m_n[0] + x;
   }
-  void push(std::size_t cell, u32 item, u32 tag) {
-    u32 id;
-    if (m_free != none) {
-      id = m_free;
-      m_free = m_nodes[id].next;
-    } else {
-      id = static_cast<u32>(m_nodes.size());
-      m_nodes.push_back({});
-    }
-    m_nodes[id] = Node{item, tag, m_head[cell]};
-    m_head[cell] = id;
-  }
   double m_lo[3] = {0, 0, 0};
   double m_inv = 1;
   int m_n[3] = {1, 1, 1};
-  std::vector<u32> m_head;
-  std::vector<Node> m_nodes;
-  u32 m_free = none;
+  std::vector<std::vector<Entry>> m_cells;
 };
 
 struct Front_face {
@@ -265,6 +298,35 @@ inline int fast_orientation(const Point_3& a, const Point_3& b, const Point_3& c
   if (det < -bound) return 1;
   return 0;
 }
+
+// The plane through p0, p1, p2 with a semi-static filter: side(q) is the sign of
+// CGAL::orientation(p0, p1, p2, q) when the double evaluation of det[p1-p0, p2-p0, q-p0] =
+// (q-p0).((p1-p0)x(p2-p0)) certifies it (Shewchuk's orient3d bound on the same expansion:
+// three rounded differences times the 2x2 minors of the other two rows), 0 when uncertain.
+// The cross product and the bound's weights are computed once per plane.
+struct Plane {
+  double o[3], n[3], w[3];
+  u32 v[3];
+  void set(const Point_3& p0, const Point_3& p1, const Point_3& p2, u32 i0, u32 i1, u32 i2) {
+    const double b[3] = {p1.x() - p0.x(), p1.y() - p0.y(), p1.z() - p0.z()};
+    const double c[3] = {p2.x() - p0.x(), p2.y() - p0.y(), p2.z() - p0.z()};
+    o[0] = p0.x(); o[1] = p0.y(); o[2] = p0.z();
+    n[0] = b[1] * c[2] - b[2] * c[1];
+    n[1] = b[2] * c[0] - b[0] * c[2];
+    n[2] = b[0] * c[1] - b[1] * c[0];
+    w[0] = std::abs(b[1] * c[2]) + std::abs(b[2] * c[1]);
+    w[1] = std::abs(b[2] * c[0]) + std::abs(b[0] * c[2]);
+    w[2] = std::abs(b[0] * c[1]) + std::abs(b[1] * c[0]);
+    v[0] = i0; v[1] = i1; v[2] = i2;
+  }
+  int side(const Point_3& q) const {
+    const double a0 = q.x() - o[0], a1 = q.y() - o[1], a2 = q.z() - o[2];
+    const double det = a0 * n[0] + a1 * n[1] + a2 * n[2];
+    const double bound = 7.7715611723761027e-16 * (std::abs(a0) * w[0] + std::abs(a1) * w[1] + std::abs(a2) * w[2]);
+    return det > bound ? 1 : (det < -bound ? -1 : 0);
+  }
+  bool has(u32 i) const { return i == v[0] || i == v[1] || i == v[2]; }
+};
 
 // Cheap certificate that triangles t1 and t2 (index triples) cannot conflict: the vertices of one
 // that are not shared with the other lie strictly on one side of the other's plane (certified).
@@ -336,18 +398,19 @@ private:
   std::vector<u32> m_vhead;   // first tet of each point (linked through m_tnext)
   std::vector<std::array<u32, 4>> m_tnext;
   std::vector<std::uint8_t> m_pretreat;
-  std::vector<std::uint8_t> m_in_grid; // point linked in the point grid
 
   std::vector<Front_face> m_faces;
   std::vector<u32> m_free_faces;
   std::size_t m_front_size = 0;
   Triple_map m_map;
   std::priority_queue<Heap_entry> m_heap;
-  Grid m_point_grid, m_face_grid;
+  Grid<Point_entry> m_point_grid; // active front points (m_pfront > 0), one cell each
+  Grid<Face_entry> m_face_grid;   // front faces, in every cell their box overlaps
 
-  std::vector<u32> m_face_stamp, m_point_stamp;
+  std::vector<u32> m_face_stamp;
   u32 m_stamp = 0;
-  std::vector<u32> m_near_faces, m_near_points;
+  std::vector<Face_entry> m_near_faces; // gather() results, copies (contiguous scans)
+  std::vector<Point_entry> m_near_points;
   std::vector<Candidate> m_candidates;
   std::size_t m_retreats_allowed = 0;
 
@@ -376,15 +439,27 @@ private:
     m_pfront.push_back(0);
     m_vhead.push_back(none);
     m_pretreat.push_back(0);
-    m_in_grid.push_back(0);
-    link_point(id);
     return id;
   }
-  void link_point(u32 id) {
-    if (m_in_grid[id]) return;
-    m_in_grid[id] = 1;
-    const double c[3] = {pts[id].x(), pts[id].y(), pts[id].z()};
-    m_point_grid.insert_box(c, c, id, 0);
+  // A point joins the point grid with its first front face and leaves it with its last.
+  void front_point_added(u32 id) {
+    if (m_pfront[id]++ != 0) return;
+    const Point_3& p = pts[id];
+    const double c[3] = {p.x(), p.y(), p.z()};
+    m_point_grid.insert(c, c, Point_entry{id, {c[0], c[1], c[2]}});
+  }
+  void front_point_removed(u32 id) {
+    if (--m_pfront[id] != 0) return;
+    const Point_3& p = pts[id];
+    const double c[3] = {p.x(), p.y(), p.z()};
+    m_point_grid.erase(c, c, id);
+  }
+  void face_box(const u32* v, double* lo, double* hi) const {
+    const Point_3 &a = pts[v[0]], &b = pts[v[1]], &c = pts[v[2]];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min({a[k], b[k], c[k]});
+      hi[k] = std::max({a[k], b[k], c[k]});
+    }
   }
 
   u32 add_face(u32 a, u32 b, u32 c, int level) {
@@ -404,15 +479,13 @@ private:
     f.gen++;
     f.key = face_key(f.v);
     m_map.insert(sorted3(a, b, c), id);
-    ++m_pfront[a]; ++m_pfront[b]; ++m_pfront[c];
-    link_point(a); link_point(b); link_point(c);
+    front_point_added(a); front_point_added(b); front_point_added(c);
     ++m_front_size;
     double lo[3], hi[3];
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min({pts[a][k], pts[b][k], pts[c][k]});
-      hi[k] = std::max({pts[a][k], pts[b][k], pts[c][k]});
-    }
-    m_face_grid.insert_box(lo, hi, id, f.gen);
+    face_box(f.v, lo, hi);
+    Face_entry e{id, {a, b, c}, {}, {}};
+    for (int k = 0; k < 3; ++k) e.lo[k] = float_down(lo[k]), e.hi[k] = float_up(hi[k]);
+    m_face_grid.insert(lo, hi, e);
     m_heap.push({f.key * (level > 0 ? 4.0f : 1.0f), id, f.gen});
     return id;
   }
@@ -423,7 +496,10 @@ private:
     f.alive = 0;
     f.gen++;
     m_map.erase(sorted3(f.v[0], f.v[1], f.v[2]));
-    for (int k = 0; k < 3; ++k) --m_pfront[f.v[k]];
+    double lo[3], hi[3];
+    face_box(f.v, lo, hi);
+    m_face_grid.erase(lo, hi, id);
+    for (int k = 0; k < 3; ++k) front_point_removed(f.v[k]);
     --m_front_size;
     m_free_faces.push_back(id);
   }
@@ -454,35 +530,25 @@ private:
     }
   }
 
-  void gather(const double* lo, const double* hi) {
+  void next_stamp() {
     ++m_stamp;
     if (m_stamp == 0) {
       std::fill(m_face_stamp.begin(), m_face_stamp.end(), 0);
-      std::fill(m_point_stamp.begin(), m_point_stamp.end(), 0);
       m_stamp = 1;
     }
+  }
+  // Active front points in the box (and, with `faces`, the front faces whose box overlaps it).
+  void gather(const double* lo, const double* hi, bool faces = true) {
     m_near_faces.clear();
     m_near_points.clear();
-    m_face_grid.for_each_in_box(lo, hi, [&](u32 id, u32 gen) {
-      const Front_face& f = m_faces[id];
-      if (!f.alive || f.gen != gen) return false;
-      if (m_face_stamp[id] != m_stamp) {
-        m_face_stamp[id] = m_stamp;
-        m_near_faces.push_back(id);
-      }
-      return true;
+    next_stamp();
+    if (faces) m_face_grid.visit(lo, hi, [&](const Face_entry& e) {
+      if (!e.overlaps(lo, hi) || m_face_stamp[e.id] == m_stamp) return;
+      m_face_stamp[e.id] = m_stamp;
+      m_near_faces.push_back(e);
     });
-    if (m_point_stamp.size() < pts.size()) m_point_stamp.resize(pts.size() + 1024, 0);
-    m_point_grid.for_each_in_box(lo, hi, [&](u32 id, u32) {
-      if (m_pfront[id] == 0) { // interior now: unlink (add_face puts it back if it returns to the front)
-        m_in_grid[id] = 0;
-        return false;
-      }
-      if (m_point_stamp[id] != m_stamp) {
-        m_point_stamp[id] = m_stamp;
-        m_near_points.push_back(id);
-      }
-      return true;
+    m_point_grid.visit(lo, hi, [&](const Point_entry& e) {
+      if (e.inside(lo, hi)) m_near_points.push_back(e);
     });
   }
 
@@ -507,33 +573,55 @@ private:
       lo[k] = std::min({pts[a][k], pts[b][k], pts[c][k], P[k]}) - margin;
       hi[k] = std::max({pts[a][k], pts[b][k], pts[c][k], P[k]}) + margin;
     }
+    // The tetrahedron's face planes, interior on the positive side: (a,b,c), (a,p,b), (b,p,c), (c,p,a).
+    Plane planes[4];
+    planes[0].set(pts[a], pts[b], pts[c], a, b, c);
+    planes[1].set(pts[a], P, pts[b], a, p, b);
+    planes[2].set(pts[b], P, pts[c], b, p, c);
+    planes[3].set(pts[c], P, pts[a], c, p, a);
     // Front faces: exact intersection with the new faces; distance margin of a new point.
-    for (u32 e : m_near_faces) {
-      if (e == fid || e == closes[0] || e == closes[1] || e == closes[2]) continue;
-      const Front_face& F = m_faces[e];
-      if (!F.alive) continue;
+    // (A query of the face grid per candidate: the candidate's box is much smaller than the
+    // search box of the face, and most faces take their first valid candidate.)
+    next_stamp();
+    Candidate_refusal refusal = Candidate_refusal::accepted;
+    m_face_grid.any(lo, hi, [&](const Face_entry& F) {
+      if (!F.overlaps(lo, hi) || m_face_stamp[F.id] == m_stamp) return false;
+      m_face_stamp[F.id] = m_stamp;
+      const u32 e = F.id;
+      if (e == fid || e == closes[0] || e == closes[1] || e == closes[2]) return false;
       const Point_3 &x = pts[F.v[0]], &y = pts[F.v[1]], &z = pts[F.v[2]];
-      bool overlap = true;
-      for (int k = 0; k < 3 && overlap; ++k) {
-        if (std::max({x[k], y[k], z[k]}) < lo[k] || std::min({x[k], y[k], z[k]}) > hi[k]) overlap = false;
+      if (is_new && point_triangle_distance2(P, x, y, z) < margin2) {
+        refusal = Candidate_refusal::too_close;
+        return true;
       }
-      if (!overlap) continue;
-      if (is_new && point_triangle_distance2(P, x, y, z) < margin2) return Candidate_refusal::too_close;
+      // Certificate of no conflict: for one face plane of the tetrahedron, every vertex of F is a
+      // vertex of that face or certainly outside. Then F meets the closed tetrahedron only in
+      // the hull of the vertices it shares with it (by index), which the conflict rules allow.
+      const Point_3* fv[3] = {&x, &y, &z};
+      for (const Plane& pl : planes) {
+        bool out = true;
+        for (int m = 0; m < 3 && out; ++m) out = pl.has(F.v[m]) || pl.side(*fv[m]) < 0;
+        if (out) return false;
+      }
       for (int i = 0; i < 3; ++i)
-        if (closes[i] == none && !certainly_separated(pts, nf[i], F.v) && internal::triangles_conflict(pts, nf[i], F.v))
-          return Candidate_refusal::face_intersection;
-    }
+        if (closes[i] == none && !certainly_separated(pts, nf[i], F.v) && internal::triangles_conflict(pts, nf[i], F.v)) {
+          refusal = Candidate_refusal::face_intersection;
+          return true;
+        }
+      return false;
+    });
+    if (refusal != Candidate_refusal::accepted) return refusal;
     // Front points: not inside the closed tetrahedron; margins.
     const Point_3 &A = pts[a], &B = pts[b], &C = pts[c];
     const double face_margin2 = 0.25 * margin2;
-    for (u32 q : m_near_points) {
+    for (const Point_entry& qe : m_near_points) {
+      if (!qe.inside(lo, hi)) continue;
+      const u32 q = qe.id;
       if (q == a || q == b || q == c || q == p) continue;
       const Point_3& Q = pts[q];
-      if (Q.x() < lo[0] || Q.x() > hi[0] || Q.y() < lo[1] || Q.y() > hi[1] || Q.z() < lo[2] || Q.z() > hi[2])
-        continue;
       if (is_new && CGAL::squared_distance(Q, P) < margin2) return Candidate_refusal::too_close;
-      const bool outside = fast_orientation(A, B, C, Q) < 0 || fast_orientation(Q, B, C, P) < 0 ||
-                           fast_orientation(A, Q, C, P) < 0 || fast_orientation(A, B, Q, P) < 0;
+      const bool outside = planes[0].side(Q) < 0 || planes[1].side(Q) < 0 || planes[2].side(Q) < 0 ||
+                           planes[3].side(Q) < 0;
       if (!outside && CGAL::orientation(A, B, C, Q) != CGAL::NEGATIVE && CGAL::orientation(Q, B, C, P) != CGAL::NEGATIVE &&
           CGAL::orientation(A, Q, C, P) != CGAL::NEGATIVE && CGAL::orientation(A, B, Q, P) != CGAL::NEGATIVE)
         return Candidate_refusal::point_inside;
@@ -566,10 +654,11 @@ private:
       lo[k] = std::min({A[k], B[k], C[k], ideal[k] - R}) - margin;
       hi[k] = std::max({A[k], B[k], C[k], ideal[k] + R}) + margin;
     }
-    gather(lo, hi);
+    gather(lo, hi, false);
     m_candidates.clear();
     const double R2 = R * R;
-    for (u32 q : m_near_points) {
+    for (const Point_entry& qe : m_near_points) {
+      const u32 q = qe.id;
       if (q == a || q == b || q == c) continue;
       const Point_3& Q = pts[q];
       if (CGAL::squared_distance(Q, ideal) > R2) continue;
@@ -657,8 +746,8 @@ private:
     }
     gather(lo, hi);
     std::vector<u32> others; // active points not on this cavity
-    for (u32 q : m_near_points)
-      if (!std::binary_search(verts.begin(), verts.end(), q)) others.push_back(q);
+    for (const Point_entry& qe : m_near_points)
+      if (!std::binary_search(verts.begin(), verts.end(), qe.id)) others.push_back(qe.id);
     // Candidate centres: the centroid first (a new point), then the cavity's own vertices.
     std::vector<std::pair<u32, Point_3>> centres;
     const Point_3 centroid = CGAL::ORIGIN + sum / static_cast<double>(verts.size());
@@ -786,7 +875,8 @@ private:
     for (const auto& p : lp)
       for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
     gather(lo, hi);
-    for (u32 q : m_near_points) {
+    for (const Point_entry& qe : m_near_points) {
+      const u32 q = qe.id;
       if (std::binary_search(verts.begin(), verts.end(), q)) continue;
       for (const Tet& t : lt) {
         const Point_3& Q = pts[q];

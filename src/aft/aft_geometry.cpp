@@ -60,11 +60,43 @@ std::array<double, 6> dihedrals(const Point_3& a, const Point_3& b, const Point_
   return out;
 }
 
+namespace {
+// Largest and smallest cosine of the six dihedral angles (same normals as dihedrals()).
+inline void dihedral_cos_range(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d,
+                               double& max_cos, double& min_cos) {
+  const Vector_3 n[4] = {CGAL::cross_product(c - b, d - b), CGAL::cross_product(d - a, c - a),
+                         CGAL::cross_product(b - a, d - a), CGAL::cross_product(c - a, b - a)};
+  double inv[4];
+  for (int k = 0; k < 4; ++k) {
+    const double l = std::sqrt(n[k].squared_length());
+    inv[k] = l > 0 ? 1.0 / l : 0.0;
+  }
+  max_cos = -1.0;
+  min_cos = 1.0;
+  for (int k = 0; k < 4; ++k)
+    for (int l = k + 1; l < 4; ++l) {
+      const double cs = (inv[k] > 0 && inv[l] > 0) ? -(n[k] * n[l]) * inv[k] * inv[l] : 1.0;
+      max_cos = std::max(max_cos, cs);
+      min_cos = std::min(min_cos, cs);
+    }
+  max_cos = std::max(-1.0, std::min(1.0, max_cos));
+  min_cos = std::max(-1.0, std::min(1.0, min_cos));
+}
+} // namespace
+
 void dihedral_min_max(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d, double& min_deg,
                       double& max_deg) {
-  const auto angles = dihedrals(a, b, c, d);
-  min_deg = *std::min_element(angles.begin(), angles.end());
-  max_deg = *std::max_element(angles.begin(), angles.end());
+  // acos is decreasing: the smallest angle is acos of the largest cosine (2 acos instead of 6).
+  double max_cos, min_cos;
+  dihedral_cos_range(a, b, c, d, max_cos, min_cos);
+  min_deg = std::acos(max_cos) * rad_to_deg;
+  max_deg = std::acos(min_cos) * rad_to_deg;
+}
+
+double min_dihedral(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
+  double max_cos, min_cos;
+  dihedral_cos_range(a, b, c, d, max_cos, min_cos);
+  return std::acos(max_cos) * rad_to_deg;
 }
 
 bool triangles_conflict(const std::vector<Point_3>& P, const u32* t1, const u32* t2) {

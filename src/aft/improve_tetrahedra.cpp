@@ -53,9 +53,7 @@ private:
   std::vector<double> m_q;
 
   double quality(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) const {
-    double mn, mx;
-    dihedral_min_max(a, b, c, d, mn, mx);
-    return mn;
+    return min_dihedral(a, b, c, d);
   }
   double quality(const Tet& t) const { return quality(m_P[t[0]], m_P[t[1]], m_P[t[2]], m_P[t[3]]); }
   bool positive(const Tet& t) const {

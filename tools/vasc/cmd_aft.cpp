@@ -12,12 +12,22 @@
 #endif
 
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <iostream>
 #include <memory>
 #include <sstream>
 #include <thread>
 
 namespace {
+
+// CPU seconds of the calling thread (both meshers run in this thread: the figure that the other
+// engineers' concurrent builds on the shared machine disturb least).
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 struct Bench_options {
   std::string surface = "sphere";
@@ -41,23 +51,27 @@ void run_bench(const Bench_options& o) {
   prm.size_mm = o.size_mm;
   prm.improve_passes = o.improve_passes;
   aft::Aft_statistics st;
+  const double cpu0 = thread_cpu_seconds();
   const auto vm = aft::advancing_front_mesh(surface, prm, &st, vasc::logger());
+  const double aft_cpu = thread_cpu_seconds() - cpu0;
   volume::Check_volume_parameters cp;
   cp.conformity = volume::Conformity_requirement::identical;
   const auto check = volume::check_volume_mesh(vm, surface, cp);
   const auto q = volume::volume_quality(vm);
-  std::printf("surface %s level %d: %zu boundary faces, size %.4g mm, cores %u\n", o.surface.c_str(), o.level,
-              static_cast<std::size_t>(surface.number_of_faces()), st.mean_boundary_edge_mm,
-              std::thread::hardware_concurrency());
-  std::printf("%-22s %9s %9s %10s %8s %8s %8s %10s %6s\n", "mesher", "tets", "seconds", "tets/s", "min_dih",
-              "max_dih", "slivers", "wall_sliv", "check");
-  auto row = [](const char* name, const volume::Volume_mesh& m, double seconds, const volume::Volume_quality_report& r,
-                bool ok) {
-    std::printf("%-22s %9zu %9.3f %10.0f %8.2f %8.2f %8zu %10zu %6s\n", name, m.tetrahedra.size(), seconds,
-                m.tetrahedra.size() / seconds, r.min_dihedral, r.max_dihedral, r.slivers, r.slivers_with_wall_vertex,
-                ok ? "pass" : "FAIL");
+  double load[1] = {0};
+  if (getloadavg(load, 1) < 1) load[0] = -1;
+  std::printf("surface %s level %d: %zu boundary faces, size %.4g mm, cores %u, load average %.1f\n", o.surface.c_str(),
+              o.level, static_cast<std::size_t>(surface.number_of_faces()), st.mean_boundary_edge_mm,
+              std::thread::hardware_concurrency(), load[0]);
+  std::printf("%-22s %9s %9s %10s %9s %10s %8s %8s %8s %10s %6s\n", "mesher", "tets", "wall_s", "tets/s", "cpu_s",
+              "tets/cpu_s", "min_dih", "max_dih", "slivers", "wall_sliv", "check");
+  auto row = [](const char* name, const volume::Volume_mesh& m, double seconds, double cpu,
+                const volume::Volume_quality_report& r, bool ok) {
+    std::printf("%-22s %9zu %9.3f %10.0f %9.3f %10.0f %8.2f %8.2f %8zu %10zu %6s\n", name, m.tetrahedra.size(), seconds,
+                m.tetrahedra.size() / seconds, cpu, m.tetrahedra.size() / cpu, r.min_dihedral, r.max_dihedral,
+                r.slivers, r.slivers_with_wall_vertex, ok ? "pass" : "FAIL");
   };
-  row("aft", vm, st.seconds_total, q, check.passed());
+  row("aft", vm, st.seconds_total, aft_cpu, q, check.passed());
   std::vector<std::pair<std::string, std::vector<std::size_t>>> histograms = {{"aft", q.dihedral_histogram}};
 #if defined(CGAL_VASC_HAVE_TETGEN)
   {
@@ -70,13 +84,16 @@ void run_bench(const Bench_options& o) {
     tp.target_edge_length = st.mean_boundary_edge_mm;
     tp.isolate = false;
     volume::Tetgen_statistics ts;
+    const double tcpu0 = thread_cpu_seconds();
     const auto tm = volume::tetgen_mesh(ls, tp, &ts);
+    const double tetgen_cpu = thread_cpu_seconds() - tcpu0;
     const auto tc = volume::check_volume_mesh(tm, surface, cp);
     const auto tq = volume::volume_quality(tm);
-    row(("tetgen " + ts.switches).substr(0, 22).c_str(), tm, ts.seconds, tq, tc.passed());
+    row(("tetgen " + ts.switches).substr(0, 22).c_str(), tm, ts.seconds, tetgen_cpu, tq, tc.passed());
     histograms.push_back({"tetgen", tq.dihedral_histogram});
-    std::printf("aft/tetgen speed ratio %.3f, min dihedral %.2f vs %.2f, slivers %zu vs %zu (wall %zu vs %zu)\n",
-                (vm.tetrahedra.size() / st.seconds_total) / (tm.tetrahedra.size() / ts.seconds), q.min_dihedral,
+    std::printf("aft/tetgen speed ratio (tets/s) %.3f wall, %.3f cpu; min dihedral %.2f vs %.2f, slivers %zu vs %zu (wall %zu vs %zu)\n",
+                (vm.tetrahedra.size() / st.seconds_total) / (tm.tetrahedra.size() / ts.seconds),
+                (vm.tetrahedra.size() / aft_cpu) / (tm.tetrahedra.size() / tetgen_cpu), q.min_dihedral,
                 tq.min_dihedral, q.slivers, tq.slivers, q.slivers_with_wall_vertex, tq.slivers_with_wall_vertex);
   }
 #else

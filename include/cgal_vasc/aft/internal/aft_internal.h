@@ -21,6 +21,8 @@ double mean_ratio(const Point_3& a, const Point_3& b, const Point_3& c, const Po
 /// \brief Minimum and maximum dihedral angle (degrees).
 void dihedral_min_max(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d, double& min_deg,
                       double& max_deg);
+/// \brief Minimum dihedral angle (degrees), one acos.
+double min_dihedral(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d);
 /// \brief The six dihedral angles (degrees).
 std::array<double, 6> dihedrals(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d);
 
