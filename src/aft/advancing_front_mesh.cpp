@@ -26,6 +26,7 @@ const char* to_string(Candidate_refusal reason) {
   case Candidate_refusal::face_intersection: return "face_intersection";
   case Candidate_refusal::point_inside: return "point_inside";
   case Candidate_refusal::too_close: return "too_close";
+  case Candidate_refusal::beyond_neighbour: return "beyond_neighbour";
   default: return "?";
   }
 }
@@ -45,7 +46,7 @@ std::string Aft_statistics::summary() const {
     << ", smoothing moves " << smoothing_moves << "\n";
   s << std::fixed << std::setprecision(2) << "min dihedral " << min_dihedral_before_improve_deg << " -> "
     << min_dihedral_deg << " deg, max dihedral " << max_dihedral_deg << " deg\n";
-  s << std::setprecision(3) << "time: front " << seconds_front << " s, improve " << seconds_improve << " s, total "
+  s << std::setprecision(3) << "time: input check " << seconds_input_check << " s, front " << seconds_front << " s, improve " << seconds_improve << " s, total "
     << seconds_total << " s";
   return s.str();
 }
@@ -83,7 +84,7 @@ public:
     while (true) {
       const Slot& s = m_slots[i];
       if (s.k[0] == none) return none;
-      if (s.k == k) return s.value;
+      if (same(s.k, k)) return s.value;
       i = (i + 1) & (m_slots.size() - 1);
     }
   }
@@ -91,19 +92,23 @@ public:
     if (2 * (m_size + 1) > m_slots.size()) grow();
     std::size_t i = slot_of(k);
     while (m_slots[i].k[0] != none) {
-      if (m_slots[i].k == k) { m_slots[i].value = value; return; }
+      if (same(m_slots[i].k, k)) { m_slots[i].value = value; return; }
       i = (i + 1) & (m_slots.size() - 1);
     }
     m_slots[i].k = k;
     m_slots[i].value = value;
     ++m_size;
   }
+  // Erases k only when it maps to `value`.
+  void erase_if(const std::array<u32, 3>& k, u32 value) {
+    if (find(k) == value) erase(k);
+  }
   void erase(const std::array<u32, 3>& k) {
     const std::size_t mask = m_slots.size() - 1;
     std::size_t i = slot_of(k);
     while (true) {
       if (m_slots[i].k[0] == none) return;
-      if (m_slots[i].k == k) break;
+      if (same(m_slots[i].k, k)) break;
       i = (i + 1) & mask;
     }
     --m_size;
@@ -123,6 +128,9 @@ public:
   }
 
 private:
+  static bool same(const std::array<u32, 3>& x, const std::array<u32, 3>& y) { // (std::array == calls memcmp)
+    return x[0] == y[0] && x[1] == y[1] && x[2] == y[2];
+  }
   struct Slot {
     std::array<u32, 3> k{none, none, none};
     u32 value = none;
@@ -402,7 +410,8 @@ private:
   std::vector<Front_face> m_faces;
   std::vector<u32> m_free_faces;
   std::size_t m_front_size = 0;
-  Triple_map m_map;
+  Triple_map m_map;   // sorted vertex triple -> front face
+  Triple_map m_edges; // directed edge (a, b, 0) -> a front face containing it (the latest added)
   std::priority_queue<Heap_entry> m_heap;
   Grid<Point_entry> m_point_grid; // active front points (m_pfront > 0), one cell each
   Grid<Face_entry> m_face_grid;   // front faces, in every cell their box overlaps
@@ -479,6 +488,9 @@ private:
     f.gen++;
     f.key = face_key(f.v);
     m_map.insert(sorted3(a, b, c), id);
+    m_edges.insert({a, b, 0}, id);
+    m_edges.insert({b, c, 0}, id);
+    m_edges.insert({c, a, 0}, id);
     front_point_added(a); front_point_added(b); front_point_added(c);
     ++m_front_size;
     double lo[3], hi[3];
@@ -496,6 +508,7 @@ private:
     f.alive = 0;
     f.gen++;
     m_map.erase(sorted3(f.v[0], f.v[1], f.v[2]));
+    for (int k = 0; k < 3; ++k) m_edges.erase_if({f.v[k], f.v[(k + 1) % 3], 0}, id);
     double lo[3], hi[3];
     face_box(f.v, lo, hi);
     m_face_grid.erase(lo, hi, id);
@@ -568,10 +581,16 @@ private:
     }
     const double margin = m_prm.margin_rel[level] * h;
     const double margin2 = margin * margin;
-    double lo[3], hi[3];
+    // Boxes: the tetrahedron's (face intersections), with the margin (front points), and the
+    // face query box: the tetrahedron's, grown by the margin around a new point.
+    double tlo[3], thi[3], lo[3], hi[3], flo[3], fhi[3];
     for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min({pts[a][k], pts[b][k], pts[c][k], P[k]}) - margin;
-      hi[k] = std::max({pts[a][k], pts[b][k], pts[c][k], P[k]}) + margin;
+      tlo[k] = std::min({pts[a][k], pts[b][k], pts[c][k], P[k]});
+      thi[k] = std::max({pts[a][k], pts[b][k], pts[c][k], P[k]});
+      lo[k] = tlo[k] - margin;
+      hi[k] = thi[k] + margin;
+      flo[k] = is_new ? std::min(tlo[k], P[k] - margin) : tlo[k];
+      fhi[k] = is_new ? std::max(thi[k], P[k] + margin) : thi[k];
     }
     // The tetrahedron's face planes, interior on the positive side: (a,b,c), (a,p,b), (b,p,c), (c,p,a).
     Plane planes[4];
@@ -579,13 +598,31 @@ private:
     planes[1].set(pts[a], P, pts[b], a, p, b);
     planes[2].set(pts[b], P, pts[c], b, p, c);
     planes[3].set(pts[c], P, pts[a], c, p, a);
+    // Front points (first: a few, cheap): not inside the closed tetrahedron; margins.
+    const Point_3 &A = pts[a], &B = pts[b], &C = pts[c];
+    const double face_margin2 = 0.25 * margin2;
+    for (const Point_entry& qe : m_near_points) {
+      if (!qe.inside(lo, hi)) continue;
+      const u32 q = qe.id;
+      if (q == a || q == b || q == c || q == p) continue;
+      const Point_3& Q = pts[q];
+      if (is_new && CGAL::squared_distance(Q, P) < margin2) return Candidate_refusal::too_close;
+      const bool outside = planes[0].side(Q) < 0 || planes[1].side(Q) < 0 || planes[2].side(Q) < 0 ||
+                           planes[3].side(Q) < 0;
+      if (!outside && CGAL::orientation(A, B, C, Q) != CGAL::NEGATIVE && CGAL::orientation(Q, B, C, P) != CGAL::NEGATIVE &&
+          CGAL::orientation(A, Q, C, P) != CGAL::NEGATIVE && CGAL::orientation(A, B, Q, P) != CGAL::NEGATIVE)
+        return Candidate_refusal::point_inside;
+      for (int i = 0; i < 3; ++i)
+        if (closes[i] == none && point_triangle_distance2(Q, pts[nf[i][0]], pts[nf[i][1]], pts[nf[i][2]]) < face_margin2)
+          return Candidate_refusal::too_close;
+    }
     // Front faces: exact intersection with the new faces; distance margin of a new point.
     // (A query of the face grid per candidate: the candidate's box is much smaller than the
     // search box of the face, and most faces take their first valid candidate.)
     next_stamp();
     Candidate_refusal refusal = Candidate_refusal::accepted;
-    m_face_grid.any(lo, hi, [&](const Face_entry& F) {
-      if (!F.overlaps(lo, hi) || m_face_stamp[F.id] == m_stamp) return false;
+    m_face_grid.any(flo, fhi, [&](const Face_entry& F) {
+      if (!F.overlaps(flo, fhi) || m_face_stamp[F.id] == m_stamp) return false;
       m_face_stamp[F.id] = m_stamp;
       const u32 e = F.id;
       if (e == fid || e == closes[0] || e == closes[1] || e == closes[2]) return false;
@@ -611,24 +648,6 @@ private:
       return false;
     });
     if (refusal != Candidate_refusal::accepted) return refusal;
-    // Front points: not inside the closed tetrahedron; margins.
-    const Point_3 &A = pts[a], &B = pts[b], &C = pts[c];
-    const double face_margin2 = 0.25 * margin2;
-    for (const Point_entry& qe : m_near_points) {
-      if (!qe.inside(lo, hi)) continue;
-      const u32 q = qe.id;
-      if (q == a || q == b || q == c || q == p) continue;
-      const Point_3& Q = pts[q];
-      if (is_new && CGAL::squared_distance(Q, P) < margin2) return Candidate_refusal::too_close;
-      const bool outside = planes[0].side(Q) < 0 || planes[1].side(Q) < 0 || planes[2].side(Q) < 0 ||
-                           planes[3].side(Q) < 0;
-      if (!outside && CGAL::orientation(A, B, C, Q) != CGAL::NEGATIVE && CGAL::orientation(Q, B, C, P) != CGAL::NEGATIVE &&
-          CGAL::orientation(A, Q, C, P) != CGAL::NEGATIVE && CGAL::orientation(A, B, Q, P) != CGAL::NEGATIVE)
-        return Candidate_refusal::point_inside;
-      for (int i = 0; i < 3; ++i)
-        if (closes[i] == none && point_triangle_distance2(Q, pts[nf[i][0]], pts[nf[i][1]], pts[nf[i][2]]) < face_margin2)
-          return Candidate_refusal::too_close;
-    }
     return Candidate_refusal::accepted;
   }
 
@@ -678,11 +697,40 @@ private:
       if (x.score != y.score) return x.score > y.score;
       return x.point < y.point;
     });
+    // Front faces across the three edges where the front is convex (the neighbour's far vertex x
+    // certainly on the unmeshed side of this face): a candidate certainly beyond the neighbour's
+    // plane (and not x itself) would make a tetrahedron containing part of the neighbour face, which
+    // validate() would refuse after a grid query; refuse it from the plane alone.
+    Plane neighbour[3];
+    u32 neighbour_apex[3];
+    int n_neighbours = 0;
+    {
+      Plane base;
+      base.set(A, B, C, a, b, c);
+      const u32 v[3] = {a, b, c};
+      for (int i = 0; i < 3; ++i) {
+        const u32 u = v[i], w = v[(i + 1) % 3];
+        const u32 e = m_edges.find({w, u, 0});
+        if (e == none) continue;
+        const u32* fv = m_faces[e].v;
+        const u32 x = fv[0] != u && fv[0] != w ? fv[0] : (fv[1] != u && fv[1] != w ? fv[1] : fv[2]);
+        if (x == a || x == b || x == c || base.side(pts[x]) <= 0) continue;
+        neighbour[n_neighbours].set(pts[w], pts[u], pts[x], w, u, x);
+        neighbour_apex[n_neighbours++] = x;
+      }
+    }
     const double qmin = m_prm.min_quality[level];
     u32 closes[3];
     for (const Candidate& cand : m_candidates) {
       if (cand.quality < qmin) {
         ++m_st.refusals[static_cast<int>(Candidate_refusal::low_quality)];
+        continue;
+      }
+      bool beyond = false;
+      for (int i = 0; i < n_neighbours && !beyond; ++i)
+        beyond = cand.point != neighbour_apex[i] && neighbour[i].side(cand.position) < 0;
+      if (beyond) {
+        ++m_st.refusals[static_cast<int>(Candidate_refusal::beyond_neighbour)];
         continue;
       }
       u32 p = cand.point;
@@ -1131,6 +1179,7 @@ volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_
     throw Invalid_input("advancing_front_mesh: the surface self-intersects (exact test)");
 
   st.mean_boundary_edge_mm = mean_edge;
+  st.seconds_input_check = total.seconds();
   logger.verbose("aft: " + std::to_string(bfaces.size()) + " boundary faces, mean edge " + std::to_string(mean_edge) + " mm");
   Stopwatch phase;
   Mesher mesher(parameters, st);

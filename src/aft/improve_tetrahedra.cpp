@@ -224,19 +224,21 @@ private:
 
   std::size_t smooth_pass() {
     m_csr.build(m_P.size(), m_T);
+    // Per-tetrahedron minimum dihedral, computed once and updated after each accepted move.
+    m_q.resize(m_T.size());
+    for (std::size_t t = 0; t < m_T.size(); ++t) m_q[t] = quality(m_T[t]);
     std::size_t moves = 0;
     std::vector<u32> nbrs;
+    std::vector<double> trial_q;
     for (u32 v = 0; v < m_P.size(); ++v) {
       if (!m_movable[v] || m_csr.begin(v) == m_csr.end(v)) continue;
-      nbrs.clear();
       double old_min = 180;
-      for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) {
-        const Tet& t = m_T[*it];
-        old_min = std::min(old_min, quality(t));
-        for (u32 w : t)
-          if (w != v) nbrs.push_back(w);
-      }
+      for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) old_min = std::min(old_min, m_q[*it]);
       if (old_min >= m_prm.improve_target_dihedral_deg + 10) continue;
+      nbrs.clear();
+      for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it)
+        for (u32 w : m_T[*it])
+          if (w != v) nbrs.push_back(w);
       std::sort(nbrs.begin(), nbrs.end());
       nbrs.erase(std::unique(nbrs.begin(), nbrs.end()), nbrs.end());
       double c[3] = {0, 0, 0};
@@ -250,13 +252,21 @@ private:
         m_P[v] = trial;
         double new_min = 180;
         bool ok = true;
+        trial_q.clear();
         for (const u32* it = m_csr.begin(v); it != m_csr.end(v) && ok; ++it) {
           const Tet& t = m_T[*it];
-          if (!positive(t)) ok = false;
-          else new_min = std::min(new_min, quality(t));
+          // Quality first (cheap, and a refusal usually comes from it), then exact positivity.
+          const double q = quality(t);
+          trial_q.push_back(q);
+          new_min = std::min(new_min, q);
+          if (new_min <= old_min + 1e-9) ok = false;
         }
-        if (ok && new_min > old_min + 1e-9) {
+        for (const u32* it = m_csr.begin(v); it != m_csr.end(v) && ok; ++it)
+          if (!positive(m_T[*it])) ok = false;
+        if (ok) {
           moved = true;
+          std::size_t k = 0;
+          for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) m_q[*it] = trial_q[k++];
           break;
         }
       }

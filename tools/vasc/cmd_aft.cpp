@@ -11,6 +11,7 @@
 #include <cgal_vasc/volume/tetgen_mesher.h>
 #endif
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -35,6 +36,7 @@ struct Bench_options {
   double size_mm = 0;
   int improve_passes = 4;
   bool histogram = true;
+  int repeat = 1;
 };
 
 cgal_vasc::Surface_mesh bench_surface(const Bench_options& o) {
@@ -51,9 +53,15 @@ void run_bench(const Bench_options& o) {
   prm.size_mm = o.size_mm;
   prm.improve_passes = o.improve_passes;
   aft::Aft_statistics st;
-  const double cpu0 = thread_cpu_seconds();
-  const auto vm = aft::advancing_front_mesh(surface, prm, &st, vasc::logger());
-  const double aft_cpu = thread_cpu_seconds() - cpu0;
+  // With --repeat N each mesher runs N times and the fastest run counts (the machine is shared).
+  volume::Volume_mesh vm;
+  double aft_cpu = 1e300, aft_wall = 1e300;
+  for (int r = 0; r < std::max(1, o.repeat); ++r) {
+    const double cpu0 = thread_cpu_seconds();
+    vm = aft::advancing_front_mesh(surface, prm, &st, vasc::logger());
+    aft_cpu = std::min(aft_cpu, thread_cpu_seconds() - cpu0);
+    aft_wall = std::min(aft_wall, st.seconds_total);
+  }
   volume::Check_volume_parameters cp;
   cp.conformity = volume::Conformity_requirement::identical;
   const auto check = volume::check_volume_mesh(vm, surface, cp);
@@ -71,7 +79,7 @@ void run_bench(const Bench_options& o) {
                 m.tetrahedra.size() / seconds, cpu, m.tetrahedra.size() / cpu, r.min_dihedral, r.max_dihedral,
                 r.slivers, r.slivers_with_wall_vertex, ok ? "pass" : "FAIL");
   };
-  row("aft", vm, st.seconds_total, aft_cpu, q, check.passed());
+  row("aft", vm, aft_wall, aft_cpu, q, check.passed());
   std::vector<std::pair<std::string, std::vector<std::size_t>>> histograms = {{"aft", q.dihedral_histogram}};
 #if defined(CGAL_VASC_HAVE_TETGEN)
   {
@@ -84,15 +92,20 @@ void run_bench(const Bench_options& o) {
     tp.target_edge_length = st.mean_boundary_edge_mm;
     tp.isolate = false;
     volume::Tetgen_statistics ts;
-    const double tcpu0 = thread_cpu_seconds();
-    const auto tm = volume::tetgen_mesh(ls, tp, &ts);
-    const double tetgen_cpu = thread_cpu_seconds() - tcpu0;
+    volume::Volume_mesh tm;
+    double tetgen_cpu = 1e300, tetgen_wall = 1e300;
+    for (int r = 0; r < std::max(1, o.repeat); ++r) {
+      const double tcpu0 = thread_cpu_seconds();
+      tm = volume::tetgen_mesh(ls, tp, &ts);
+      tetgen_cpu = std::min(tetgen_cpu, thread_cpu_seconds() - tcpu0);
+      tetgen_wall = std::min(tetgen_wall, ts.seconds);
+    }
     const auto tc = volume::check_volume_mesh(tm, surface, cp);
     const auto tq = volume::volume_quality(tm);
-    row(("tetgen " + ts.switches).substr(0, 22).c_str(), tm, ts.seconds, tetgen_cpu, tq, tc.passed());
+    row(("tetgen " + ts.switches).substr(0, 22).c_str(), tm, tetgen_wall, tetgen_cpu, tq, tc.passed());
     histograms.push_back({"tetgen", tq.dihedral_histogram});
     std::printf("aft/tetgen speed ratio (tets/s) %.3f wall, %.3f cpu; min dihedral %.2f vs %.2f, slivers %zu vs %zu (wall %zu vs %zu)\n",
-                (vm.tetrahedra.size() / st.seconds_total) / (tm.tetrahedra.size() / ts.seconds),
+                (vm.tetrahedra.size() / aft_wall) / (tm.tetrahedra.size() / tetgen_wall),
                 (vm.tetrahedra.size() / aft_cpu) / (tm.tetrahedra.size() / tetgen_cpu), q.min_dihedral,
                 tq.min_dihedral, q.slivers, tq.slivers, q.slivers_with_wall_vertex, tq.slivers_with_wall_vertex);
   }
@@ -117,6 +130,7 @@ void setup_bench_aft(CLI::App& app) {
   app.add_option("--level", o->level, "Surface resolution: icosphere subdivisions, or cylinder points around / 12");
   app.add_option("--size", o->size_mm, "Target edge length in mm (0 = mean boundary edge length)");
   app.add_option("--improve-passes", o->improve_passes, "Quality improvement passes (swaps + smoothing)");
+  app.add_option("--repeat", o->repeat, "Runs of each mesher; the fastest (wall and CPU seconds separately) is reported");
   app.callback([o] { run_bench(*o); });
 }
 

@@ -60,6 +60,8 @@ enum class [[nodiscard]] Candidate_refusal : int {
   face_intersection,  ///< a new face intersects a front face (exact)
   point_inside,       ///< a front point lies in the closed new tetrahedron (exact)
   too_close,          ///< distance margin to the front violated (relative to the local size)
+  beyond_neighbour,   ///< certainly beyond the plane of the front face across an edge where the front is convex
+                      ///< (such a tetrahedron would contain part of that face: an intersection found cheaply)
   count
 };
 const char* to_string(Candidate_refusal reason);
@@ -109,7 +111,7 @@ struct Aft_statistics {
   std::array<std::size_t, static_cast<int>(Candidate_refusal::count)> refusals{};
   std::size_t swaps_2_3 = 0, swaps_3_2 = 0, swaps_4_4 = 0, swaps_5_6 = 0, smoothing_moves = 0;
   double min_dihedral_before_improve_deg = 0, min_dihedral_deg = 0, max_dihedral_deg = 0;
-  double seconds_front = 0, seconds_improve = 0, seconds_total = 0;
+  double seconds_input_check = 0, seconds_front = 0, seconds_improve = 0, seconds_total = 0;
   std::string summary() const; ///< multi-line human-readable report
 };
 
