@@ -1,5 +1,6 @@
 // check_surface: instantiation for the default Surface_mesh, soup-level checks, JSON and text output.
 #include <cgal_vasc/surface/internal/check_surface_impl.h>
+#include <cgal_vasc/surface/topology.h>
 
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
@@ -161,6 +162,10 @@ Surface_report check_soup(const Indexed_triangles& soup, const Check_parameters&
   r.border_edges = std::max(border, r.border_edges > 0 && non_manifold_edges + inconsistent + nm_vertices == 0 ? r.border_edges : border);
   r.vertices = np;
   r.faces = soup.triangles.size();
+  if (inconsistent == 0 && border > 0) {
+    Indexed_triangles copy = soup;
+    r.inward_open_components = orient_outward(copy).reversed_open;
+  }
   problems.insert(problems.end(), r.problems.begin(), r.problems.end());
   r.problems = std::move(problems);
   return r;
@@ -181,6 +186,7 @@ std::string to_json(const Surface_report& r, int indent) {
   j["non_manifold_vertices"] = r.non_manifold_vertices;
   j["inconsistent_edges"] = r.inconsistent_edges;
   j["inward_components"] = r.inward_components;
+  j["inward_open_components"] = r.inward_open_components;
   j["components"] = r.components;
   j["self_intersections_checked"] = r.self_intersections_checked;
   j["self_intersecting_pairs"] = r.self_intersecting_pairs;
@@ -223,7 +229,10 @@ std::string to_text(const Surface_report& r, bool allow_open) {
   s << "2-manifold:            " << yes(r.manifold()) << " (" << r.non_manifold_edges << " non-manifold edges, "
     << r.non_manifold_vertices << " non-manifold vertices)\n";
   s << "oriented outward:      " << yes(r.oriented()) << " (" << r.inconsistent_edges << " inconsistent edges, "
-    << r.inward_components << " inward components)\n";
+    << r.inward_components << " inward components";
+  if (r.inward_open_components > 0)
+    s << "; " << r.inward_open_components << " open component(s) face inward once their loops are closed";
+  s << ")\n";
   s << "self-intersections:    ";
   if (r.self_intersections_checked)
     s << r.self_intersecting_pairs << " pairs (exact predicates)\n";

@@ -1,5 +1,6 @@
 // Marching tetrahedra (paper 3.1, Figure 4a-b) on the Kuhn triangulation of the voxel-centre grid.
 #include <cgal_vasc/core/logger.h>
+#include <cgal_vasc/surface/internal/lattice_map.h>
 #include <cgal_vasc/surface/marching_tetrahedra.h>
 
 #include <algorithm>
@@ -17,8 +18,7 @@ public:
     m_n[0] = std::int64_t(g.nx());
     m_n[1] = std::int64_t(g.ny());
     m_n[2] = std::int64_t(g.nz());
-    m_matrix = g.index_to_world_matrix();
-    m_origin = g.origin;
+    m_map = internal::Lattice_map(g);
     m_lx = m_n[0] + 2;
     m_ly = m_n[1] + 2;
     for (auto& plane : m_planes)
@@ -51,10 +51,7 @@ public:
         for (std::int64_t I = -1; I < m_n[0]; ++I)
           cell(I, J, K, stats);
     }
-    const auto& m = m_matrix;
-    const double det =
-        m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) + m[2] * (m[3] * m[7] - m[4] * m[6]);
-    if ((m_p.orientation == Orientation::toward_increasing_label) != (det < 0))
+    if (m_map.reverse_index_space_triangles(m_p.orientation == Orientation::toward_increasing_label))
       m_out.reverse_orientation();
     // toward_increasing_label with inside below: increasing values point outward
     if (m_p.orientation == Orientation::toward_increasing_label && !m_p.inside_above)
@@ -97,10 +94,7 @@ private:
                          double(lk) + t * double((dir >> 2) & 1)};
     if (m_out.points.size() >= std::numeric_limits<std::uint32_t>::max())
       throw Resource_error("marching tetrahedra: more than 2^32 points");
-    const auto& m = m_matrix;
-    m_out.points.push_back({m_origin[0] + m[0] * p[0] + m[1] * p[1] + m[2] * p[2],
-                            m_origin[1] + m[3] * p[0] + m[4] * p[1] + m[5] * p[2],
-                            m_origin[2] + m[6] * p[0] + m[7] * p[1] + m[8] * p[2]});
+    m_out.points.push_back(m_map(p[0], p[1], p[2]));
     const auto id = std::uint32_t(m_out.points.size() - 1);
     pl.edge[idx] = id;
     pl.touched.push_back(std::uint32_t(idx));
@@ -203,8 +197,7 @@ private:
   const Marching_tetrahedra_parameters& m_p;
   std::int64_t m_n[3] = {0, 0, 0};
   std::int64_t m_lx = 0, m_ly = 0;
-  image::Mat3 m_matrix{};
-  image::Vec3 m_origin{};
+  internal::Lattice_map m_map;
   Plane m_planes[2];
   double m_eta = 0.0, m_outside = -1.0, m_sign = 1.0;
   Indexed_triangles m_out;

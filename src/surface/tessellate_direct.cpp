@@ -3,6 +3,7 @@
 // doc/surface.md.
 #include <cgal_vasc/core/logger.h>
 #include <cgal_vasc/surface/tessellate_direct.h>
+#include <cgal_vasc/surface/internal/lattice_map.h>
 #include <cgal_vasc/surface/internal/lattice_tables.h>
 
 #include <cmath>
@@ -113,8 +114,7 @@ public:
     m_nx = std::int64_t(g.nx());
     m_ny = std::int64_t(g.ny());
     m_nz = std::int64_t(g.nz());
-    m_matrix = g.index_to_world_matrix();
-    m_origin = g.origin;
+    m_map = internal::Lattice_map(g);
     m_lx = m_nx + 1;
     m_ly = m_ny + 1;
     for (auto& plane : m_planes) {
@@ -187,12 +187,7 @@ public:
           face(0, {nx - 1, j, k}, true);
       }
     }
-    const double det = [&] {
-      const auto& m = m_matrix;
-      return m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) + m[2] * (m[3] * m[7] - m[4] * m[6]);
-    }();
-    const bool reverse = (m_p.orientation == Orientation::toward_increasing_label) != (det < 0);
-    if (reverse)
+    if (m_map.reverse_index_space_triangles(m_p.orientation == Orientation::toward_increasing_label))
       m_out.reverse_orientation();
     m_out.labels.assign(m_out.triangles.size(), m_p.face_label);
     return std::move(m_out);
@@ -225,9 +220,7 @@ private:
   std::uint32_t add_point(double x, double y, double z) {
     if (m_out.points.size() >= std::numeric_limits<std::uint32_t>::max())
       throw Resource_error("direct tessellation: more than 2^32 points");
-    const auto& m = m_matrix;
-    m_out.points.push_back({m_origin[0] + m[0] * x + m[1] * y + m[2] * z, m_origin[1] + m[3] * x + m[4] * y + m[5] * z,
-                            m_origin[2] + m[6] * x + m[7] * y + m[8] * z});
+    m_out.points.push_back(m_map(x, y, z));
     return std::uint32_t(m_out.points.size() - 1);
   }
 
@@ -359,8 +352,7 @@ private:
   const internal::Lattice_vertex_tables& m_t;
   std::int64_t m_nx = 0, m_ny = 0, m_nz = 0, m_lx = 0, m_ly = 0;
   int m_label = 0;
-  image::Mat3 m_matrix{};
-  image::Vec3 m_origin{};
+  internal::Lattice_map m_map;
   Plane m_planes[2];
   std::vector<std::uint8_t> m_zero_row;
   std::unordered_map<std::uint64_t, std::uint32_t> m_midpoints;

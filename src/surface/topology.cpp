@@ -135,6 +135,113 @@ std::vector<Component_info> connected_components(const Indexed_triangles& soup) 
   return comps;
 }
 
+Orientation_statistics orient_outward(Indexed_triangles& soup) {
+  Orientation_statistics st;
+  const auto comps = connected_components(soup);
+  st.components = comps.size();
+  const std::uint64_t np = soup.points.size();
+  std::vector<double> volume(comps.size(), 0.0);
+  std::vector<char> closed(comps.size(), 1), consistent(comps.size(), 1);
+  for (std::size_t c = 0; c < comps.size(); ++c) {
+    // directed edges of the component: an edge used twice in one direction = inconsistent
+    std::unordered_map<std::uint64_t, int> directed;
+    directed.reserve(comps[c].triangles.size() * 4);
+    for (std::size_t t : comps[c].triangles)
+      for (int e = 0; e < 3; ++e) {
+        const std::uint64_t a = soup.triangles[t][e], b = soup.triangles[t][(e + 1) % 3];
+        if (++directed[a * np + b] > 1)
+          consistent[c] = 0;
+      }
+    if (!consistent[c]) {
+      ++st.undecided;
+      continue;
+    }
+    const auto& o = soup.points[soup.triangles[comps[c].triangles.front()][0]];
+    auto tet = [&](const std::array<double, 3>& a, const std::array<double, 3>& b, const std::array<double, 3>& d) {
+      const double A[3] = {a[0] - o[0], a[1] - o[1], a[2] - o[2]};
+      const double B[3] = {b[0] - o[0], b[1] - o[1], b[2] - o[2]};
+      const double D[3] = {d[0] - o[0], d[1] - o[1], d[2] - o[2]};
+      return (A[0] * (B[1] * D[2] - B[2] * D[1]) - A[1] * (B[0] * D[2] - B[2] * D[0]) +
+              A[2] * (B[0] * D[1] - B[1] * D[0])) / 6.0;
+    };
+    for (std::size_t t : comps[c].triangles)
+      volume[c] += tet(soup.points[soup.triangles[t][0]], soup.points[soup.triangles[t][1]], soup.points[soup.triangles[t][2]]);
+    // boundary edges a->b (no b->a), chained into loops; each loop closed by a fan to its centroid
+    std::vector<std::array<std::uint32_t, 2>> border;
+    std::unordered_map<std::uint32_t, std::vector<std::size_t>> out_edges;
+    for (const auto& [key, count] : directed) {
+      (void)count;
+      const std::uint32_t a = std::uint32_t(key / np), b = std::uint32_t(key % np);
+      if (directed.find(std::uint64_t(b) * np + a) == directed.end()) {
+        border.push_back({a, b});
+      }
+    }
+    if (border.empty())
+      continue;
+    closed[c] = 0;
+    ++st.open_components;
+    std::sort(border.begin(), border.end()); // a deterministic loop order
+    for (std::size_t e = 0; e < border.size(); ++e)
+      out_edges[border[e][0]].push_back(e);
+    std::vector<char> used(border.size(), 0);
+    for (std::size_t e0 = 0; e0 < border.size(); ++e0) {
+      if (used[e0])
+        continue;
+      std::vector<std::size_t> loop;
+      for (std::size_t e = e0;;) {
+        used[e] = 1;
+        loop.push_back(e);
+        std::size_t next = border.size();
+        for (std::size_t f : out_edges[border[e][1]])
+          if (!used[f]) {
+            next = f;
+            break;
+          }
+        if (next == border.size())
+          break;
+        e = next;
+      }
+      std::array<double, 3> centre{0, 0, 0};
+      for (std::size_t e : loop)
+        for (int k = 0; k < 3; ++k)
+          centre[k] += soup.points[border[e][0]][k] / double(loop.size());
+      for (std::size_t e : loop) // the cap triangle (b, a, centre) is oriented like the wall next to it
+        volume[c] += tet(soup.points[border[e][1]], soup.points[border[e][0]], centre);
+    }
+  }
+  // nesting depth of closed components (as check_soup decides it)
+  std::vector<std::size_t> reverse;
+  for (std::size_t c = 0; c < comps.size(); ++c) {
+    if (!consistent[c])
+      continue;
+    int depth = 0;
+    if (closed[c]) {
+      const auto& t = soup.triangles[comps[c].triangles.front()];
+      std::array<double, 3> q{};
+      for (int k = 0; k < 3; ++k)
+        q[k] = (soup.points[t[0]][k] + soup.points[t[1]][k] + soup.points[t[2]][k]) / 3.0;
+      for (std::size_t d = 0; d < comps.size(); ++d) {
+        if (d == c || !closed[d] || !consistent[d])
+          continue;
+        const auto& b = comps[d].bbox;
+        if (q[0] < b[0] || q[1] < b[1] || q[2] < b[2] || q[0] > b[3] || q[1] > b[4] || q[2] > b[5])
+          continue;
+        if (std::abs(winding_number(soup, q, &comps[d].triangles)) > 0.5)
+          ++depth;
+      }
+    }
+    if ((volume[c] > 0) != (depth % 2 == 0)) {
+      reverse.push_back(c);
+      st.reversed_open += closed[c] ? 0 : 1;
+    }
+  }
+  for (std::size_t c : reverse)
+    for (std::size_t t : comps[c].triangles)
+      std::swap(soup.triangles[t][1], soup.triangles[t][2]);
+  st.reversed = reverse.size();
+  return st;
+}
+
 Component_selection_statistics select_components(Indexed_triangles& soup, const Component_selection& selection) {
   Component_selection_statistics stats;
   auto comps = connected_components(soup);

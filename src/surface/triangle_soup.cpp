@@ -1,7 +1,7 @@
 // Tolerance weld of general triangle soups (spatial hash) and mesh -> soup conversion.
 #include <cgal_vasc/surface/triangle_soup.h>
 
-#include <CGAL/IO/polygon_soup_io.h>
+#include <cgal_vasc/io/surface_io.h>
 
 #include <cmath>
 #include <unordered_map>
@@ -93,32 +93,33 @@ Weld_statistics weld_points(Indexed_triangles& soup, const Weld_parameters& para
 }
 
 Indexed_triangles read_triangle_soup(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path))
-    throw Io_error(path.string() + ": no such file");
-  std::vector<Point_3> points;
-  std::vector<std::vector<std::size_t>> polygons;
-  if (!CGAL::IO::read_polygon_soup(path.string(), points, polygons, CGAL::parameters::verbose(false)))
-    throw Format_error(path.string() + ": cannot be read as a surface (.off, .ply, .stl, .obj)");
+  // io::read_triangle_soup (engineer "surfaceio"): OFF, STL, PLY, OBJ, VTP with labels, no repair.
+  io::Triangle_soup in = io::read_triangle_soup(path);
   Indexed_triangles soup;
-  soup.points.reserve(points.size());
-  for (std::size_t v = 0; v < points.size(); ++v) {
-    const auto& p = points[v];
-    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z()))
-      throw Format_error(path.string() + ": vertex " + std::to_string(v) + " has a non-finite coordinate");
-    soup.points.push_back({p.x(), p.y(), p.z()});
-  }
-  for (std::size_t f = 0; f < polygons.size(); ++f) {
-    if (polygons[f].size() != 3)
-      throw Format_error(path.string() + ": face " + std::to_string(f) + " has " + std::to_string(polygons[f].size()) +
-                         " vertices (only triangles are accepted)");
-    for (auto v : polygons[f])
-      if (v >= points.size())
+  soup.points = std::move(in.points);
+  soup.triangles = std::move(in.triangles);
+  soup.labels = std::move(in.labels);
+  if (soup.labels.empty())
+    soup.labels.assign(soup.triangles.size(), wall_label);
+  for (std::size_t v = 0; v < soup.points.size(); ++v)
+    for (double c : soup.points[v])
+      if (!std::isfinite(c))
+        throw Format_error(path.string() + ": vertex " + std::to_string(v) + " has a non-finite coordinate");
+  for (std::size_t f = 0; f < soup.triangles.size(); ++f)
+    for (auto v : soup.triangles[f])
+      if (v >= soup.points.size())
         throw Format_error(path.string() + ": face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
-                           " of " + std::to_string(points.size()));
-    soup.triangles.push_back({std::uint32_t(polygons[f][0]), std::uint32_t(polygons[f][1]), std::uint32_t(polygons[f][2])});
-  }
-  soup.labels.assign(soup.triangles.size(), wall_label);
+                           " of " + std::to_string(soup.points.size()));
   return soup;
+}
+
+void write_triangle_soup(const std::filesystem::path& path, const Indexed_triangles& soup) {
+  io::Triangle_soup out;
+  out.points = soup.points;
+  out.triangles = soup.triangles;
+  out.labels = soup.labels;
+  out.names[wall_label] = "wall";
+  io::write_triangle_soup(path, out);
 }
 
 Indexed_triangles from_mesh(const Surface_mesh& mesh) {

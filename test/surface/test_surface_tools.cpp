@@ -6,6 +6,7 @@
 #include <cgal_vasc/io/vmtk_convention.h>
 #include <cgal_vasc/phantom/phantom.h>
 #include <cgal_vasc/phantom/rasterize.h>
+#include <cgal_vasc/segment/segment.h>
 #include <cgal_vasc/surface/check_surface.h>
 #include <cgal_vasc/surface/marching_tetrahedra.h>
 #include <cgal_vasc/surface/surface_distance.h>
@@ -435,6 +436,27 @@ TEST_CASE("real data: VMTK's aorta segmentation tessellates into a valid surface
     CHECK(d.mean < 0.25 * vox);
   }
   {
+    // the image stage's segmentation of aorta.mha (doc/image.md: crop to the box, normalise, region
+    // growing from the recorded seed, file voxel (76, 119, 15), binarize)
+    segment::Segment_parameters sp;
+    segment::Crop_parameters crop;
+    crop.box.low = {56, 84, 9};
+    crop.box.high = {94, 178, 23};
+    sp.crop = crop;
+    sp.operations = {segment::Operation::normalise, segment::Operation::grow, segment::Operation::binarize};
+    sp.grow.seeds = {segment::Seed{{76.0 - 56, 119.0 - 84, 15.0 - 9}, segment::Seed::Units::voxels, {}, {}}};
+    const auto sr = segment::run_segmentation(io::read_image(test::shared_data("vmtk-aorta-mra/aorta.mha")), sp);
+    const auto direct = largest(tessellate_direct(sr.labels));
+    require_valid(check(direct), "aorta.mha, segment stage, direct");
+    const auto d = vertex_to_surface_distance(direct, vmtk);
+    std::cout << "aorta.mha (segment stage: crop, normalise, region growing, binarize), direct tessellation: "
+              << direct.triangles.size() << " triangles; distance to VMTK's aorta-surface: mean " << d.mean << " mm ("
+              << d.mean / vox << " voxels), 95th percentile " << d.p95 << " mm (" << d.p95 / vox << " voxels), max "
+              << d.max << " mm\n";
+    CHECK(d.mean < 1.0 * vox);
+    CHECK(d.p95 < 2.0 * vox);
+  }
+  {
     // a plain threshold of the MRA itself in the box: midway between the mean intensity inside and
     // outside VMTK's segmentation, largest component
     const auto mra = image::to_float(io::read_image(test::shared_data("vmtk-aorta-mra/aorta.mha")));
@@ -497,6 +519,11 @@ TEST_CASE("vasc tessellate and vasc check", "[surface][tool]") {
   auto j = nlohmann::json::parse(r.output);
   CHECK(j["valid_closed_manifold"] == true);
   CHECK(j["components"] == 2);
+  r = test::run_vasc("tessellate " + seg + " \"" + (dir / "out.vtp").string() + "\" --label 1");
+  REQUIRE(r.exit_code == 0);
+  r = test::run_vasc("check --json \"" + (dir / "out.vtp").string() + "\"");
+  REQUIRE(r.exit_code == 0);
+  CHECK(nlohmann::json::parse(r.output)["label_counts"].size() == 1);
   r = test::run_vasc("tessellate " + seg + " \"" + (dir / "one.ply").string() + "\" --keep largest --four-triangles");
   REQUIRE(r.exit_code == 0);
   r = test::run_vasc("check --json \"" + (dir / "one.ply").string() + "\"");
@@ -527,4 +554,77 @@ TEST_CASE("vasc tessellate and vasc check", "[surface][tool]") {
   }
   CHECK(test::run_vasc("check \"" + (dir / "open.off").string() + "\"").exit_code != 0);
   CHECK(test::run_vasc("check --allow-open \"" + (dir / "open.off").string() + "\"").exit_code == 0);
+}
+
+TEST_CASE("orient_outward: closed, nested and open components; vasc check --fix", "[surface][tool][real-data]") {
+  // a hollow ball (a solid shell: outer surface and a cavity) and a separate small ball
+  Label_image im = sample<std::uint8_t>(30, 30, 30, [](double x, double y, double z) -> std::uint8_t {
+    const double r2 = (x - 12) * (x - 12) + (y - 12) * (y - 12) + (z - 12) * (z - 12);
+    const double s2 = (x - 25) * (x - 25) + (y - 25) * (y - 25) + (z - 25) * (z - 25);
+    return (r2 < 81 && r2 > 16) || s2 < 6 ? 1 : 0;
+  });
+  const Indexed_triangles good = tessellate_direct(im);
+  REQUIRE(check(good).valid());
+  REQUIRE(check(good).components == 3);
+  SECTION("closed: every component reversed, or one, comes back as the tessellator made it") {
+    for (int which = -1; which < 3; ++which) {
+      Indexed_triangles s = good;
+      const auto comps = connected_components(s);
+      for (std::size_t c = 0; c < comps.size(); ++c)
+        if (which < 0 || int(c) == which)
+          for (auto t : comps[c].triangles)
+            std::swap(s.triangles[t][1], s.triangles[t][2]);
+      CHECK(!check(s).oriented());
+      const auto st = orient_outward(s);
+      CHECK(st.components == 3);
+      CHECK(st.reversed == (which < 0 ? 3u : 1u));
+      CHECK(st.open_components == 0);
+      CHECK(s.triangles == good.triangles);
+      CHECK(orient_outward(s).reversed == 0); // idempotent
+    }
+  }
+  SECTION("open: a ball with a hole, reversed, is turned back; check reports it") {
+    Indexed_triangles s = tessellate_direct(sample<std::uint8_t>(24, 24, 24, [](double x, double y, double z) -> std::uint8_t {
+      return (x - 12) * (x - 12) + (y - 12) * (y - 12) + (z - 12) * (z - 12) < 64 ? 1 : 0;
+    }));
+    std::vector<std::array<std::uint32_t, 3>> kept;
+    for (const auto& t : s.triangles)
+      if (s.points[t[0]][2] < 17.5 || s.points[t[1]][2] < 17.5 || s.points[t[2]][2] < 17.5)
+        kept.push_back(t);
+    REQUIRE(kept.size() < s.triangles.size());
+    s.triangles = kept;
+    s.labels.assign(kept.size(), wall_label);
+    Component_selection sel;
+    sel.keep_largest = 1;
+    select_components(s, sel); // drops the unused points
+    const auto open_good = s;
+    CHECK(check(s).inward_open_components == 0);
+    s.reverse_orientation();
+    CHECK(check(s).inward_open_components == 1);
+    const auto st = orient_outward(s);
+    CHECK(st.open_components == 1);
+    CHECK(st.reversed_open == 1);
+    CHECK(s.triangles == open_good.triangles);
+  }
+  SECTION("vasc check --fix on VMTK's aorta-surface.stl (closed, inward)") {
+    test::Temp_dir dir("orient");
+    const auto stl = test::shared_data("vmtk-aorta-mra/aorta-surface.stl").string();
+    const auto fixed = (dir / "aorta-outward.vtp").string();
+    auto r = test::run_vasc("check --no-self-intersections --json \"" + stl + "\"");
+    CHECK(r.exit_code != 0);
+    const auto j0 = nlohmann::json::parse(r.output.substr(0, r.output.rfind('}') + 1));
+    CHECK(j0["inward_components"] == 1);
+    r = test::run_vasc("check --no-self-intersections \"" + stl + "\" --fix \"" + fixed + "\"");
+    INFO(r.output);
+    CHECK(r.exit_code == 0);
+    CHECK(r.output.find("1 of 1 component(s) reoriented outward") != std::string::npos);
+    const auto back = read_triangle_soup(fixed);
+    const auto rep = check_soup(back, [] {
+      Check_parameters p;
+      p.self_intersections = false;
+      return p;
+    }());
+    CHECK(rep.oriented());
+    CHECK(rep.volume > 13000); // 13,184 mm^3 with the sign turned
+  }
 }

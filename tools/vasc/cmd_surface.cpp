@@ -12,10 +12,6 @@
 #include <cgal_vasc/surface/tessellate_direct.h>
 #include <cgal_vasc/surface/topology.h>
 
-#include <CGAL/IO/OFF.h>
-#include <CGAL/IO/OBJ.h>
-#include <CGAL/IO/PLY.h>
-#include <CGAL/IO/STL.h>
 
 #include <cmath>
 #include <cstring>
@@ -28,27 +24,6 @@ namespace {
 using namespace cgal_vasc;
 namespace fs = std::filesystem;
 
-// ---- surface files (until io::read_surface / io::write_surface are on main: CGAL's own I/O) ----
-
-void write_surface_mesh(const fs::path& path, const Surface_mesh& mesh) {
-  const std::string ext = full_extension(path);
-  Atomic_output_file out(path);
-  bool ok = false;
-  if (ext == ".off")
-    ok = CGAL::IO::write_OFF(out.stream(), mesh, CGAL::parameters::stream_precision(17));
-  else if (ext == ".obj")
-    ok = CGAL::IO::write_OBJ(out.stream(), mesh, CGAL::parameters::stream_precision(17));
-  else if (ext == ".ply")
-    ok = CGAL::IO::write_PLY(out.stream(), mesh, CGAL::parameters::stream_precision(17));
-  else if (ext == ".stl")
-    ok = CGAL::IO::write_STL(out.stream(), mesh, CGAL::parameters::stream_precision(17));
-  else
-    throw Invalid_input(path.string() + ": unknown surface format '" + ext + "' (use .off, .obj, .ply or .stl)");
-  if (!ok)
-    throw Io_error(path.string() + ": writing failed");
-  out.commit();
-}
-
 // ---- vasc check: one function per file kind (surfaces here; volume meshes can be added) -------------
 
 struct Check_options {
@@ -56,10 +31,21 @@ struct Check_options {
   bool json = false;
   bool allow_open = false;
   bool no_self_intersections = false;
+  std::string fix;
 };
 
 int check_surface_file(const Check_options& o) {
-  const auto soup = surface::read_triangle_soup(o.file);
+  auto soup = surface::read_triangle_soup(o.file);
+  if (!o.fix.empty()) {
+    // --fix: every component outward (closed: signed volume and nesting; open: fan-closed loops),
+    // written with its labels, then checked
+    const auto st = surface::orient_outward(soup);
+    surface::write_triangle_soup(o.fix, soup);
+    vasc::logger().info(o.fix + ": " + std::to_string(st.reversed) + " of " + std::to_string(st.components) +
+                        " component(s) reoriented outward" +
+                        (st.undecided ? ", " + std::to_string(st.undecided) + " not consistently oriented (left as they were)"
+                                      : std::string()));
+  }
   surface::Check_parameters p;
   p.allow_open = o.allow_open;
   p.self_intersections = !o.no_self_intersections;
@@ -67,9 +53,9 @@ int check_surface_file(const Check_options& o) {
   if (o.json)
     std::cout << surface::to_json(report) << "\n";
   else
-    std::cout << o.file << "\n" << surface::to_text(report, o.allow_open);
+    std::cout << (o.fix.empty() ? o.file : o.fix) << "\n" << surface::to_text(report, o.allow_open);
   if (!report.valid(o.allow_open))
-    throw Algorithm_failure(o.file + " is not a valid " + std::string(o.allow_open ? "" : "closed ") +
+    throw Algorithm_failure((o.fix.empty() ? o.file : o.fix) + " is not a valid " + std::string(o.allow_open ? "" : "closed ") +
                             "2-manifold oriented surface without self-intersections" +
                             (report.problems.empty() ? std::string() : ": " + report.problems.front()));
   return 0;
@@ -77,10 +63,15 @@ int check_surface_file(const Check_options& o) {
 
 void setup_check(CLI::App& app) {
   auto o = std::make_shared<Check_options>();
-  app.add_option("SURFACE", o->file, "surface file (.off, .ply, .stl, .obj), or volume mesh (.vtu .msh .mesh .node/.ele)")->required();
+  app.add_option("SURFACE", o->file,
+                 "surface file (.off, .stl, .ply, .obj, .vtp), or volume mesh (.vtu .msh .mesh .node/.ele)")
+      ->required();
   app.add_flag("--json", o->json, "print the report as JSON");
   app.add_flag("--allow-open", o->allow_open, "accept open boundaries (still 2-manifold, oriented, no self-intersection)");
   app.add_flag("--no-self-intersections", o->no_self_intersections, "skip the self-intersection test (large surfaces)");
+  app.add_option("--fix", o->fix,
+                 "surfaces: write a copy with every component oriented outward to this file (labels kept; e.g. "
+                 "VMTK's inward aorta-surface.stl), and report on that copy");
   auto volume = std::make_shared<vasc::Volume_check_options>(); // volume meshes: cmd_volume.cpp
   vasc::add_volume_check_options(app, *volume);
   app.callback([o, volume] {
@@ -184,9 +175,7 @@ void tessellate(const Tessellate_options& o) {
     log.info("check: closed, 2-manifold, outward, no self-intersection; " + std::to_string(r.components) +
              " components, volume " + std::to_string(r.volume) + " mm^3, area " + std::to_string(r.area) + " mm^2");
   }
-  Surface_mesh mesh;
-  surface::to_mesh(soup, mesh);
-  write_surface_mesh(o.surface, mesh);
+  surface::write_triangle_soup(o.surface, soup);
   std::cout << o.surface << ": " << soup.triangles.size() << " triangles, " << soup.points.size() << " vertices, "
             << cs.components_after << " components, " << clock.seconds() << " s\n";
 }
@@ -194,7 +183,7 @@ void tessellate(const Tessellate_options& o) {
 void setup_tessellate(CLI::App& app) {
   auto o = std::make_shared<Tessellate_options>();
   app.add_option("IMAGE", o->image, "input image (label image for --method direct, any image for iso)")->required();
-  app.add_option("SURFACE", o->surface, "output surface (.off, .ply, .stl, .obj)")->required();
+  app.add_option("SURFACE", o->surface, "output surface (.off, .stl, .ply, .obj, .vtp; labels kept)")->required();
   app.add_option("--method", o->method, "direct: voxel faces (paper 3.1 Fig. 4c); iso: marching tetrahedra (Fig. 4a-b)")
       ->capture_default_str();
   app.add_option("--iso", o->iso, "iso-value for --method iso (image units; 0.5 for binary images)")->capture_default_str();

@@ -57,6 +57,10 @@ struct Surface_report {
   std::size_t components = 0;
   std::vector<Component_report> component_reports; ///< largest first
   std::size_t inward_components = 0;      ///< closed components whose orientation disagrees with their nesting
+  /// Open components that face inward once their boundary loops are closed by fans (check_soup
+  /// only, surface::orient_outward's rule; not part of valid(): the rule is a heuristic for open
+  /// surfaces, reported so that `vasc check` says it and `--fix` / `--orient outward` can mend it).
+  std::size_t inward_open_components = 0;
   bool self_intersections_checked = false;
   std::size_t self_intersecting_pairs = 0;
   std::size_t degenerate_faces = 0;       ///< collinear vertices (exact predicate) or repeated vertices

@@ -57,6 +57,24 @@ Component_selection_statistics select_components(Indexed_triangles& soup, const 
 /// on a mesh (repair_soup_to_mesh does).
 std::size_t remove_repeated_vertex_triangles(Indexed_triangles& soup);
 
+/// \brief What orient_outward() did.
+struct Orientation_statistics {
+  std::size_t components = 0;       ///< connected components looked at
+  std::size_t open_components = 0;  ///< of which with boundary loops (decided with fan-closed loops)
+  std::size_t reversed = 0;         ///< components whose triangles were reversed
+  std::size_t reversed_open = 0;    ///< of which open
+  std::size_t undecided = 0;        ///< not consistently oriented (an edge used twice in one direction): left as they were
+};
+
+/// \brief Orients every component outward (normals from inside the vessel to outside), leaving the
+/// points and the triangle order as they are. A closed component is outward when its signed volume
+/// is positive at an even nesting depth and negative at an odd one (the rule of check_soup; depth
+/// by the winding number of one of its points with respect to every other closed component). An
+/// open component (VMTK's surfaces open at the vessel ends, a cut vessel) is decided by the signed
+/// volume it bounds once each boundary loop is closed by a fan to the loop's centroid (depth 0).
+/// A component that is not consistently oriented is left alone (`undecided`).
+Orientation_statistics orient_outward(Indexed_triangles& soup);
+
 struct Repair_parameters {
   /// Weld tolerance (mm). Paper 3.1: 1e-8.
   double weld_tolerance = 1e-8;

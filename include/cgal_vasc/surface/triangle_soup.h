@@ -90,11 +90,15 @@ void to_mesh(const Indexed_triangles& soup, Mesh& mesh) {
   }
 }
 
-/// \brief Reads a triangle surface file (.off, .ply, .stl, .obj; CGAL read_polygon_soup) as it is,
-/// without repairing anything (check_soup sees its defects).
+/// \brief Reads a triangle surface file (.off, .stl, .ply, .obj, .vtp, with face labels; through
+/// io::read_triangle_soup) as it is, without repairing anything (check_soup sees its defects).
 /// \throw Io_error if the file is missing; Format_error if it cannot be parsed, a face is not a
 /// triangle or refers to a missing vertex.
 Indexed_triangles read_triangle_soup(const std::filesystem::path& path);
+
+/// \brief Writes the triangles and their labels (atomically, io::write_triangle_soup; format from
+/// the extension). \throw Io_error, Invalid_input as io::write_triangle_soup.
+void write_triangle_soup(const std::filesystem::path& path, const Indexed_triangles& soup);
 
 /// \brief The triangles of `mesh` as an Indexed_triangles (vertex order = index order).
 Indexed_triangles from_mesh(const Surface_mesh& mesh);
