@@ -1,6 +1,7 @@
 // Planar caps of boundary loops: best-fit plane, 2D constrained Delaunay with interior refinement
 // (never splitting the rim), lifted back onto the plane.
 #include <cgal_vasc/cut/cap_holes.h>
+#include <cgal_vasc/cut/internal/border_cycles.h>
 
 #include <cgal_vasc/core/exceptions.h>
 
@@ -65,22 +66,7 @@ Cap_statistics cap_holes(Labelled_surface<Surface_mesh>& surface, const Cap_para
                                 CGAL::square(bb.zmax() - bb.zmin()));
 
   // Collect every boundary cycle first (capping changes the border halfedges).
-  std::vector<std::vector<V>> cycles;
-  {
-    std::vector<bool> seen(m.num_halfedges(), false);
-    for (H h : m.halfedges()) {
-      if (!m.is_border(h) || seen[h])
-        continue;
-      std::vector<V> cyc;
-      H g = h;
-      do {
-        seen[g] = true;
-        cyc.push_back(m.source(g));
-        g = m.next(g);
-      } while (g != h && cyc.size() <= m.num_halfedges());
-      cycles.push_back(std::move(cyc));
-    }
-  }
+  const std::vector<std::vector<V>> cycles = internal::border_cycles(m);
 
   Cap_statistics stats;
   for (const auto& rim : cycles) {

@@ -1,5 +1,6 @@
 // Cutting branches (paper 3.4): geodesic contour + average plane, plane + box, automatic ends.
 #include <cgal_vasc/cut/cut_surface.h>
+#include <cgal_vasc/cut/internal/border_cycles.h>
 
 #include <cgal_vasc/core/exceptions.h>
 
@@ -711,23 +712,6 @@ Cut_result cut_along_contour(Surface_mesh& m, const std::vector<double>& d, doub
   return r;
 }
 
-std::vector<std::vector<V>> border_cycles(const Surface_mesh& m) {
-  std::vector<std::vector<V>> cycles;
-  std::vector<bool> seen(m.num_halfedges(), false);
-  for (H h : m.halfedges()) {
-    if (!m.is_border(h) || seen[h])
-      continue;
-    std::vector<V> cyc;
-    H g = h;
-    do {
-      seen[g] = true;
-      cyc.push_back(m.source(g));
-      g = m.next(g);
-    } while (g != h);
-    cycles.push_back(std::move(cyc));
-  }
-  return cycles;
-}
 
 /// Total length of the level set at `level`.
 double level_set_length(const Surface_mesh& m, const std::vector<double>& d, double level) {
@@ -752,6 +736,24 @@ double mean_edge_length(const Surface_mesh& m) {
 }
 
 } // namespace
+
+std::vector<std::vector<V>> internal::border_cycles(const Surface_mesh& m) {
+  std::vector<std::vector<V>> cycles;
+  std::vector<bool> seen(m.num_halfedges(), false);
+  for (H h : m.halfedges()) {
+    if (!m.is_border(h) || seen[h])
+      continue;
+    std::vector<V> cyc;
+    H g = h;
+    do {
+      seen[g] = true;
+      cyc.push_back(m.source(g));
+      g = m.next(g);
+    } while (g != h && cyc.size() <= m.num_halfedges());
+    cycles.push_back(std::move(cyc));
+  }
+  return cycles;
+}
 
 // -----------------------------------------------------------------------------------------------
 
@@ -888,7 +890,7 @@ Ends_statistics cut_vessel_ends(Labelled_surface<Surface_mesh>& surface, double 
                         std::to_string(n_diameters));
   check_triangle_mesh(m, "auto-ends cut");
   Ends_statistics stats;
-  const auto cycles = border_cycles(m);
+  const auto cycles = internal::border_cycles(m);
   struct End {
     bool loop;
     std::vector<Point_3> points; // loop vertices, or the tip

@@ -3,6 +3,7 @@
 
 #include <cgal_vasc/core/atomic_file.h>
 #include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/surface/topology.h>
 
 #include <nlohmann/json.hpp>
 
@@ -192,6 +193,53 @@ std::vector<Label_info> read_label_sidecar(const std::filesystem::path& sidecar)
     }
   }
   return out;
+}
+
+Labelled_surface<Surface_mesh> read_labelled_surface(const std::filesystem::path& path,
+                                                     const Surface_load_options& options,
+                                                     Surface_load_report* report) {
+  io::Triangle_soup soup = io::read_triangle_soup(path);
+  Surface_load_report r;
+  if (options.orient_outward) {
+    surface::Indexed_triangles t;
+    t.points = std::move(soup.points);
+    t.triangles = std::move(soup.triangles);
+    r.reversed_components = surface::orient_outward(t).reversed;
+    soup.points = std::move(t.points);
+    soup.triangles = std::move(t.triangles);
+  }
+  auto s = io::surface_from_soup(soup, path.string());
+  const auto side = label_sidecar_path(path);
+  if (std::filesystem::exists(side)) {
+    r.sidecar = true;
+    for (const auto& l : read_label_sidecar(side))
+      if (!l.name.empty())
+        s.names[l.id] = l.name;
+  }
+  if (report)
+    *report = r;
+  return s;
+}
+
+void write_labelled_surface(const std::filesystem::path& path, const Labelled_surface<Surface_mesh>& surface,
+                            bool sidecar, const io::Surface_write_options& options) {
+  io::write_surface(path, surface, options);
+  if (!sidecar) {
+    auto [labels, has_labels] = surface.mesh.property_map<F, int>(face_label_property);
+    if (has_labels)
+      for (F f : surface.mesh.faces())
+        if (labels[f] != wall_label) {
+          sidecar = true;
+          break;
+        }
+  }
+  const auto side = label_sidecar_path(path);
+  if (sidecar)
+    write_label_sidecar(side, surface, path.filename().string());
+  else {
+    std::error_code ec;
+    std::filesystem::remove(side, ec);
+  }
 }
 
 } // namespace cgal_vasc::cut

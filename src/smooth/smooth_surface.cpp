@@ -29,19 +29,70 @@ void check_parameters(const Smoothing_parameters& p) {
 namespace {
 
 struct Sphere_lists {
-  std::vector<std::uint32_t> offsets;
+  // Candidates of vertex i: items[first[i] .. last[i]) (lists are written in cell order, not i order).
+  std::vector<std::uint32_t> first, last;
   std::vector<std::uint32_t> items;
   std::vector<double> reference_xyz; // positions at the last build
   double skin = 0;
 };
 
+// Points sorted by grid cell, with their vertex id: the candidate scan reads them contiguously.
+struct Sorted_point {
+  double x, y, z;
+  std::uint32_t id;
+};
+
+// Buffers kept across rebuilds (no allocation after the first build) and the static exclusion
+// lists (the `rings`-ring of each vertex, computed once: the connectivity does not change).
+struct Sphere_workspace {
+  std::vector<std::uint32_t> exclude_offsets, exclude;
+  std::vector<double> radius;
+  std::vector<std::uint32_t> cell_of, cell_start, fill, stamp;
+  std::vector<Sorted_point> sorted;
+};
+
+// The `rings`-ring of every vertex that feels the sphere term (BFS over the 1-ring CSR), once.
+void build_exclusion_lists(const Smoothing_arrays& a, int rings, Sphere_workspace& w) {
+  const std::size_t n = a.size();
+  w.exclude_offsets.assign(n + 1, 0);
+  w.exclude.clear();
+  std::vector<std::uint32_t> stamp(n, 0), bfs;
+  std::uint32_t generation = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (a.mode[i] == 0 || a.mode[i] == 2) {
+      ++generation;
+      bfs.clear();
+      bfs.push_back(static_cast<std::uint32_t>(i));
+      stamp[i] = generation;
+      std::size_t begin = 0;
+      for (int r = 0; r < rings; ++r) {
+        const std::size_t end = bfs.size();
+        for (std::size_t b = begin; b < end; ++b) {
+          const auto v = bfs[b];
+          for (auto k = a.ring_offsets[v]; k < a.ring_offsets[v + 1]; ++k) {
+            const auto j = a.ring[k];
+            if (stamp[j] != generation) {
+              stamp[j] = generation;
+              bfs.push_back(j);
+            }
+          }
+        }
+        begin = end;
+      }
+      w.exclude.insert(w.exclude.end(), bfs.begin(), bfs.end()); // i itself included
+    }
+    w.exclude_offsets[i + 1] = static_cast<std::uint32_t>(w.exclude.size());
+  }
+}
+
 // Builds, for every moving vertex i, the list of vertices j not within `rings` rings of i with
-// |x_j - x_i| < r_i + skin, r_i = longest 1-ring edge at i. Uniform grid, counting sort.
-void build_sphere_lists(const Smoothing_arrays& a, int rings, double skin, Sphere_lists& out,
-                        std::vector<std::uint32_t>& stamp, std::vector<std::uint32_t>& bfs) {
+// |x_j - x_i| < r_i + skin, r_i = longest 1-ring edge at i. Uniform grid (counting sort of the
+// points by cell into a contiguous array), vertices visited in cell order so that the cells they
+// scan are still in cache; one contiguous run of points per grid row of the query box.
+void build_sphere_lists(const Smoothing_arrays& a, double skin, Sphere_lists& out, Sphere_workspace& w) {
   const std::size_t n = a.size();
   const double* x = a.xyz.data();
-  std::vector<double> radius(n, 0.0);
+  w.radius.resize(n);
   double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
                   std::numeric_limits<double>::max()};
   double hi[3] = {-lo[0], -lo[0], -lo[0]};
@@ -54,9 +105,9 @@ void build_sphere_lists(const Smoothing_arrays& a, int rings, double skin, Spher
       const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1], dz = x[3 * j + 2] - x[3 * i + 2];
       m = std::max(m, dx * dx + dy * dy + dz * dz);
     }
-    radius[i] = std::sqrt(m) + skin;
+    w.radius[i] = std::sqrt(m) + skin;
     if (a.mode[i] == 0 || a.mode[i] == 2) {
-      sum_r += radius[i];
+      sum_r += w.radius[i];
       ++n_r;
     }
     for (int d = 0; d < 3; ++d) {
@@ -64,7 +115,8 @@ void build_sphere_lists(const Smoothing_arrays& a, int rings, double skin, Spher
       hi[d] = std::max(hi[d], x[3 * i + d]);
     }
   }
-  out.offsets.assign(n + 1, 0);
+  out.first.assign(n, 0);
+  out.last.assign(n, 0);
   out.items.clear();
   out.reference_xyz = a.xyz;
   out.skin = skin;
@@ -77,79 +129,61 @@ void build_sphere_lists(const Smoothing_arrays& a, int rings, double skin, Spher
   double h = sum_r / double(n_r);
   const double volume_per_cell = extent[0] * extent[1] * extent[2] / (16.0 * double(n));
   h = std::max({h, std::cbrt(volume_per_cell), 1e-300});
+  const double inv_h = 1.0 / h;
   std::size_t dims[3];
   for (int d = 0; d < 3; ++d)
-    dims[d] = std::min<std::size_t>(std::size_t(extent[d] / h) + 1, 1u << 20);
+    dims[d] = std::min<std::size_t>(std::size_t(extent[d] * inv_h) + 1, 1u << 20);
   const std::size_t cells = dims[0] * dims[1] * dims[2];
   auto cell_coord = [&](double v, int d) {
-    const double c = (v - lo[d]) / h;
+    const double c = (v - lo[d]) * inv_h;
     return std::min<std::size_t>(c <= 0 ? 0 : std::size_t(c), dims[d] - 1);
   };
-  std::vector<std::uint32_t> cell_of(n);
-  std::vector<std::uint32_t> cell_start(cells + 1, 0);
+  w.cell_of.resize(n);
+  w.cell_start.assign(cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t c = (cell_coord(x[3 * i + 2], 2) * dims[1] + cell_coord(x[3 * i + 1], 1)) * dims[0] +
                           cell_coord(x[3 * i], 0);
-    cell_of[i] = static_cast<std::uint32_t>(c);
-    ++cell_start[c + 1];
+    w.cell_of[i] = static_cast<std::uint32_t>(c);
+    ++w.cell_start[c + 1];
   }
   for (std::size_t c = 0; c < cells; ++c)
-    cell_start[c + 1] += cell_start[c];
-  std::vector<std::uint32_t> cell_items(n);
-  {
-    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      cell_items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
-  }
-  if (stamp.size() != n)
-    stamp.assign(n, 0);
+    w.cell_start[c + 1] += w.cell_start[c];
+  w.sorted.resize(n);
+  w.fill.assign(w.cell_start.begin(), w.cell_start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    w.sorted[w.fill[w.cell_of[i]]++] = {x[3 * i], x[3 * i + 1], x[3 * i + 2], static_cast<std::uint32_t>(i)};
+  if (w.stamp.size() != n)
+    w.stamp.assign(n, 0);
   std::uint32_t generation = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    out.offsets[i + 1] = out.offsets[i];
+  const Sorted_point* sp = w.sorted.data();
+  std::uint32_t* stamp = w.stamp.data();
+  for (std::size_t s = 0; s < n; ++s) {
+    const std::size_t i = sp[s].id;
     if (a.mode[i] != 0 && a.mode[i] != 2)
       continue; // fixed and rim vertices do not feel the sphere term
-    // Mark the `rings`-ring of i.
     if (++generation == 0) {
-      std::fill(stamp.begin(), stamp.end(), 0);
+      std::fill(w.stamp.begin(), w.stamp.end(), 0);
       generation = 1;
     }
-    bfs.clear();
-    bfs.push_back(static_cast<std::uint32_t>(i));
-    stamp[i] = generation;
-    std::size_t begin = 0;
-    for (int r = 0; r < rings; ++r) {
-      const std::size_t end = bfs.size();
-      for (std::size_t b = begin; b < end; ++b) {
-        const auto v = bfs[b];
-        for (auto k = a.ring_offsets[v]; k < a.ring_offsets[v + 1]; ++k) {
-          const auto j = a.ring[k];
-          if (stamp[j] != generation) {
-            stamp[j] = generation;
-            bfs.push_back(j);
-          }
-        }
-      }
-      begin = end;
-    }
-    const double R = radius[i], R2 = R * R;
-    const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+    for (auto k = w.exclude_offsets[i]; k < w.exclude_offsets[i + 1]; ++k)
+      stamp[w.exclude[k]] = generation;
+    out.first[i] = static_cast<std::uint32_t>(out.items.size());
+    const double R = w.radius[i], R2 = R * R;
+    const double xi = sp[s].x, yi = sp[s].y, zi = sp[s].z;
     const std::size_t c0 = cell_coord(xi - R, 0), c1 = cell_coord(xi + R, 0);
     const std::size_t d0 = cell_coord(yi - R, 1), d1 = cell_coord(yi + R, 1);
     const std::size_t e0 = cell_coord(zi - R, 2), e1 = cell_coord(zi + R, 2);
     for (std::size_t e = e0; e <= e1; ++e)
-      for (std::size_t d = d0; d <= d1; ++d)
-        for (std::size_t c = c0; c <= c1; ++c) {
-          const std::size_t cell = (e * dims[1] + d) * dims[0] + c;
-          for (auto k = cell_start[cell]; k < cell_start[cell + 1]; ++k) {
-            const auto j = cell_items[k];
-            if (stamp[j] == generation)
-              continue;
-            const double dx = x[3 * j] - xi, dy = x[3 * j + 1] - yi, dz = x[3 * j + 2] - zi;
-            if (dx * dx + dy * dy + dz * dz < R2)
-              out.items.push_back(j);
-          }
+      for (std::size_t d = d0; d <= d1; ++d) {
+        const std::size_t row = (e * dims[1] + d) * dims[0];
+        const std::uint32_t kb = w.cell_start[row + c0], ke = w.cell_start[row + c1 + 1];
+        for (std::uint32_t k = kb; k < ke; ++k) {
+          const double dx = sp[k].x - xi, dy = sp[k].y - yi, dz = sp[k].z - zi;
+          if (dx * dx + dy * dy + dz * dz < R2 && stamp[sp[k].id] != generation)
+            out.items.push_back(sp[k].id);
         }
-    out.offsets[i + 1] = static_cast<std::uint32_t>(out.items.size());
+      }
+    out.last[i] = static_cast<std::uint32_t>(out.items.size());
   }
 }
 
@@ -202,11 +236,11 @@ Step_result step(const Smoothing_arrays& a, const double* x, double* out, double
       mz = c * az / sw;
     }
     if constexpr (sphere_mode != 0) {
-      if (lists && s > 0 && lists->offsets[i] != lists->offsets[i + 1]) {
+      if (lists && s > 0 && lists->first[i] != lists->last[i]) {
         const double r = std::sqrt(max_l2);
         double rx = 0, ry = 0, rz = 0, rw = 0;
         std::size_t active = 0;
-        for (auto k = lists->offsets[i]; k < lists->offsets[i + 1]; ++k) {
+        for (auto k = lists->first[i]; k < lists->last[i]; ++k) {
           const std::size_t j = lists->items[k];
           const double dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2];
           const double d2 = dx * dx + dy * dy + dz * dz;
@@ -300,7 +334,7 @@ void smooth_arrays(Smoothing_arrays& a, const Smoothing_parameters& p, Smoothing
   const bool sphere = p.sphere != Sphere_term::off &&
                       (p.sphere_scale_lambda > 0 || (p.scheme == Smoothing_scheme::taubin && p.sphere_scale_mu > 0));
   Sphere_lists lists;
-  std::vector<std::uint32_t> stamp, bfs;
+  Sphere_workspace workspace;
   double skin = 0;
   if (sphere) {
     double sum = 0;
@@ -317,13 +351,17 @@ void smooth_arrays(Smoothing_arrays& a, const Smoothing_parameters& p, Smoothing
   }
   auto rebuild = [&]() {
     Stopwatch sw;
-    build_sphere_lists(a, p.sphere_exclude_rings, skin, lists, stamp, bfs);
+    build_sphere_lists(a, skin, lists, workspace);
     ++st.sphere_rebuilds;
     st.sphere_candidates = lists.items.size();
     st.sphere_seconds += sw.seconds();
   };
-  if (sphere && skin > 0)
+  if (sphere && skin > 0) {
+    Stopwatch sw;
+    build_exclusion_lists(a, p.sphere_exclude_rings, workspace);
+    st.sphere_seconds += sw.seconds();
     rebuild();
+  }
   const Sphere_lists* lp = (sphere && skin > 0) ? &lists : nullptr;
   const int steps_per_iteration = p.scheme == Smoothing_scheme::taubin ? 2 : 1;
   for (int it = 0; it < p.iterations; ++it) {

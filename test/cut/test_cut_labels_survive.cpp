@@ -11,10 +11,20 @@
 #include <cgal_vasc/cut/labels.h>
 #include <cgal_vasc/improve/improve_surface.h>
 #include <cgal_vasc/smooth/smooth_surface.h>
+#include <cgal_vasc/io/image_io.h>
+#include <cgal_vasc/segment/segment.h>
 #include <cgal_vasc/surface/check_surface.h>
+#include <cgal_vasc/surface/tessellate_direct.h>
+#include <cgal_vasc/surface/topology.h>
 
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+
+#include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 
 using namespace cgal_vasc;
 
@@ -85,5 +95,174 @@ TEST_CASE("labels survive smoothing and improvement after capping", "[cut][smoot
       CHECK(a * b > std::cos(1e-6));
     }
   }
+}
+
+TEST_CASE("labels survive vasc smooth and vasc improve after capping (.vtp arrays, .stl solids, sidecar)", "[cut][smooth][improve][tool]") {
+  using F = Surface_mesh::Face_index;
+  const auto segs = test::y_segments(14.0, 14.0, 2.0, 1.6, 35.0);
+  Labelled_surface<Surface_mesh> s;
+  s.mesh = test::capsule_union(segs, 0.25);
+  for (const auto& seg : segs) {
+    const Vector_3 ax = seg.axis();
+    const Vector_3 perp = CGAL::cross_product(ax, Vector_3(0, 1, 0));
+    (void)cut::cut_by_geodesic_contour(s, seg.b - 4 * seg.r * ax + seg.r * perp / std::sqrt(perp.squared_length()),
+                                       std::nullopt);
+  }
+  cut::cap_holes(s);
+  cut::order_cap_labels(s);
+  cut::rename_label(s, 3, "left_branch"); // a user's name must survive too
+  const auto before = cut::label_infos(s);
+  REQUIRE(before.size() == 4);
+  test::Temp_dir dir("labels_survive_tools");
+  const auto capped = dir / "capped.vtp";
+  cut::write_labelled_surface(capped, s, true);
+  REQUIRE(std::filesystem::exists(cut::label_sidecar_path(capped)));
+  auto r = test::run_vasc("smooth \"" + capped.string() + "\" \"" + (dir / "smooth.vtp").string() + "\"");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  r = test::run_vasc("improve \"" + (dir / "smooth.vtp").string() + "\" \"" + (dir / "improved.vtp").string() + "\"");
+  REQUIRE(r.exit_code == 0);
+  r = test::run_vasc("smooth \"" + (dir / "improved.vtp").string() + "\" \"" + (dir / "again.stl").string() + "\"");
+  REQUIRE(r.exit_code == 0);
+  {
+    std::ifstream in(dir / "improved.vtp", std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    CHECK(text.str().find("Name=\"CellEntityIds\"") != std::string::npos);
+  }
+  for (const auto* name : {"improved.vtp", "again.stl"}) {
+    const auto path = dir / name;
+    INFO(path);
+    REQUIRE(std::filesystem::exists(cut::label_sidecar_path(path)));
+    const auto side = cut::read_label_sidecar(cut::label_sidecar_path(path));
+    const auto back = cut::read_labelled_surface(path);
+    const auto after = cut::label_infos(back);
+    REQUIRE(after.size() == before.size());
+    REQUIRE(side.size() == before.size());
+    double size = 0;
+    {
+      const auto bb = CGAL::bbox_3(back.mesh.points().begin(), back.mesh.points().end());
+      size = std::sqrt(CGAL::square(bb.xmax() - bb.xmin()) + CGAL::square(bb.ymax() - bb.ymin()) +
+                       CGAL::square(bb.zmax() - bb.zmin()));
+    }
+    for (std::size_t i = 0; i < before.size(); ++i) {
+      CHECK(after[i].id == before[i].id);
+      CHECK(after[i].name == before[i].name);
+      CHECK(side[i].id == before[i].id);
+      CHECK(side[i].name == before[i].name);
+      CHECK(side[i].area == Approx(after[i].area).epsilon(1e-9));
+      if (before[i].id == wall_label)
+        continue;
+      CHECK(after[i].area == Approx(before[i].area).epsilon(0.02));
+      const Vector_3 nb(before[i].normal[0], before[i].normal[1], before[i].normal[2]);
+      const Point_3 cb(before[i].centroid[0], before[i].centroid[1], before[i].centroid[2]);
+      auto labels = back.mesh.property_map<F, int>(face_label_property).first;
+      double worst = 0;
+      for (F f : back.mesh.faces())
+        if (labels[f] == before[i].id)
+          for (auto v : back.mesh.vertices_around_face(back.mesh.halfedge(f)))
+            worst = std::max(worst, std::abs((back.mesh.point(v) - cb) * nb));
+      // caps stay on their plane (STL stores float coordinates: 1e-6 relative)
+      CHECK(worst < (std::string(name) == "again.stl" ? 1e-6 : 1e-9) * size);
+    }
+    const auto report = surface::check_surface(back.mesh);
+    INFO(surface::to_text(report));
+    CHECK(report.valid());
+  }
+}
+
+TEST_CASE("real data: aorta.mha segmented, tessellated, smoothed, improved, every end cut and capped, labelled", "[cut][smooth][improve][real-data]") {
+  using F = Surface_mesh::Face_index;
+  const auto t0 = std::chrono::steady_clock::now();
+  // segment stage (doc/image.md): crop to the box of VMTK's level set, normalise, region growing
+  // from the recorded seed (file voxel 76, 119, 15), binarize
+  segment::Segment_parameters sp;
+  segment::Crop_parameters box;
+  box.box.low = {56, 84, 9};
+  box.box.high = {94, 178, 23};
+  sp.crop = box;
+  sp.operations = {segment::Operation::normalise, segment::Operation::grow, segment::Operation::binarize};
+  sp.grow.seeds = {segment::Seed{{76.0 - 56, 119.0 - 84, 15.0 - 9}, segment::Seed::Units::voxels, {}, {}}};
+  const auto seg = segment::run_segmentation(io::read_image(test::shared_data("vmtk-aorta-mra/aorta.mha")), sp);
+  auto soup = surface::tessellate_direct(seg.labels);
+  surface::Component_selection sel;
+  sel.keep_largest = 1;
+  surface::select_components(soup, sel);
+  Labelled_surface<Surface_mesh> s;
+  surface::to_mesh(soup, s.mesh);
+  (void)smooth::smooth_surface(s.mesh);
+  (void)improve::improve_surface(s.mesh);
+  if (s.mesh.has_garbage())
+    s.mesh.collect_garbage();
+  {
+    const auto r = surface::check_surface(s.mesh);
+    INFO("smoothed + improved: " << surface::to_text(r));
+    REQUIRE(r.valid());
+  }
+  const Surface_mesh wall = s.mesh; // the closed vessel before cutting, for the vessel directions
+  const double n_diameters = 1.0;
+  const auto ends = cut::cut_vessel_ends(s, n_diameters);
+  INFO("ends " << ends.ends.size() << ", cut " << ends.cut << ", too short " << ends.branch_too_short
+               << ", not separating " << ends.not_separating << ", overlapping " << ends.overlaps_previous);
+  CHECK(ends.cut >= 3); // aorta, two iliac arteries at least (renal stubs may be too short)
+  const auto caps = cut::cap_holes(s);
+  CHECK(caps.capped == ends.cut);
+  cut::order_cap_labels(s);
+  const auto r = surface::check_surface(s.mesh);
+  INFO(surface::to_text(r));
+  CHECK(r.valid());
+  const auto infos = cut::label_infos(s);
+  CHECK(infos.size() == 1 + ends.cut); // one label per opening
+  CHECK(infos.front().id == wall_label);
+  CHECK(infos.front().name == "wall");
+  if (infos.size() > 1)
+    CHECK(infos[1].name == "inlet");
+  // cut plane vs vessel direction: the direction is the line from the cap centroid to the centroid
+  // of the (uncut, smoothed) wall vertices between 1 and 2 cap diameters from it on the kept side
+  double size = 0;
+  {
+    const auto bb = CGAL::bbox_3(s.mesh.points().begin(), s.mesh.points().end());
+    size = std::sqrt(CGAL::square(bb.xmax() - bb.xmin()) + CGAL::square(bb.ymax() - bb.ymin()) +
+                     CGAL::square(bb.zmax() - bb.zmin()));
+  }
+  auto labels = s.mesh.property_map<F, int>(face_label_property).first;
+  std::vector<double> angles;
+  for (const auto& l : infos) {
+    if (l.id == wall_label)
+      continue;
+    const Point_3 c(l.centroid[0], l.centroid[1], l.centroid[2]);
+    const Vector_3 n(l.normal[0], l.normal[1], l.normal[2]); // outward: away from the kept vessel
+    double worst = 0;
+    for (F f : s.mesh.faces())
+      if (labels[f] == l.id)
+        for (auto v : s.mesh.vertices_around_face(s.mesh.halfedge(f)))
+          worst = std::max(worst, std::abs((s.mesh.point(v) - c) * n));
+    CHECK(worst < 1e-9 * size); // planar cap
+    const double D = l.equivalent_diameter;
+    Vector_3 sum(0, 0, 0);
+    std::size_t count = 0;
+    for (auto v : wall.vertices()) {
+      const Vector_3 d = wall.point(v) - c;
+      const double len = std::sqrt(d.squared_length());
+      if (len >= D && len <= 2 * D && d * n < 0) {
+        sum = sum + d;
+        ++count;
+      }
+    }
+    REQUIRE(count > 0);
+    const Vector_3 axis = sum / std::sqrt(sum.squared_length());
+    const double angle = std::acos(std::min(1.0, std::abs(axis * n))) * 180.0 / 3.14159265358979323846;
+    angles.push_back(angle);
+    std::cout << "aorta.mha chain: cap " << l.id << " (" << l.name << ") diameter " << D << " mm, area " << l.area
+              << " mm^2, planarity " << worst << " mm, angle between cut normal and vessel direction " << angle
+              << " deg\n";
+  }
+  REQUIRE(!angles.empty());
+  std::sort(angles.begin(), angles.end());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "aorta.mha chain: " << angles.size() << " caps, cut-plane angle to the vessel direction median "
+            << angles[angles.size() / 2] << " deg, max " << angles.back() << " deg; " << s.mesh.number_of_faces()
+            << " faces; " << seconds << " s\n";
+  CHECK(angles[angles.size() / 2] < 15.0);
 }
 #endif

@@ -5,7 +5,12 @@
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/improve/improve_surface.h>
 #include <cgal_vasc/quality/quality.h>
-#include <cgal_vasc/smooth/internal/surface_file.h>
+#include <cgal_vasc/cut/labels.h>
+#include <cgal_vasc/io/image_io.h>
+#include <cgal_vasc/segment/segment.h>
+#include <cgal_vasc/surface/tessellate_direct.h>
+#include <cgal_vasc/surface/topology.h>
+#include <cgal_vasc/smooth/internal/icosphere.h>
 #include <cgal_vasc/smooth/smooth_surface.h>
 
 #include <cmath>
@@ -182,13 +187,10 @@ TEST_CASE("improve: needles and small elements are collapsed on a sphere", "[imp
   (void)moved;
 }
 
-TEST_CASE("improve: the smoothed real aorta surface (VMTK aorta-surface.stl)", "[improve][real-data]") {
-  auto s = smooth::internal::read_surface_file(test::shared_data("vmtk-aorta-mra/aorta-surface.stl"));
-  // VMTK's surface is a marching-cubes iso-surface with very uneven edges (0.0004 to 1.9 mm): the
-  // paper's 1/d weights fold its slivers (section 3.2 warns that the smoothing suits the uniform
-  // edges of direct tessellation); uniform weights smooth it without folds (doc/smooth.md).
-  smooth::Smoothing_parameters sp;
-  sp.weights = smooth::Edge_weights::uniform;
+namespace {
+// Smooths `s` with `sp`, improves it with the defaults and checks the issue-4 claims.
+void check_improvement(Labelled_surface<Surface_mesh> s, const smooth::Smoothing_parameters& sp, const std::string& what) {
+  INFO(what);
   (void)smooth::smooth_surface(s.mesh, sp);
   const Surface_mesh before = s.mesh;
   const auto q0 = quality::measure_quality(before);
@@ -204,7 +206,7 @@ TEST_CASE("improve: the smoothed real aorta surface (VMTK aorta-surface.stl)", "
   CHECK(turn <= p.max_normal_turn_degrees + 1e-9);
   s.mesh.collect_garbage();
   const auto q1 = quality::measure_quality(s.mesh);
-  WARN("aorta: max angle mean " << q0.max_angle.mean << " -> " << q1.max_angle.mean << ", p95 " << q0.max_angle.p95
+  WARN(what << ": max angle mean " << q0.max_angle.mean << " -> " << q1.max_angle.mean << ", p95 " << q0.max_angle.p95
                                 << " -> " << q1.max_angle.p95 << ", max " << q0.max_angle.max << " -> "
                                 << q1.max_angle.max << "; largest normal turn " << turn << " deg; "
                                 << st.collapses() << " collapses, " << st.swaps() << " swaps, " << st.moves()
@@ -230,6 +232,37 @@ TEST_CASE("improve: the smoothed real aorta surface (VMTK aorta-surface.stl)", "
   CHECK(f.hausdorff < 0.5 * q0.mean_edge);
   CHECK(std::abs(f.volume_change_percent) < 1.0);
 }
+} // namespace
+
+TEST_CASE("improve: the smoothed real aorta surfaces (VMTK aorta-surface.stl; aorta.mha segmented and tessellated)", "[improve][real-data]") {
+  {
+    // VMTK's surface is a marching-cubes iso-surface with very uneven edges (0.0004 to 1.9 mm): the
+    // paper's 1/d weights fold its slivers (section 3.2 warns that the smoothing suits the uniform
+    // edges of direct tessellation); uniform weights smooth it without folds (doc/smooth.md).
+    smooth::Smoothing_parameters sp;
+    sp.weights = smooth::Edge_weights::uniform;
+    check_improvement(cut::read_labelled_surface(test::shared_data("vmtk-aorta-mra/aorta-surface.stl")), sp,
+                      "VMTK aorta-surface.stl");
+  }
+  {
+    // the segment stage's aorta (doc/image.md), direct tessellation, the paper's defaults
+    segment::Segment_parameters p;
+    segment::Crop_parameters crop;
+    crop.box.low = {56, 84, 9};
+    crop.box.high = {94, 178, 23};
+    p.crop = crop;
+    p.operations = {segment::Operation::normalise, segment::Operation::grow, segment::Operation::binarize};
+    p.grow.seeds = {segment::Seed{{76.0 - 56, 119.0 - 84, 15.0 - 9}, segment::Seed::Units::voxels, {}, {}}};
+    const auto seg = segment::run_segmentation(io::read_image(test::shared_data("vmtk-aorta-mra/aorta.mha")), p);
+    auto soup = surface::tessellate_direct(seg.labels);
+    surface::Component_selection sel;
+    sel.keep_largest = 1;
+    surface::select_components(soup, sel);
+    Labelled_surface<Surface_mesh> s;
+    surface::to_mesh(soup, s.mesh);
+    check_improvement(std::move(s), smooth::Smoothing_parameters{}, "aorta.mha segmented, direct tessellation");
+  }
+}
 
 TEST_CASE("improve: bad parameters are refused; vasc improve --report", "[improve][bad-input][tool]") {
   Surface_mesh m = smooth::internal::make_icosphere(1, 1.0);
@@ -241,7 +274,7 @@ TEST_CASE("improve: bad parameters are refused; vasc improve --report", "[improv
   CHECK_THROWS_AS(improve::improve_surface(m, p), Invalid_input);
   test::Temp_dir dir("improve_tool");
   const auto in = dir / "ico.off";
-  smooth::internal::write_surface_file(in, {smooth::internal::make_icosphere(3, 5.0), {}});
+  cut::write_labelled_surface(in, {smooth::internal::make_icosphere(3, 5.0), {}});
   auto r = test::run_vasc("improve \"" + in.string() + "\" \"" + (dir / "out.ply").string() + "\" --report");
   INFO(r.output);
   CHECK(r.exit_code == 0);

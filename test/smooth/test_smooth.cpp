@@ -7,7 +7,8 @@
 #include <cgal_vasc/phantom/phantom.h>
 #include <cgal_vasc/phantom/rasterize.h>
 #include <cgal_vasc/quality/quality.h>
-#include <cgal_vasc/smooth/internal/surface_file.h>
+#include <cgal_vasc/cut/labels.h>
+#include <cgal_vasc/smooth/internal/icosphere.h>
 #include <cgal_vasc/smooth/smooth_surface.h>
 #include <cgal_vasc/surface/tessellate_direct.h>
 
@@ -366,7 +367,7 @@ TEST_CASE("quality: angles, aspect ratio and fidelity on known shapes", "[qualit
 TEST_CASE("smooth/quality tools: vasc smooth, vasc quality --json, bad input", "[smooth][tool]") {
   test::Temp_dir dir("smooth_tool");
   const auto in = dir / "ico.ply";
-  smooth::internal::write_surface_file(in, {smooth::internal::make_icosphere(3, 5.0), {}});
+  cut::write_labelled_surface(in, {smooth::internal::make_icosphere(3, 5.0), {}});
   auto r = test::run_vasc("smooth \"" + in.string() + "\" \"" + (dir / "out.off").string() + "\" --report");
   INFO(r.output);
   CHECK(r.exit_code == 0);

@@ -1,5 +1,6 @@
 // vasc cut / cap / labels / geodesic / bench cut: the cutting stage's subcommands (paper 3.4).
 #include "command.h"
+#include "surface_tool_io.h"
 
 #include <cgal_vasc/core/atomic_file.h>
 #include <cgal_vasc/core/exceptions.h>
@@ -43,21 +44,14 @@ Point_3 parse_point(const std::string& text, const std::string& what) {
   return Point_3(v[0], v[1], v[2]);
 }
 
-/// Reads a surface and, when `<surface>.labels.json` exists, the label names it holds.
-Labelled_surface<Surface_mesh> load(const fs::path& path) {
-  auto s = io::read_surface(path);
-  const auto side = cut::label_sidecar_path(path);
-  if (fs::exists(side))
-    for (const auto& l : cut::read_label_sidecar(side))
-      if (!l.name.empty())
-        s.names[l.id] = l.name;
-  return s;
+/// Reads a surface, its labels and the names of `<surface>.labels.json`; `orient` as --orient says.
+Labelled_surface<Surface_mesh> load(const fs::path& path, const std::string& orient = "keep") {
+  return vasc::read_tool_surface(path.string(), orient);
 }
 
 /// Writes a surface and its sidecar.
 void save(const fs::path& path, const Labelled_surface<Surface_mesh>& s, const io::Surface_write_options& options = {}) {
-  io::write_surface(path, s, options);
-  cut::write_label_sidecar(cut::label_sidecar_path(path), s, path.filename().string());
+  cut::write_labelled_surface(path, s, true, options);
 }
 
 void print_labels(std::ostream& out, const Labelled_surface<Surface_mesh>& s) {
@@ -85,7 +79,7 @@ cut::Heat_variant parse_heat(const std::string& s) {
 // ---------------------------------------------------------------------------------------------- cut
 void setup_cut(CLI::App& app) {
   struct Options {
-    std::string in, out, at, source, plane, box, heat = "idt", distance_field;
+    std::string in, out, at, source, plane, box, heat = "idt", distance_field, orient = "keep";
     double auto_ends = 0;
     cut::Cut_params params;
   };
@@ -117,9 +111,10 @@ void setup_cut(CLI::App& app) {
   app.add_option("--distance-field", o->distance_field,
                  "geodesic cut: also write the input surface with the geodesic distance from the source (point data "
                  "'GeodesicDistance', mm; -1 where unreachable) to this .vtp");
+  vasc::add_orient_option(app, o->orient);
   app.callback([o] {
     o->params.geodesic.variant = parse_heat(o->heat);
-    auto s = load(o->in);
+    auto s = load(o->in, o->orient);
     auto& log = vasc::logger();
     std::ostringstream report;
     if (!o->at.empty()) {
@@ -167,7 +162,7 @@ VASC_COMMAND("cut", 50, "cut vessel branches: geodesic contour (--at), plane + b
 // ---------------------------------------------------------------------------------------------- cap
 void setup_cap(CLI::App& app) {
   struct Options {
-    std::string in, out, inlet = "largest";
+    std::string in, out, inlet = "largest", orient = "keep";
     cut::Cap_params params;
     bool allow_refusals = false;
   };
@@ -185,8 +180,9 @@ void setup_cap(CLI::App& app) {
                  "refuse rims farther than this fraction of their diameter from their plane")
       ->capture_default_str();
   app.add_flag("--allow-refusals", o->allow_refusals, "write the surface even if some loops could not be capped");
+  vasc::add_orient_option(app, o->orient);
   app.callback([o] {
-    auto s = load(o->in);
+    auto s = load(o->in, o->orient);
     const auto st = cut::cap_holes(s, o->params, o->allow_refusals, vasc::logger());
     cut::Label_order_params lp;
     if (o->inlet != "largest") {

@@ -1,10 +1,11 @@
 // vasc improve IN OUT: guarded edge collapse, diagonal swap, centroid smoothing (section 3.5).
 #include "command.h"
+#include "surface_tool_io.h"
 
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/improve/improve_surface.h>
 #include <cgal_vasc/quality/quality.h>
-#include <cgal_vasc/smooth/internal/surface_file.h>
+#include <cgal_vasc/cut/labels.h>
 
 #include <iostream>
 #include <memory>
@@ -18,12 +19,16 @@ struct Improve_options {
   improve::Improve_parameters p;
   double voxel_size = 1.0;
   bool report = false;
+  std::string orient = "keep";
 };
 
 void setup_improve(CLI::App& app) {
   auto o = std::make_shared<Improve_options>();
-  app.add_option("IN", o->in, "input surface (.off .stl .ply .obj)")->required();
-  app.add_option("OUT", o->out, "output surface (.off .stl .ply .obj; .ply keeps the labels)")->required();
+  app.add_option("IN", o->in, "input surface (.vtp .stl .ply .off .obj; labels and <IN>.labels.json names read)")
+      ->required();
+  app.add_option("OUT", o->out, "output surface (.vtp .stl .ply .off .obj; labels kept, <OUT>.labels.json when capped)")
+      ->required();
+  vasc::add_orient_option(app, o->orient);
   app.add_option("--edge-ratio", o->p.edge_ratio_tolerance,
                  "collapse an element's shortest edge when longest/shortest exceeds this (eq. 9, section 3.5)");
   app.add_option("--small-element-ratio", o->p.small_element_ratio,
@@ -42,10 +47,10 @@ void setup_improve(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   app.callback([o]() {
     improve::check_parameters(o->p);
-    auto s = smooth::internal::read_surface_file(o->in);
+    auto s = vasc::read_tool_surface(o->in, o->orient);
     const Surface_mesh before = s.mesh;
     const auto st = improve::improve_surface(s.mesh, o->p, vasc::logger());
-    smooth::internal::write_surface_file(o->out, s);
+    cut::write_labelled_surface(o->out, s);
     if (o->report) {
       std::cout << improve::to_string(st);
       const auto qb = quality::measure_quality(before), qa = quality::measure_quality(s.mesh);

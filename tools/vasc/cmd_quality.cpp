@@ -1,9 +1,10 @@
 // vasc quality SURFACE [--reference REF] [--voxel-size MM] [--json]: element quality and fidelity.
 #include "command.h"
+#include "surface_tool_io.h"
 
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/quality/quality.h>
-#include <cgal_vasc/smooth/internal/surface_file.h>
+#include <cgal_vasc/cut/labels.h>
 
 #include <iostream>
 #include <memory>
@@ -14,11 +15,13 @@ struct Quality_options {
   std::string surface, reference;
   double voxel_size = 1.0;
   bool json = false, no_self_intersections = false;
+  std::string orient = "keep";
 };
 
 void setup_quality(CLI::App& app) {
   auto o = std::make_shared<Quality_options>();
-  app.add_option("SURFACE", o->surface, "triangle surface (.off .stl .ply .obj)")->required();
+  app.add_option("SURFACE", o->surface, "triangle surface (.vtp .stl .ply .off .obj)")->required();
+  vasc::add_orient_option(app, o->orient);
   app.add_option("--reference", o->reference,
                  "also measure the distance to this surface (e.g. the unsmoothed one or the iso-surface)");
   app.add_option("--voxel-size", o->voxel_size, "voxel size in mm, to report distances in voxels")
@@ -28,7 +31,7 @@ void setup_quality(CLI::App& app) {
   app.add_flag("--no-self-intersections", o->no_self_intersections, "skip the (exact, slower) self-intersection test");
   app.callback([o]() {
     using namespace cgal_vasc;
-    const auto s = smooth::internal::read_surface_file(o->surface);
+    const auto s = vasc::read_tool_surface(o->surface, o->orient);
     quality::Quality_parameters qp;
     qp.check_self_intersections = !o->no_self_intersections;
     const auto q = quality::measure_quality(s.mesh, qp);
@@ -36,7 +39,7 @@ void setup_quality(CLI::App& app) {
       std::cout << (o->json ? quality::to_json(q) : quality::to_string(q)) << "\n";
       return;
     }
-    const auto r = smooth::internal::read_surface_file(o->reference);
+    const auto r = vasc::read_tool_surface(o->reference, o->orient);
     quality::Fidelity_parameters fp;
     fp.voxel_size = o->voxel_size;
     const auto f = quality::measure_fidelity(s.mesh, r.mesh, fp);

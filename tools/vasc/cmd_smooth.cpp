@@ -1,5 +1,6 @@
 // vasc smooth IN OUT: non-shrinking lambda|mu smoothing (section 3.2); vasc bench smooth.
 #include "command.h"
+#include "surface_tool_io.h"
 
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/improve/improve_surface.h>
@@ -7,12 +8,18 @@
 #include <cgal_vasc/phantom/rasterize.h>
 #include <cgal_vasc/surface/tessellate_direct.h>
 #include <cgal_vasc/quality/quality.h>
-#include <cgal_vasc/smooth/internal/surface_file.h>
+#include <cgal_vasc/cut/labels.h>
+#include <cgal_vasc/smooth/cgal_reference.h>
 #include <cgal_vasc/smooth/smooth_surface.h>
+#include <cgal_vasc/io/image_io.h>
+#include <cgal_vasc/segment/segment.h>
+#include <cgal_vasc/surface/marching_tetrahedra.h>
+#include <cgal_vasc/surface/topology.h>
 
 #include <CGAL/Surface_mesh.h>
 
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -29,6 +36,7 @@ struct Smooth_options {
   double sphere_scale = -1;
   double voxel_size = 1.0;
   bool report = false;
+  std::string orient = "keep";
 };
 
 template <class E>
@@ -93,19 +101,22 @@ void print_quality_line(std::ostream& out, const char* when, const quality::Surf
 
 void setup_smooth(CLI::App& app) {
   auto o = std::make_shared<Smooth_options>();
-  app.add_option("IN", o->in, "input surface (.off .stl .ply .obj)")->required();
-  app.add_option("OUT", o->out, "output surface (.off .stl .ply .obj; .ply keeps the labels)")->required();
+  app.add_option("IN", o->in, "input surface (.vtp .stl .ply .off .obj; labels and <IN>.labels.json names read)")
+      ->required();
+  app.add_option("OUT", o->out, "output surface (.vtp .stl .ply .off .obj; labels kept, <OUT>.labels.json when capped)")
+      ->required();
   add_smoothing_options(app, *o);
+  vasc::add_orient_option(app, o->orient);
   app.add_flag("--report", o->report, "print what changed: constraints, sphere term, quality, fidelity to the input");
   app.add_option("--voxel-size", o->voxel_size, "voxel size in mm, for distances in voxels in the report")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.callback([o]() {
     finish_smoothing_options(*o);
-    auto s = smooth::internal::read_surface_file(o->in);
+    auto s = vasc::read_tool_surface(o->in, o->orient);
     const Surface_mesh before = s.mesh;
     const auto st = smooth::smooth_surface(s.mesh, o->p, vasc::logger());
-    smooth::internal::write_surface_file(o->out, s);
+    cut::write_labelled_surface(o->out, s);
     if (o->report) {
       std::cout << smooth::to_string(st) << "\n";
       print_quality_line(std::cout, "before", quality::measure_quality(before));
@@ -218,7 +229,7 @@ void setup_bench_smooth(CLI::App& app) {
     if (files.empty())
       files.push_back(std::string(CGAL_VASC_SOURCE_DIR) + "/../shared/data/vmtk-aorta-mra/aorta-surface.stl");
     for (const auto& f : files)
-      bench_one(f, smooth::internal::read_surface_file(f).mesh, *o);
+      bench_one(f, cut::read_labelled_surface(f).mesh, *o);
     if (o->phantom_triangles > 0) {
       // A voxelised ball, directly tessellated: about 12 pi R^2 triangles for radius R voxels.
       const double radius = std::sqrt(double(o->phantom_triangles) / (12.0 * 3.14159265358979323846));
@@ -230,7 +241,125 @@ void setup_bench_smooth(CLI::App& app) {
   });
 }
 
+// ------------------------------------------------------------------------------------------------
+// vasc bench chain: tessellate -> smooth -> improve on the real segmentations, beside CGAL's own
+// smoothing and remeshing on the same input, same metrics (issue 4).
+
+struct Chain_options {
+  std::vector<std::string> datasets{"aorta", "carotid", "avm"};
+  std::string data_dir = std::string(CGAL_VASC_SOURCE_DIR) + "/../shared/data";
+  bool self_intersections = true;
+};
+
+struct Chain_input {
+  std::string name;
+  image::Label_image labels;
+};
+
+// The segmentations (segment stage): doc/image.md (aorta: crop, normalise, region growing from the
+// recorded seed, binarize); carotid.vtk and AVM.nii.gz: binarize (eq. 3) at the thresholds that
+// the surface stage's real-data tests use (speed >= 200; real value >= 150).
+Chain_input chain_segmentation(const std::string& which, const std::string& dir) {
+  segment::Segment_parameters p;
+  std::string file;
+  if (which == "aorta") {
+    file = dir + "/vmtk-aorta-mra/aorta.mha";
+    segment::Crop_parameters c;
+    c.box.low = {56, 84, 9};
+    c.box.high = {94, 178, 23};
+    p.crop = c;
+    p.operations = {segment::Operation::normalise, segment::Operation::grow, segment::Operation::binarize};
+    p.grow.seeds = {segment::Seed{{76.0 - 56, 119.0 - 84, 15.0 - 9}, segment::Seed::Units::voxels, {}, {}}};
+  } else if (which == "carotid" || which == "avm") {
+    file = dir + (which == "carotid" ? "/intracranial-pcmra/carotid.vtk" : "/cta-brain-avm/AVM.nii.gz");
+    p.operations = {segment::Operation::binarize};
+    p.binarize = segment::Binarize_parameters{which == "carotid" ? 200.0 : 150.0, 1e30};
+  } else {
+    throw Invalid_input("bench chain: unknown data set '" + which + "' (aorta, carotid, avm)");
+  }
+  auto r = segment::run_segmentation(io::read_image(file), p);
+  return {which + " (" + file.substr(file.rfind('/') + 1) + ")", std::move(r.labels)};
+}
+
+void bench_chain(const Chain_options& o) {
+  std::printf("vasc bench chain: segmentation -> direct tessellation (largest component) -> smoothing/improvement;\n"
+              "distances from the vertices to the segmentation's iso-surface (marching tetrahedra of the labels at 0.5),\n"
+              "in mm and in voxels (smallest spacing); volume change against the voxel-face surface\n");
+  for (const auto& which : o.datasets) {
+    Stopwatch clock;
+    const auto in = chain_segmentation(which, o.data_dir);
+    const double voxel = in.labels.geometry().min_spacing();
+    auto soup = surface::tessellate_direct(in.labels);
+    surface::Component_selection sel;
+    sel.keep_largest = 1;
+    surface::select_components(soup, sel);
+    Surface_mesh voxel_faces;
+    surface::to_mesh(soup, voxel_faces);
+    image::Image_f f(in.labels.geometry(), 0.0f);
+    for (std::size_t n = 0; n < f.size(); ++n)
+      f[n] = in.labels[n] ? 1.0f : 0.0f;
+    Surface_mesh iso;
+    surface::to_mesh(surface::marching_tetrahedra(f), iso);
+    quality::Quality_parameters qp;
+    qp.check_self_intersections = o.self_intersections;
+    const double v0 = quality::measure_quality(voxel_faces, qp).volume;
+    std::printf("\n== %s: spacing %.3f x %.3f x %.3f mm, %zu triangles, %zu vertices (segmentation + tessellation %.2f s)\n",
+                in.name.c_str(), in.labels.geometry().spacing[0], in.labels.geometry().spacing[1],
+                in.labels.geometry().spacing[2], soup.triangles.size(), soup.points.size(), clock.seconds());
+    std::printf("  %-52s %7s | %-26s | %7s %7s | %6s %6s %6s | %4s %5s\n", "method", "time s",
+                "to iso-surface max/p95/mean", "max vx", "dV %", "minang", "maxang", "p95", "self", "faces");
+    auto row = [&](const std::string& name, const Surface_mesh& m, double seconds) {
+      const auto q = quality::measure_quality(m, qp);
+      std::vector<Point_3> pts(m.points().begin(), m.points().end());
+      std::vector<double> d = quality::distances_to_mesh(pts, iso);
+      const auto s = quality::summarize(d);
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.3f/%.3f/%.3f mm", s.max, s.p95, s.mean);
+      std::printf("  %-52s %7.2f | %-26s | %7.3f %+7.2f | %6.2f %6.1f %6.1f | %4s %5zu\n", name.c_str(), seconds, buf,
+                  s.max / voxel, 100.0 * (q.volume - v0) / v0, q.min_angle.min, q.max_angle.mean, q.max_angle.p95,
+                  !q.self_intersections_checked ? "-" : (q.self_intersecting ? "YES" : "no"), q.faces);
+    };
+    row("voxel faces (input)", voxel_faces, 0.0);
+    {
+      Surface_mesh m = voxel_faces;
+      Stopwatch c;
+      (void)smooth::smooth_surface(m, smooth::Smoothing_parameters{});
+      const double ts = c.seconds();
+      row("ours: lambda|mu 1/d + sphere term (defaults)", m, ts);
+      c.restart();
+      (void)improve::improve_surface(m, improve::Improve_parameters{});
+      if (m.has_garbage())
+        m.collect_garbage();
+      row("ours: + improve (collapse, swap, centroid)", m, ts + c.seconds());
+    }
+    for (const auto method : {smooth::Cgal_method::smooth_shape, smooth::Cgal_method::angle_smoothing_relaxation,
+                              smooth::Cgal_method::isotropic_remeshing}) {
+      Surface_mesh m = voxel_faces;
+      Stopwatch c;
+      try {
+        smooth::run_cgal_reference(m, method);
+      } catch (const std::exception& e) {
+        std::printf("  %-52s failed: %s\n", smooth::to_string(method), e.what());
+        continue;
+      }
+      row(smooth::to_string(method), m, c.seconds());
+    }
+  }
+}
+
+void setup_bench_chain(CLI::App& app) {
+  auto o = std::make_shared<Chain_options>();
+  app.add_option("--datasets", o->datasets, "aorta (vmtk-aorta-mra), carotid (intracranial-pcmra), avm (cta-brain-avm)")
+      ->delimiter(',');
+  app.add_option("--data", o->data_dir, "the shared data folder")->capture_default_str();
+  app.add_flag("!--no-self-intersections", o->self_intersections, "skip the exact self-intersection test");
+  app.callback([o] { bench_chain(*o); });
+}
+
 } // namespace
 
+
 VASC_COMMAND("smooth", 40, "non-shrinking lambda|mu smoothing with the sphere-neighbour term (paper 3.2)", setup_smooth);
+VASC_COMMAND("bench chain", 945, "tessellate -> smooth -> improve on the real data beside CGAL smoothing/remeshing",
+             setup_bench_chain);
 VASC_COMMAND("bench smooth", 940, "smoothing and improvement throughput beside a plain CSR Taubin loop", setup_bench_smooth);

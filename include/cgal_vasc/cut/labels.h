@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cgal_vasc/core/mesh_types.h>
+#include <cgal_vasc/io/surface_io.h>
 
 #include <array>
 #include <filesystem>
@@ -66,5 +67,36 @@ void write_label_sidecar(const std::filesystem::path& sidecar, const Labelled_su
 /// \brief Reads a sidecar back. \throw Io_error if unreadable, Format_error (naming the file and
 /// the field) if malformed.
 std::vector<Label_info> read_label_sidecar(const std::filesystem::path& sidecar);
+
+/// \brief How read_labelled_surface() reads a surface file.
+struct Surface_load_options {
+  /// Reorient every component outward first (surface::orient_outward: closed components by their
+  /// signed volume and nesting, open ones with their boundary loops fan-closed). VMTK's
+  /// aorta-surface.stl, for one, faces inward. Off: the file's orientation is kept.
+  bool orient_outward = false;
+};
+
+/// \brief What read_labelled_surface() found.
+struct Surface_load_report {
+  bool sidecar = false;            ///< a `<surface>.labels.json` was read
+  std::size_t reversed_components = 0; ///< reoriented by `orient_outward`
+};
+
+/// \brief Reads a surface with io::read_triangle_soup (labels from the file: .vtp CellEntityIds or
+/// ModelFaceID, STL solids, PLY/OFF face labels), optionally reorients it outward, builds the mesh
+/// (io::surface_from_soup) and takes the label names of `<surface>.labels.json` when it exists
+/// (they win over names stored in the file). The tools of the smooth, improve, quality and cut
+/// stages read through it, so the labels of a capped surface survive them.
+/// \throw Io_error, Format_error as io::read_surface and read_label_sidecar.
+Labelled_surface<Surface_mesh> read_labelled_surface(const std::filesystem::path& path,
+                                                     const Surface_load_options& options = {},
+                                                     Surface_load_report* report = nullptr);
+
+/// \brief Writes a surface with io::write_surface (labels as the format stores them; .vtp:
+/// CellEntityIds) and, when the surface carries a label other than the wall or `sidecar` is true,
+/// its sidecar `<surface>.labels.json` (recomputed areas, centroids, normals). A stale sidecar
+/// of an earlier file of that name is removed when none is written.
+void write_labelled_surface(const std::filesystem::path& path, const Labelled_surface<Surface_mesh>& surface,
+                            bool sidecar = false, const io::Surface_write_options& options = {});
 
 } // namespace cgal_vasc::cut
