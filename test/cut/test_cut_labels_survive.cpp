@@ -150,7 +150,8 @@ TEST_CASE("labels survive vasc smooth and vasc improve after capping (.vtp array
       CHECK(after[i].name == before[i].name);
       CHECK(side[i].id == before[i].id);
       CHECK(side[i].name == before[i].name);
-      CHECK(side[i].area == Approx(after[i].area).epsilon(1e-9));
+      // the sidecar is computed from the double coordinates before writing; STL stores floats
+      CHECK(side[i].area == Approx(after[i].area).epsilon(std::string(name) == "again.stl" ? 1e-5 : 1e-9));
       if (before[i].id == wall_label)
         continue;
       CHECK(after[i].area == Approx(before[i].area).epsilon(0.02));
