@@ -575,7 +575,8 @@ TEST_CASE("B61 non-manifold surface: smooth refuses instead of cracking it", "[r
 TEST_CASE("B62 quadrilateral face", "[robustness][bad-input]") {
   Temp_dir dir("bad");
   write_bytes(dir / "quad.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
-  expect_refusal(run_vasc("check " + q(dir / "quad.off")), {"quad.off", "face 0 has 4 vertices"});
+  // vasc check triangulates polygons (io::read_triangle_soup); a lone quad is then an open surface.
+  expect_refusal(run_vasc("check " + q(dir / "quad.off")), {"quad.off", "border edge"});
 }
 
 // ---- surface and volume mesh readers (io::read_triangle_soup, io::read_volume_mesh) -----------------------

@@ -61,7 +61,13 @@ TEST_CASE("corpus subset: CGAL meshes the stages must refuse clearly", "[robustn
   refused("cap " + q(holes) + " " + q(dir / "c.ply"), "boundary loops not capped");
   CHECK_FALSE(fs::exists(dir / "c.ply"));
   const auto quads = extract(dir, "cube_quad.off");
-  refused("check " + q(quads), "has 4 vertices");
+  {
+    // vasc check triangulates polygon faces before checking: the quad cube is a valid closed surface.
+    const auto r = run_vasc("check " + q(quads));
+    INFO(r.output);
+    CHECK(r.exit_code == 0);
+    CHECK_THAT(r.output, Contains("closed:                yes"));
+  }
   refused("smooth " + q(quads) + " " + q(dir / "s.ply"), "4 vertices");
   CHECK_FALSE(fs::exists(dir / "s.ply"));
 }
