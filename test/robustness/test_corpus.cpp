@@ -62,12 +62,12 @@ TEST_CASE("corpus subset: CGAL meshes the stages must refuse clearly", "[robustn
   CHECK_FALSE(fs::exists(dir / "c.ply"));
   const auto quads = extract(dir, "cube_quad.off");
   {
-    // vasc check triangulates polygon faces before checking: the quad cube is a valid closed surface.
+    // vasc check and smooth triangulate polygon faces on reading: the quad cube is a valid closed surface.
     const auto r = run_vasc("check " + q(quads));
     INFO(r.output);
     CHECK(r.exit_code == 0);
     CHECK_THAT(r.output, Contains("closed:                yes"));
   }
-  refused("smooth " + q(quads) + " " + q(dir / "s.ply"), "4 vertices");
-  CHECK_FALSE(fs::exists(dir / "s.ply"));
+  // smooth reads through the same reader: it triangulates and gives a valid surface.
+  ok_and_valid("smooth " + q(quads) + " " + q(dir / "s.ply"), dir / "s.ply");
 }
