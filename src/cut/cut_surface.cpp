@@ -959,6 +959,14 @@ Ends_statistics cut_vessel_ends(Labelled_surface<Surface_mesh>& surface, double 
       }
     }
     er.diameter = diameter;
+    if (diameter > 0 && diameter < params.min_end_diameter) {
+      er.outcome = End_outcome::too_narrow;
+      ++stats.too_narrow;
+      stats.ends.push_back(er);
+      logger.info("auto-ends cut: end at " + str(e.centre) + " skipped: diameter " + std::to_string(diameter) +
+                  " mm is below the minimum " + std::to_string(params.min_end_diameter) + " mm");
+      continue;
+    }
     V keep = sources.front();
     for (V v : m.vertices())
       if (std::isfinite(d[v]) && d[v] > d[keep])

@@ -141,6 +141,7 @@ void describe(V& v, Pipeline_config& c) {
   v.section("cap", [&](auto& s) {
     auto& p = c.cap;
     s("end_diameters", p.end_diameters, 0.0, 100.0);
+    s("min_end_diameter_edges", p.min_end_diameter_edges, 0.0, 1000.0);
     s("cuts", p.cuts);
     s("inlet", p.inlet, 0, 1000000);
   });
@@ -149,6 +150,8 @@ void describe(V& v, Pipeline_config& c) {
     s.choice("mesher", p.mesher, {"tetgen", "mesh3", "aft"});
     s("size", p.size, 0.0, 1e6);
     s("keep_surface", p.keep_surface);
+    s.choice("conformity", p.conformity, {"auto", "identical", "conforming", "approximate"});
+    s("approximation_tolerance", p.approximation_tolerance, 0.0, 1e6);
     s("max_radius_edge_ratio", p.max_radius_edge_ratio, 1.0, 100.0);
     s("min_dihedral_angle", p.min_dihedral_angle, 0.0, 70.0);
     s("time_limit", p.time_limit, 1.0, 1e6);

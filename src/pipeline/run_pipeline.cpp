@@ -372,9 +372,36 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
           (void)cut::cut_by_geodesic_contour(capped, Point_3(at[0], at[1], at[2]), std::nullopt, {}, logger);
           ++cuts;
         }
+        std::string skipped;
         if (config.cap.end_diameters > 0) {
-          const auto ends = cut::cut_vessel_ends(capped, config.cap.end_diameters, {}, logger);
+          // Ends narrower than min_end_diameter_edges mean edge lengths (a voxel spike, a branch stub)
+          // would give caps of a few triangles: they are left closed.
+          double total = 0;
+          for (auto e : capped.mesh.edges())
+            total += std::sqrt(CGAL::squared_distance(capped.mesh.point(capped.mesh.vertex(e, 0)),
+                                                      capped.mesh.point(capped.mesh.vertex(e, 1))));
+          cut::Cut_params cp;
+          cp.min_end_diameter =
+              config.cap.min_end_diameter_edges * total / double(std::max<std::size_t>(1, capped.mesh.number_of_edges()));
+          const auto ends = cut::cut_vessel_ends(capped, config.cap.end_diameters, cp, logger);
           cuts += ends.cut;
+          nlohmann::json jends = nlohmann::json::array();
+          for (const auto& e : ends.ends)
+            jends.push_back({{"at", {e.end_point.x(), e.end_point.y(), e.end_point.z()}},
+                             {"diameter_mm", e.diameter},
+                             {"outcome", e.outcome == cut::End_outcome::cut                 ? "cut"
+                                         : e.outcome == cut::End_outcome::too_narrow        ? "too narrow"
+                                         : e.outcome == cut::End_outcome::branch_too_short  ? "branch too short"
+                                         : e.outcome == cut::End_outcome::not_separating    ? "not separating"
+                                                                                            : "removed by an earlier cut"}});
+          json["cap"]["ends"] = jends;
+          json["cap"]["min_end_diameter_mm"] = cp.min_end_diameter;
+          const std::size_t left = ends.ends.size() - ends.cut;
+          if (left)
+            skipped = " (" + std::to_string(left) + " of " + std::to_string(ends.ends.size()) + " ends left closed: " +
+                      std::to_string(ends.too_narrow) + " narrower than " + fmt(cp.min_end_diameter) + " mm, " +
+                      std::to_string(ends.branch_too_short) + " too short, " + std::to_string(ends.not_separating) +
+                      " not separating, " + std::to_string(ends.overlaps_previous) + " removed earlier)";
         }
         const auto caps = cut::cap_holes(capped, {}, false, logger);
         cut::Label_order_params order;
@@ -388,7 +415,7 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
         if (caps.capped == 0)
           throw Algorithm_failure("no vessel end was cut and capped: the mesh would have no inlet or outlet "
                                   "(set cap.end_diameters or cap.cuts)");
-        scope.done(std::to_string(cuts) + " cuts, " + std::to_string(caps.capped) + " planar caps");
+        scope.done(std::to_string(cuts) + " cuts, " + std::to_string(caps.capped) + " planar caps" + skipped);
       } catch (const std::exception& e) {
         fail_here(Stage::cap, e);
         throw;
@@ -419,11 +446,15 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
         std::string summary;
         mesh = options.mesher(capped, config.volume, size_mm, summary, logger);
         volume::Check_volume_parameters cp;
-        cp.conformity = config.volume.mesher == "mesh3"   ? volume::Conformity_requirement::approximate
+        const std::string& want = config.volume.conformity;
+        cp.conformity = want == "identical"    ? volume::Conformity_requirement::identical
+                        : want == "conforming" ? volume::Conformity_requirement::conforming
+                        : want == "approximate" || config.volume.mesher == "mesh3"
+                            ? volume::Conformity_requirement::approximate
                         : config.volume.keep_surface ? volume::Conformity_requirement::identical
                                                      : volume::Conformity_requirement::conforming;
-        if (config.volume.mesher == "mesh3")
-          cp.approximation_tolerance = size_mm;
+        if (cp.conformity == volume::Conformity_requirement::approximate)
+          cp.approximation_tolerance = config.volume.approximation_tolerance > 0 ? config.volume.approximation_tolerance : size_mm;
         volume_report = volume::check_volume_mesh(mesh, capped.mesh, cp);
         volume::Volume_quality_parameters qp;
         qp.requested_size = size_mm;
@@ -462,6 +493,16 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
     try {
     Html_report html("cgal_vasc mesh report: " + fs::path(config.input).filename().string());
     const int px = config.report.picture_px;
+    // Every picture of the report is also kept as a PNG file under pictures/ (for documents).
+    // (the folder is emptied first: no picture of an earlier run survives a failure)
+    fs::remove_all(out / "pictures");
+    fs::create_directories(out / "pictures");
+    auto picture = [&](const std::string& png, const std::string& caption, const std::string& file) {
+      html.picture(png, caption);
+      Atomic_output_file f(out / "pictures" / file);
+      f.stream() << png;
+      f.commit();
+    };
 
     // Checks first: a person sees at a glance whether the mesh is good.
     if (!failure.empty())
@@ -526,11 +567,13 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
         mp.size_px = 3 * px / 2;
         const bool same_grid = have_labels && labels.geometry().dims == g.dims;
         const auto mip = io::mip_picture(input, same_grid ? &labels : nullptr, mp);
-        html.picture(io::encode_png(mip), same_grid ? "maximum-intensity projections along i, j, k with the segmentation outlined"
-                                                    : "maximum-intensity projections along i, j, k");
+        picture(io::encode_png(mip),
+                same_grid ? "maximum-intensity projections along i, j, k with the segmentation outlined"
+                          : "maximum-intensity projections along i, j, k",
+                "mip.png");
         if (have_labels && !same_grid) {
           const auto lm = io::mip_picture(labels, nullptr, mp);
-          html.picture(io::encode_png(lm), "projections of the (cropped) segmentation");
+          picture(io::encode_png(lm), "projections of the (cropped) segmentation", "mip_labels.png");
         }
       } catch (const Error& e) {
         html.paragraph(std::string("projection not drawn: ") + e.what());
@@ -544,13 +587,16 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
         {"smoothed", have_smoothed ? &smoothed : nullptr},
         {"improved", have_improved ? &improved : nullptr},
         {"cut and capped (colours = boundary labels)", have_capped ? &capped : nullptr}};
-    for (const auto& [name, s] : surfaces)
-      if (s)
-        html.picture(views_png(to_render_mesh(*s), px),
-                     std::string(name) + ": " + std::to_string(s->mesh.number_of_faces()) + " triangles");
+    const char* surface_pictures[] = {"surface_raw.png", "surface_smoothed.png", "surface_improved.png",
+                                      "surface_capped.png"};
+    for (std::size_t i = 0; i < 4; ++i)
+      if (const auto* s = surfaces[i].second)
+        picture(views_png(to_render_mesh(*s), px),
+                std::string(surfaces[i].first) + ": " + std::to_string(s->mesh.number_of_faces()) + " triangles",
+                surface_pictures[i]);
     if (have_mesh)
-      html.picture(views_png(to_render_mesh(mesh), px),
-                   "volume mesh boundary: " + std::to_string(mesh.number_of_tetrahedra()) + " tetrahedra");
+      picture(views_png(to_render_mesh(mesh), px),
+              "volume mesh boundary: " + std::to_string(mesh.number_of_tetrahedra()) + " tetrahedra", "mesh.png");
 
     // Fidelity: how far smoothing and improvement moved the wall from the segmentation's voxel surface.
     if (have_raw && (have_smoothed || have_improved)) {

@@ -258,7 +258,7 @@ TEST_CASE("vasc run examples/intracranial-carotid.json: PC-MRA speed image to a 
 
 TEST_CASE("vasc run examples/vmtk-aorta.json: MR angiography of the aorta to a valid labelled mesh",
           "[pipeline][real-data][tool]") {
-  run_example("vmtk-aorta", 4); // aorta, two iliacs, renal arteries
+  run_example("vmtk-aorta", 3); // the aorta and the two iliacs
 }
 
 TEST_CASE("config: seeds as points or objects, window, binarize and grow options", "[pipeline][config]") {

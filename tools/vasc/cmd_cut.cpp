@@ -107,6 +107,9 @@ void setup_cut(CLI::App& app) {
   app.add_option("--axis-band", o->params.axis_band_diameters,
                  "half-width of the band around the contour whose element normals give the cut normal, contour diameters")
       ->capture_default_str();
+  app.add_option("--min-diameter", o->params.min_end_diameter,
+                 "--auto-ends: leave ends whose estimated diameter is below this (mm) closed, part of the wall (0: cut every end)")
+      ->capture_default_str();
   app.add_option("--heat", o->heat, "heat method variant: idt (intrinsic Delaunay) or direct")->capture_default_str();
   app.add_option("--distance-field", o->distance_field,
                  "geodesic cut: also write the input surface with the geodesic distance from the source (point data "
@@ -146,7 +149,7 @@ void setup_cut(CLI::App& app) {
       const auto st = cut::cut_vessel_ends(s, o->auto_ends, o->params, log);
       report << "auto-ends cut: " << st.ends.size() << " ends, " << st.cut << " cut, " << st.branch_too_short
              << " branch too short, " << st.not_separating << " not separating, " << st.overlaps_previous
-             << " removed by an earlier cut";
+             << " removed by an earlier cut, " << st.too_narrow << " narrower than --min-diameter";
       if (st.cut == 0)
         throw Algorithm_failure("auto-ends cut: no end of " + o->in + " could be cut at " +
                                 std::to_string(o->auto_ends) + " diameters");

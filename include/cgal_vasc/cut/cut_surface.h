@@ -32,6 +32,10 @@ struct Cut_params {
   double axis_band_diameters = 0.5;
   /// Heat method variant of the geodesic distance (3.4).
   Geodesic_params geodesic;
+  /// cut_vessel_ends: an end whose estimated diameter is below this (mm) is left closed, part of
+  /// the wall (a voxel spike or a branch stub would give a cap of a few triangles; 0: cut every end).
+  /// Beyond the paper; the pipeline sets it from the surface's mean edge length (doc/pipeline.md).
+  double min_end_diameter = 0;
 };
 
 /// \brief An oriented plane: the side `normal` points to is the side a cut removes.
@@ -70,7 +74,8 @@ enum class [[nodiscard]] End_outcome {
   cut,                 ///< cut at the requested distance
   branch_too_short,    ///< the level set at that distance is not a single loop around the branch
   not_separating,      ///< the plane loop did not separate the end from the rest
-  overlaps_previous    ///< the end was removed by an earlier cut
+  overlaps_previous,   ///< the end was removed by an earlier cut
+  too_narrow           ///< the estimated diameter is below Cut_params::min_end_diameter
 };
 
 /// \brief One vessel end found by cut_vessel_ends().
@@ -85,7 +90,7 @@ struct End_result {
 /// \brief Statistics of cut_vessel_ends().
 struct Ends_statistics {
   std::vector<End_result> ends;
-  std::size_t cut = 0, branch_too_short = 0, not_separating = 0, overlaps_previous = 0;
+  std::size_t cut = 0, branch_too_short = 0, not_separating = 0, overlaps_previous = 0, too_narrow = 0;
 };
 
 /// \brief Paper 3.4, the one-click cut. The geodesic distance from `source` (the vertex nearest to

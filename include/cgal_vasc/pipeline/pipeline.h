@@ -90,6 +90,7 @@ struct Pipeline_config {
 
   struct Cap {
     double end_diameters = 1.0;     ///< cut every vessel end this many diameters from its tip (0: no automatic cut)
+    double min_end_diameter_edges = 2.0; ///< ends narrower than this many mean edge lengths stay closed (project choice)
     std::vector<std::array<double, 3>> cuts; ///< geodesic cuts at these world points (3.4), before the automatic ones
     int inlet = 0;                  ///< label id (after ordering) of the inlet; 0: the largest cap
   } cap;
@@ -98,6 +99,11 @@ struct Pipeline_config {
     std::string mesher = "tetgen";  ///< tetgen | mesh3 | aft (whichever this build has)
     double size = 0.0;              ///< target edge length, mm; 0: the mean edge length of the capped surface
     bool keep_surface = true;       ///< boundary = the capped surface, triangle for triangle (TetGen -Y)
+    /// What the volume check requires of the boundary against the capped surface: auto (identical
+    /// with keep_surface, else conforming; approximate for mesh3), identical, conforming (input
+    /// triangles kept or split exactly within their planes), approximate (within the size).
+    std::string conformity = "auto";
+    double approximation_tolerance = 0.0; ///< mm, for conformity approximate; 0: the size
     double max_radius_edge_ratio = 1.414; ///< TetGen -q
     double min_dihedral_angle = 10.0;     ///< TetGen -q/, degrees
     double time_limit = 900.0;      ///< seconds
