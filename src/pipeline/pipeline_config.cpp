@@ -12,6 +12,7 @@ const char* stage_name(Stage s) {
   case Stage::smooth: return "smooth";
   case Stage::improve: return "improve";
   case Stage::cap: return "cap";
+  case Stage::remesh: return "remesh";
   case Stage::volume: return "volume";
   case Stage::report: return "report";
   }
@@ -144,6 +145,12 @@ void describe(V& v, Pipeline_config& c) {
     s("min_end_diameter_edges", p.min_end_diameter_edges, 0.0, 1000.0);
     s("cuts", p.cuts);
     s("inlet", p.inlet, 0, 1000000);
+  });
+  v.section("remesh", [&](auto& s) {
+    auto& p = c.remesh;
+    s("enabled", p.enabled);
+    s("size", p.size, 0.0, 1e6);
+    s.choice("placement", p.placement, {"quadratic", "linear"});
   });
   v.section("volume", [&](auto& s) {
     auto& p = c.volume;

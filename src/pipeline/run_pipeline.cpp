@@ -16,6 +16,7 @@
 #include <cgal_vasc/pipeline/render.h>
 #include <cgal_vasc/pipeline/untangle.h>
 #include <cgal_vasc/quality/quality.h>
+#include <cgal_vasc/remesh/remesh_surface.h>
 #include <cgal_vasc/segment/segment.h>
 #include <cgal_vasc/smooth/smooth_surface.h>
 #include <cgal_vasc/surface/check_surface.h>
@@ -49,6 +50,7 @@ const char* stage_file(Stage s) {
   case Stage::smooth: return "surface_smoothed.vtp";
   case Stage::improve: return "surface_improved.vtp";
   case Stage::cap: return "surface_capped.vtp";
+  case Stage::remesh: return "surface_remeshed.vtp";
   case Stage::volume: return "mesh.vtu";
   case Stage::report: return "report.html";
   }
@@ -146,14 +148,24 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
     result.stages.push_back({stage_name(Stage(i))});
   auto path_of = [&](Stage s) { return out / stage_file(s); };
   auto runs = [&](Stage s) { return int(s) >= int(options.from) && int(s) <= int(options.to); };
-  auto needs = [&](Stage s) { return int(s) < int(options.from); };
+  // --from STAGE reads the file of the stage that feeds it (required) and, for the report, the
+  // files of the stages before that when they exist.
+  const Stage feeder = options.from == Stage::volume  ? (config.remesh.enabled ? Stage::remesh : Stage::cap)
+                       : options.from == Stage::report ? Stage::volume
+                       : options.from == Stage::segment ? Stage::segment
+                                                        : Stage(int(options.from) - 1);
+  auto needs = [&](Stage s) {
+    return int(s) < int(options.from) && (s == feeder || fs::exists(out / stage_file(s)));
+  };
 
   // Everything the report shows, filled as stages run (or from the kept files on --from).
   image::Any_image input;
   image::Label_image labels;
   bool have_labels = false;
-  Labelled_surface<Surface_mesh> raw, smoothed, improved, capped;
-  bool have_raw = false, have_smoothed = false, have_improved = false, have_capped = false;
+  Labelled_surface<Surface_mesh> raw, smoothed, improved, capped, remeshed;
+  bool have_raw = false, have_smoothed = false, have_improved = false, have_capped = false, have_remeshed = false;
+  // The surface the volume mesher fills: the capped one, or the remeshed one when remesh is on.
+  auto volume_input = [&]() -> const Labelled_surface<Surface_mesh>& { return have_remeshed ? remeshed : capped; };
   volume::Volume_mesh mesh;
   bool have_mesh = false;
   nlohmann::json json;
@@ -430,21 +442,68 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
       have_capped = true;
     }
 
+    // ---- remesh (section 4; off unless remesh.enabled) ---------------------------------------------
+    auto read_labelled = [&](const fs::path& file) {
+      auto s = io::read_surface(file);
+      // The names travel in the sidecar (the .vtp keeps the ids).
+      if (fs::exists(cut::label_sidecar_path(file)))
+        for (const auto& l : cut::read_label_sidecar(cut::label_sidecar_path(file)))
+          s.names[l.id] = l.name;
+      return s;
+    };
+    if (runs(Stage::remesh)) {
+      Stage_scope scope(result.stages[5], logger, 5);
+      try {
+        std::string summary = "disabled (remesh.enabled = false): the volume mesher fills the capped surface";
+        if (config.remesh.enabled) {
+          double h = config.remesh.size;
+          if (!(h > 0)) {
+            double total = 0;
+            for (auto e : capped.mesh.edges())
+              total += std::sqrt(CGAL::squared_distance(capped.mesh.point(capped.mesh.vertex(e, 0)),
+                                                        capped.mesh.point(capped.mesh.vertex(e, 1))));
+            h = total / double(std::max<std::size_t>(1, capped.mesh.number_of_edges()));
+          }
+          remesh::Remesh_parameters rp;
+          rp.placement = config.remesh.placement == "linear" ? remesh::Placement::linear : remesh::Placement::quadratic;
+          auto r = remesh::remesh_surface(capped, remesh::label_features(capped), remesh::uniform_size(h), rp, logger);
+          remeshed = std::move(r.surface);
+          remeshed.names = capped.names;
+          surface::Surface_report rr;
+          check_surface_or_throw(remeshed.mesh, "the remeshed surface", rr);
+          io::write_surface(path_of(Stage::remesh), remeshed);
+          cut::write_label_sidecar(cut::label_sidecar_path(path_of(Stage::remesh)), remeshed,
+                                   path_of(Stage::remesh).filename().string());
+          have_remeshed = true;
+          summary = std::to_string(capped.mesh.number_of_faces()) + " -> " + std::to_string(remeshed.mesh.number_of_faces()) +
+                    " triangles at size " + fmt(h) + " mm (" + config.remesh.placement + " placement, label features)";
+          json["remesh"]["statistics"] = remesh::to_string(r.statistics);
+        }
+        scope.done(summary);
+      } catch (const std::exception& e) {
+        fail_here(Stage::remesh, e);
+        throw;
+      }
+    } else if (needs(Stage::remesh) && config.remesh.enabled) {
+      remeshed = read_labelled(path_of(Stage::remesh));
+      have_remeshed = true;
+    }
+
     // ---- volume ----------------------------------------------------------------------------------
     if (runs(Stage::volume)) {
-      Stage_scope scope(result.stages[5], logger, 5);
+      Stage_scope scope(result.stages[6], logger, 6);
       try {
         if (!options.mesher)
           throw Invalid_input("no volume mesher is bound (build with a mesher)");
         if (!(size_mm > 0)) {
           double total = 0;
-          for (auto e : capped.mesh.edges())
-            total += std::sqrt(CGAL::squared_distance(capped.mesh.point(capped.mesh.vertex(e, 0)),
-                                                      capped.mesh.point(capped.mesh.vertex(e, 1))));
-          size_mm = total / std::max<std::size_t>(1, capped.mesh.number_of_edges());
+          for (auto e : volume_input().mesh.edges())
+            total += std::sqrt(CGAL::squared_distance(volume_input().mesh.point(volume_input().mesh.vertex(e, 0)),
+                                                      volume_input().mesh.point(volume_input().mesh.vertex(e, 1))));
+          size_mm = total / std::max<std::size_t>(1, volume_input().mesh.number_of_edges());
         }
         std::string summary;
-        mesh = options.mesher(capped, config.volume, size_mm, summary, logger);
+        mesh = options.mesher(volume_input(), config.volume, size_mm, summary, logger);
         volume::Check_volume_parameters cp;
         const std::string& want = config.volume.conformity;
         cp.conformity = want == "identical"    ? volume::Conformity_requirement::identical
@@ -455,7 +514,7 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
                                                      : volume::Conformity_requirement::conforming;
         if (cp.conformity == volume::Conformity_requirement::approximate)
           cp.approximation_tolerance = config.volume.approximation_tolerance > 0 ? config.volume.approximation_tolerance : size_mm;
-        volume_report = volume::check_volume_mesh(mesh, capped.mesh, cp);
+        volume_report = volume::check_volume_mesh(mesh, volume_input().mesh, cp);
         volume::Volume_quality_parameters qp;
         qp.requested_size = size_mm;
         vq = volume::volume_quality(mesh, qp);
@@ -478,7 +537,7 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
       }
     } else if (needs(Stage::volume) && runs(Stage::report) && fs::exists(path_of(Stage::volume))) {
       mesh = io::read_volume_mesh(path_of(Stage::volume));
-      volume_report = volume::check_volume_mesh(mesh, capped.mesh, {});
+      volume_report = volume::check_volume_mesh(mesh, volume_input().mesh, {});
       vq = volume::volume_quality(mesh, {});
       have_mesh = true;
     }
@@ -489,7 +548,7 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
 
   // ---- report (also after a failure: it says where and why) ----------------------------------------
   if (runs(Stage::report) || !failure.empty()) {
-    Stage_scope scope(result.stages[6], logger, 6);
+    Stage_scope scope(result.stages[7], logger, 7);
     try {
     Html_report html("cgal_vasc mesh report: " + fs::path(config.input).filename().string());
     const int px = config.report.picture_px;
@@ -538,7 +597,8 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
       const bool failed_here = !failure.empty() && int(failed_stage) == i;
       rows.push_back({st.name, st.ran ? (st.ok ? "PASS" : "FAIL") : (failed_here ? "FAIL" : "kept"),
                       st.ran ? fmt(st.seconds, 3) + " s" : "", st.ran ? fmt(st.peak_memory_mb, 4) + " MB" : "",
-                      st.ok ? stage_file(Stage(i)) : "", failed_here ? failure : st.summary});
+                      st.ok && (Stage(i) != Stage::remesh || have_remeshed) ? stage_file(Stage(i)) : "",
+                      failed_here ? failure : st.summary});
       jstages.push_back({{"stage", st.name}, {"ran", st.ran}, {"ok", st.ok}, {"seconds", st.seconds},
                          {"peak_memory_mb", st.peak_memory_mb}, {"summary", st.summary}});
     }
@@ -586,10 +646,11 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
         {"raw tessellation", have_raw ? &raw : nullptr},
         {"smoothed", have_smoothed ? &smoothed : nullptr},
         {"improved", have_improved ? &improved : nullptr},
-        {"cut and capped (colours = boundary labels)", have_capped ? &capped : nullptr}};
+        {"cut and capped (colours = boundary labels)", have_capped ? &capped : nullptr},
+        {"remeshed (section 4)", have_remeshed ? &remeshed : nullptr}};
     const char* surface_pictures[] = {"surface_raw.png", "surface_smoothed.png", "surface_improved.png",
-                                      "surface_capped.png"};
-    for (std::size_t i = 0; i < 4; ++i)
+                                      "surface_capped.png", "surface_remeshed.png"};
+    for (std::size_t i = 0; i < std::size(surface_pictures); ++i)
       if (const auto* s = surfaces[i].second)
         picture(views_png(to_render_mesh(*s), px),
                 std::string(surfaces[i].first) + ": " + std::to_string(s->mesh.number_of_faces()) + " triangles",
@@ -643,7 +704,7 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
       return out;
     };
     for (const auto& [name, s] : surfaces)
-      if (s && (s == &raw || s == &capped || s == &improved)) {
+      if (s && (s == &raw || s == &capped || s == &improved || s == &remeshed)) {
         auto h = make_histogram(max_angles(s->mesh), 60, 180, 24, std::string("maximum angle: ") + name, "degrees");
         h.bad_above = 150;
         html.svg(histogram_svg(h));

@@ -339,3 +339,40 @@ TEST_CASE("untangle: vertices pushed through another wall go back until no face 
   CGAL::make_icosahedron(other, Point_3(0, 0, 0), 1.0);
   CHECK_THROWS_AS(untangle_toward(other, reference), Invalid_input);
 }
+
+TEST_CASE("vasc run with remesh.enabled: section 4 re-triangulation between capping and the volume mesh",
+          "[pipeline][tool][remesh][slow]") {
+  test::Temp_dir dir("runremesh");
+  const auto out = dir / "out";
+  {
+    std::ofstream(dir / "r.json") << R"({"input": ")" << test::source_file("data/phantom_carotid.nii.gz").string()
+                                  << R"(", "remesh": {"enabled": true}})";
+  }
+  const auto r = test::run_vasc("run \"" + (dir / "r.json").string() + "\" --quiet --out \"" + out.string() + "\"");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  REQUIRE(file_exists(out / "surface_remeshed.vtp"));
+  const auto remeshed = io::read_surface(out / "surface_remeshed.vtp");
+  const auto capped = io::read_surface(out / "surface_capped.vtp");
+  CHECK(surface::check_surface(remeshed.mesh, {}).valid());
+  // the caps survive as labels
+  std::set<int> before, after;
+  for (auto f : capped.mesh.faces())
+    before.insert(capped.mesh.property_map<Surface_mesh::Face_index, int>(face_label_property).first[f]);
+  for (auto f : remeshed.mesh.faces())
+    after.insert(remeshed.mesh.property_map<Surface_mesh::Face_index, int>(face_label_property).first[f]);
+  CHECK(before == after);
+  // the volume mesh is made of (and checked against) the remeshed surface
+  const auto mesh = io::read_volume_mesh(out / "mesh.vtu");
+  volume::Check_volume_parameters cp;
+  cp.conformity = volume::Conformity_requirement::identical;
+  const auto report = volume::check_volume_mesh(mesh, remeshed.mesh, cp);
+  INFO(volume::to_text(report));
+  CHECK(report.passed());
+  // --from volume reads the remeshed surface again
+  const auto again = test::run_vasc("run \"" + (dir / "r.json").string() + "\" --quiet --out \"" + out.string() +
+                                    "\" --from volume");
+  INFO(again.output);
+  CHECK(again.exit_code == 0);
+  CHECK(io::read_volume_mesh(out / "mesh.vtu").number_of_tetrahedra() == mesh.number_of_tetrahedra());
+}

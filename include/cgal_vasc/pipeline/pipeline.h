@@ -8,6 +8,7 @@
 ///   smooth     -> surface_smoothed.vtp   (3.2 Taubin lambda|mu with the sphere-neighbour term)
 ///   improve    -> surface_improved.vtp   (3.5 edge collapse, diagonal swap, centroid smoothing)
 ///   cap        -> surface_capped.vtp (+ .labels.json)  (3.4 cut every vessel end, planar caps, labels)
+///   remesh     -> surface_remeshed.vtp (+ .labels.json) (4, advancing-front re-triangulation; off by default)
 ///   volume     -> mesh.vtu (+ mesh_boundary.vtp), mesh.msh   (volume mesher; written only if valid)
 ///   report     -> report.html, report.json
 /// A failing stage stops the run with an error naming the stage; the files of the stages before
@@ -29,8 +30,8 @@
 
 namespace cgal_vasc::pipeline {
 
-enum class Stage { segment = 0, tessellate, smooth, improve, cap, volume, report };
-inline constexpr int stage_count = 7;
+enum class Stage { segment = 0, tessellate, smooth, improve, cap, remesh, volume, report };
+inline constexpr int stage_count = 8;
 const char* stage_name(Stage s);
 /// \throw Invalid_input naming the unknown stage and listing the valid ones.
 Stage parse_stage(const std::string& name);
@@ -94,6 +95,12 @@ struct Pipeline_config {
     std::vector<std::array<double, 3>> cuts; ///< geodesic cuts at these world points (3.4), before the automatic ones
     int inlet = 0;                  ///< label id (after ordering) of the inlet; 0: the largest cap
   } cap;
+
+  struct Remesh {
+    bool enabled = false;           ///< section 4 re-triangulation of the capped surface (remesh/remesh_surface.h)
+    double size = 0.0;              ///< target edge length, mm; 0: the mean edge length of the capped surface
+    std::string placement = "quadratic"; ///< quadratic (the paper's local parabolic element) | linear
+  } remesh;
 
   struct Volume {
     std::string mesher = "tetgen";  ///< tetgen | mesh3 | aft (whichever this build has)
