@@ -135,7 +135,8 @@ void bench_pipeline(const Bench_cli& cli) {
                                        : fs::path(cli.out);
   fs::create_directories(out);
   const std::string vasc = self_path();
-  const char* stages[] = {"segment", "tessellate", "smooth", "improve", "cap", "volume", "report"};
+  // the stages report.json times (the report itself is written after its table is made)
+  const char* stages[] = {"segment", "tessellate", "smooth", "improve", "cap", "remesh", "volume"};
   std::ostringstream table;
   table << "| config | input voxels |";
   for (const char* s : stages)
