@@ -24,20 +24,7 @@ namespace {
 using namespace cgal_vasc;
 namespace fs = std::filesystem;
 
-std::vector<double> parse_numbers(const std::string& text, std::size_t count, const std::string& what) {
-  std::string s = text;
-  std::replace(s.begin(), s.end(), ',', ' ');
-  std::istringstream in(s);
-  std::vector<double> v;
-  double x;
-  while (in >> x)
-    v.push_back(x);
-  std::string rest;
-  in.clear();
-  if (v.size() != count || (in >> rest) || std::any_of(v.begin(), v.end(), [](double d) { return !std::isfinite(d); }))
-    throw Invalid_input(what + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + text + "'");
-  return v;
-}
+using vasc::parse_numbers;
 
 Point_3 parse_point(const std::string& text, const std::string& what) {
   const auto v = vasc::parse_triplet(text, what);

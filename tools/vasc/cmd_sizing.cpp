@@ -21,21 +21,6 @@ namespace {
 
 using namespace cgal_vasc;
 
-std::vector<double> numbers(const std::string& text, std::size_t count, const std::string& what) {
-  std::string s = text;
-  std::replace(s.begin(), s.end(), ',', ' ');
-  std::istringstream in(s);
-  std::vector<double> v;
-  double x;
-  while (in >> x)
-    v.push_back(x);
-  std::string rest;
-  in.clear();
-  if (v.size() != count || (in >> rest) || std::any_of(v.begin(), v.end(), [](double d) { return !std::isfinite(d); }))
-    throw Invalid_input(what + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + text + "'");
-  return v;
-}
-
 struct Sizing_options {
   sizing::Size_field_parameters params;
   std::vector<std::string> point_sources, line_sources;
@@ -73,11 +58,11 @@ void add_sizing_options(CLI::App& app, Sizing_options& o) {
 
 void parse_sources(Sizing_options& o) {
   for (const auto& t : o.point_sources) {
-    const auto v = numbers(t, 6, "--point-source");
+    const auto v = vasc::parse_numbers(t, 6, "--point-source");
     o.params.point_sources.push_back({Point_3(v[0], v[1], v[2]), v[3], v[4], v[5]});
   }
   for (const auto& t : o.line_sources) {
-    const auto v = numbers(t, 9, "--line-source");
+    const auto v = vasc::parse_numbers(t, 9, "--line-source");
     o.params.line_sources.push_back({Point_3(v[0], v[1], v[2]), Point_3(v[3], v[4], v[5]), v[6], v[7], v[8]});
   }
 }

@@ -36,6 +36,8 @@ cgal_vasc::Logger& logger();
 
 /// \brief Parses "x,y,z" into three doubles. \throw cgal_vasc::Invalid_input naming `what`.
 std::array<double, 3> parse_triplet(const std::string& text, const std::string& what);
+/// \brief Parses exactly `count` finite comma- or space-separated numbers; Invalid_input names `what`.
+std::vector<double> parse_numbers(const std::string& text, std::size_t count, const std::string& what);
 
 } // namespace vasc
 

@@ -5,6 +5,7 @@
 #include <cgal_vasc/core/version.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -63,6 +64,21 @@ std::array<double, 3> parse_triplet(const std::string& text, const std::string& 
   std::string rest;
   if (in >> rest)
     throw cgal_vasc::Invalid_input(what + ": expected three numbers 'x,y,z', got '" + text + "'");
+  return v;
+}
+
+std::vector<double> parse_numbers(const std::string& text, std::size_t count, const std::string& what) {
+  std::string s = text;
+  std::replace(s.begin(), s.end(), ',', ' ');
+  std::istringstream in(s);
+  std::vector<double> v;
+  double x;
+  while (in >> x)
+    v.push_back(x);
+  std::string rest;
+  in.clear();
+  if (v.size() != count || (in >> rest) || std::any_of(v.begin(), v.end(), [](double d) { return !std::isfinite(d); }))
+    throw cgal_vasc::Invalid_input(what + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + text + "'");
   return v;
 }
 
