@@ -40,6 +40,8 @@ public:
     std::filesystem::create_directories(m_path);
   }
   ~Temp_dir() {
+    if (std::getenv("CGAL_VASC_KEEP_TEMP") != nullptr) // keep the files of a failing run for inspection
+      return;
     std::error_code ec;
     std::filesystem::remove_all(m_path, ec);
   }

@@ -14,7 +14,6 @@
 #include <cgal_vasc/io/volume_io.h>
 #include <cgal_vasc/pipeline/html_report.h>
 #include <cgal_vasc/pipeline/render.h>
-#include <cgal_vasc/pipeline/untangle.h>
 #include <cgal_vasc/quality/quality.h>
 #include <cgal_vasc/remesh/remesh_surface.h>
 #include <cgal_vasc/segment/segment.h>
@@ -312,24 +311,22 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
           sp.lambda = config.smooth.lambda;
           sp.mu = config.smooth.mu;
           sp.sphere_scale_lambda = sp.sphere_scale_mu = config.smooth.sphere_scale;
+          sp.keep_valid = config.smooth.untangle;
           const auto st = smooth::smooth_surface(smoothed.mesh, sp, logger);
           summary = std::to_string(st.iterations) + " lambda|mu iterations, mean displacement " +
                     fmt(st.mean_displacement) + " mm, max " + fmt(st.max_displacement) + " mm";
-        }
-        surface::Surface_report r;
-        if (config.smooth.enabled && config.smooth.untangle) {
-          r = surface::check_surface(smoothed.mesh, {});
-          if (r.self_intersecting_pairs > 0 || r.degenerate_faces > 0) {
-            const auto ut = untangle_toward(smoothed.mesh, raw.mesh);
-            summary += "; untangled " + std::to_string(ut.initial_pairs) + " self-intersecting pairs, " +
-                       std::to_string(ut.degenerate_faces) + " degenerate faces by moving " +
+          const auto& ut = st.guard;
+          if (st.guarded && ut.new_pairs + ut.new_degenerate > 0) {
+            summary += "; untangled " + std::to_string(ut.new_pairs) + " self-intersecting pairs, " +
+                       std::to_string(ut.new_degenerate) + " degenerate faces by moving " +
                        std::to_string(ut.moved_vertices) + " vertices back toward the raw surface (" +
                        std::to_string(ut.rounds) + " rounds)";
-            json["smooth"]["untangle"] = {{"pairs", ut.initial_pairs}, {"degenerate", ut.degenerate_faces},
+            json["smooth"]["untangle"] = {{"pairs", ut.new_pairs}, {"degenerate", ut.new_degenerate},
                                           {"moved_vertices", ut.moved_vertices}, {"rounds", ut.rounds},
-                                          {"reverted_region", ut.reverted_region}};
+                                          {"reverted_region", ut.reverted_region}, {"reverted_all", ut.reverted_all}};
           }
         }
+        surface::Surface_report r;
         check_surface_or_throw(smoothed.mesh, "the smoothed surface", r);
         io::write_surface(path_of(Stage::smooth), smoothed);
         have_smoothed = true;

@@ -431,6 +431,11 @@ std::string to_string(const Smoothing_statistics& s) {
     << " active pair-steps, " << s.sphere_vertices_last << " vertices active in the last step; displacement max "
     << s.max_displacement << " mean " << s.mean_displacement << "; " << s.seconds << " s (sphere lists "
     << s.sphere_seconds << " s)";
+  if (s.guarded)
+    o << "; validity guard: " << s.guard.new_pairs << " new self-intersecting pairs, " << s.guard.new_degenerate
+      << " new degenerate faces, " << s.guard.moved_vertices << " vertices moved back in " << s.guard.rounds
+      << " rounds" << (s.guard.reverted_all ? " (whole input given back)" : "") << " (input's own: "
+      << s.guard.input_pairs << " pairs, " << s.guard.input_degenerate << " degenerate), " << s.guard.seconds << " s";
   return o.str();
 }
 

@@ -113,6 +113,20 @@ TEST_CASE("labels survive vasc smooth and vasc improve after capping (.vtp array
   cut::rename_label(s, 3, "left_branch"); // a user's name must survive too
   const auto before = cut::label_infos(s);
   REQUIRE(before.size() == 4);
+  { // The crotch of this capped Y folds under the raw lambda|mu scheme (the CI failure of
+    // 2026-12-15: `vasc smooth` wrote 5 self-intersecting pairs); the validity guard removes them.
+    Surface_mesh raw = s.mesh, guarded = s.mesh;
+    smooth::Smoothing_parameters p;
+    p.keep_valid = false;
+    (void)smooth::smooth_surface(raw, p);
+    const auto rr = surface::check_surface(raw);
+    WARN("capped Y, raw lambda|mu: " << rr.self_intersecting_pairs << " self-intersecting pairs");
+    const auto st = smooth::smooth_surface(guarded);
+    const auto rg = surface::check_surface(guarded);
+    INFO(surface::to_text(rg) << "\n" << smooth::to_string(st));
+    CHECK(rg.valid());
+    CHECK(st.guard.new_pairs == rr.self_intersecting_pairs);
+  }
   test::Temp_dir dir("labels_survive_tools");
   const auto capped = dir / "capped.vtp";
   cut::write_labelled_surface(capped, s, true);
@@ -130,7 +144,7 @@ TEST_CASE("labels survive vasc smooth and vasc improve after capping (.vtp array
     text << in.rdbuf();
     CHECK(text.str().find("Name=\"CellEntityIds\"") != std::string::npos);
   }
-  for (const auto* name : {"improved.vtp", "again.stl"}) {
+  for (const auto* name : {"smooth.vtp", "improved.vtp", "again.stl"}) {
     const auto path = dir / name;
     INFO(path);
     REQUIRE(std::filesystem::exists(cut::label_sidecar_path(path)));

@@ -111,6 +111,7 @@ TEST_CASE("html report: self-contained, checks banner says pass or fail", "[pipe
 #include <cgal_vasc/phantom/phantom.h>
 #include <cgal_vasc/phantom/rasterize.h>
 #include <cgal_vasc/pipeline/pipeline.h>
+#include <cgal_vasc/surface/check_surface.h>
 #include <cgal_vasc/volume/check_volume_mesh.h>
 
 #include "volume_mesher_binding.h"
@@ -302,42 +303,6 @@ TEST_CASE("config: seeds as points or objects, window, binarize and grow options
   CHECK(message(R"({"window": [800, -200]})").find("segment.window") != std::string::npos);
   CHECK(message(R"({"binarize": [0.5]})").find("segment.binarize") != std::string::npos);
   CHECK(message(R"({"i_min": 1.5})").find("segment.i_min") != std::string::npos);
-}
-
-// ---- untangle ---------------------------------------------------------------------------------------
-#include <cgal_vasc/pipeline/untangle.h>
-#include <cgal_vasc/surface/check_surface.h>
-
-#include <CGAL/boost/graph/generators.h>
-
-TEST_CASE("untangle: vertices pushed through another wall go back until no face intersects", "[pipeline][untangle]") {
-  // Two disjoint icosahedra (the valid reference); the moved copy pushes the second into the first.
-  Surface_mesh reference;
-  CGAL::make_icosahedron(reference, Point_3(0, 0, 0), 1.0);
-  CGAL::make_icosahedron(reference, Point_3(3, 0, 0), 1.0);
-  REQUIRE(surface::check_surface(reference, {}).valid());
-  Surface_mesh moved = reference;
-  std::size_t shifted = 0;
-  for (auto v : moved.vertices())
-    if (moved.point(v).x() > 1.5) {
-      moved.point(v) = moved.point(v) + Vector_3(-1.6, 0, 0);
-      ++shifted;
-    }
-  REQUIRE(surface::check_surface(moved, {}).self_intersecting_pairs > 0);
-  const auto st = untangle_toward(moved, reference);
-  CHECK(st.initial_pairs > 0);
-  CHECK(st.clean);
-  CHECK(st.moved_vertices > 0);
-  CHECK(surface::check_surface(moved, {}).valid());
-  // Vertices far from the contact keep the moved positions (only the offending region went back).
-  std::size_t kept = 0;
-  for (auto v : moved.vertices())
-    kept += moved.point(v) != reference.point(v);
-  CHECK(kept > 0);
-  // Meshes that are not copies of each other are refused.
-  Surface_mesh other;
-  CGAL::make_icosahedron(other, Point_3(0, 0, 0), 1.0);
-  CHECK_THROWS_AS(untangle_toward(other, reference), Invalid_input);
 }
 
 TEST_CASE("vasc run with remesh.enabled: section 4 re-triangulation between capping and the volume mesh",

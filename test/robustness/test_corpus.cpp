@@ -68,7 +68,15 @@ TEST_CASE("corpus subset: CGAL meshes the stages must refuse clearly", "[robustn
     CHECK(r.exit_code == 0);
     CHECK_THAT(r.output, Contains("closed:                yes"));
   }
-  // Known bug (issue 4, open): smooth triangulates the quad cube on reading, then its 12 coarse
-  // triangles fold into 6 self-intersecting pairs and smooth writes them without a final check.
-  // The row is recorded in doc/robustness.md; it returns here when smooth validates its output.
+  // smooth triangulates the quad cube on reading; lambda|mu then folds its 12 coarse triangles
+  // (6 self-intersecting pairs before the validity guard, 2026-12-15) and shrinks it by 86 %: the
+  // guard keeps it valid, the volume check refuses the shrunken result, and with the check relaxed
+  // the written cube is valid.
+  refused("smooth " + q(quads) + " " + q(dir / "s.ply"), "too coarse for lambda|mu smoothing");
+  CHECK_FALSE(fs::exists(dir / "s.ply"));
+  ok_and_valid("smooth " + q(quads) + " " + q(dir / "s.ply") + " --max-volume-change 1", dir / "s.ply");
+  // A self-intersecting input is refused by smooth, not smoothed with its defects.
+  const auto boeing = extract(dir, "boeing.off");
+  refused("smooth " + q(boeing) + " " + q(dir / "b.ply"), "self-intersecting face pairs");
+  CHECK_FALSE(fs::exists(dir / "b.ply"));
 }

@@ -11,8 +11,15 @@
 #include <cgal_vasc/smooth/internal/icosphere.h>
 #include <cgal_vasc/smooth/smooth_surface.h>
 #include <cgal_vasc/surface/tessellate_direct.h>
+#include <cgal_vasc/surface/check_surface.h>
 
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
+#include <CGAL/boost/graph/generators.h>
+
+#include <algorithm>
 #include <cmath>
+#include <set>
 #include <iostream>
 
 using namespace cgal_vasc;
@@ -230,6 +237,7 @@ TEST_CASE("smooth: two tubes r = 2 voxels one voxel apart do not cross with the 
     smooth::Smoothing_parameters p;
     p.sphere = run.sphere;
     p.sphere_exclude_rings = run.rings;
+    p.keep_valid = false; // the raw scheme: the validity guard would hide a crossing
     run.interactions = smooth::smooth_surface(m, p).sphere_interactions;
     run.intersects = measure(m).self_intersecting;
     run.gap = gap_of(m);
@@ -243,6 +251,16 @@ TEST_CASE("smooth: two tubes r = 2 voxels one voxel apart do not cross with the 
   CHECK(runs[0].gap > 0.5);
   // The repulsion keeps the walls further apart than smoothing without it.
   CHECK(runs[0].gap > runs[1].gap);
+  // Whatever the sphere term, the validity guard (on by default) never lets the walls cross.
+  for (const auto sphere : {smooth::Sphere_term::off, smooth::Sphere_term::attraction}) {
+    Surface_mesh m = both;
+    smooth::Smoothing_parameters p;
+    p.sphere = sphere;
+    p.sphere_exclude_rings = 1;
+    const auto st = smooth::smooth_surface(m, p);
+    CHECK(st.guarded);
+    CHECK_FALSE(measure(m).self_intersecting);
+  }
 }
 
 TEST_CASE("smooth: icosphere is a fixed point up to shrinkage; Taubin shrinks far less", "[smooth]") {
@@ -386,4 +404,85 @@ TEST_CASE("smooth/quality tools: vasc smooth, vasc quality --json, bad input", "
   CHECK_FALSE(std::filesystem::exists(dir / "x.off"));
   r = test::run_vasc("smooth \"" + in.string() + "\" \"" + (dir / "x.xyz").string() + "\"");
   CHECK(r.exit_code == 1);
+}
+
+// ---- validity guard (untangle.h) -------------------------------------------------------------------
+
+TEST_CASE("untangle: vertices pushed through another wall go back until no face intersects", "[smooth][untangle]") {
+  // Two disjoint icosahedra (the valid reference); the moved copy pushes the second into the first.
+  Surface_mesh mesh;
+  CGAL::make_icosahedron(mesh, Point_3(0, 0, 0), 1.0);
+  CGAL::make_icosahedron(mesh, Point_3(3, 0, 0), 1.0);
+  REQUIRE(surface::check_surface(mesh, {}).valid());
+  const auto reference = smooth::vertex_positions(mesh);
+  for (auto v : mesh.vertices())
+    if (mesh.point(v).x() > 1.5)
+      mesh.point(v) = mesh.point(v) + Vector_3(-1.6, 0, 0);
+  REQUIRE(surface::check_surface(mesh, {}).self_intersecting_pairs > 0);
+  const auto st = smooth::untangle_toward(mesh, reference);
+  CHECK(st.new_pairs > 0);
+  CHECK(st.input_pairs == 0);
+  CHECK(st.moved_vertices > 0);
+  CHECK(surface::check_surface(mesh, {}).valid());
+  // Vertices far from the contact keep the moved positions (only the offending region went back).
+  std::size_t kept = 0;
+  for (auto v : mesh.vertices())
+    kept += mesh.point(v) != reference[v.idx()];
+  CHECK(kept > 0);
+  // A reference of another size is refused.
+  CHECK_THROWS_AS(smooth::untangle_toward(mesh, std::vector<Point_3>(3)), Invalid_input);
+}
+
+TEST_CASE("smooth: the validity guard keeps a 12-triangle cube valid",
+          "[smooth][untangle]") {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  Surface_mesh cube;
+  CGAL::make_hexahedron(Point_3(0, 0, 0), Point_3(1, 0, 0), Point_3(1, 1, 0), Point_3(0, 1, 0), Point_3(0, 1, 1),
+                        Point_3(0, 0, 1), Point_3(1, 0, 1), Point_3(1, 1, 1), cube);
+  PMP::triangulate_faces(cube);
+  REQUIRE(surface::check_surface(cube, {}).valid());
+  const double v0 = surface::check_surface(cube, {}).volume;
+  // Taubin's filter attenuates every non-zero frequency of so coarse a mesh: the cube shrinks toward
+  // a point (the tool warns); whatever it does, the result must stay valid.
+  Surface_mesh m = cube;
+  const auto st = smooth::smooth_surface(m);
+  const auto r = surface::check_surface(m, {});
+  INFO(surface::to_text(r) << "\n" << smooth::to_string(st));
+  CHECK(st.guarded);
+  CHECK(r.valid());
+  CHECK(r.volume > 0);
+  CHECK(r.volume <= v0 * (1 + 1e-9));
+
+}
+
+TEST_CASE("smooth: the guard leaves the input's own defects alone and adds none", "[smooth][untangle]") {
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  // Two overlapping icospheres: self-intersecting as given.
+  Surface_mesh m = smooth::internal::make_icosphere(2, 1.0);
+  Surface_mesh b = smooth::internal::make_icosphere(2, 1.0);
+  for (auto v : b.vertices())
+    b.point(v) = b.point(v) + Vector_3(1.2, 0.1, 0.05);
+  m += b;
+  using F = Surface_mesh::Face_index;
+  std::vector<std::pair<F, F>> before, after;
+  PMP::self_intersections(m, std::back_inserter(before));
+  REQUIRE_FALSE(before.empty());
+  const auto st = smooth::smooth_surface(m);
+  CHECK(st.guard.input_pairs == before.size());
+  PMP::self_intersections(m, std::back_inserter(after));
+  std::set<std::pair<std::size_t, std::size_t>> known;
+  for (const auto& [a, c] : before)
+    known.insert(std::minmax(std::size_t(a), std::size_t(c)));
+  for (const auto& [a, c] : after)
+    CHECK(known.count(std::minmax(std::size_t(a), std::size_t(c))) == 1);
+  // vasc smooth refuses such an input with the file named, and writes nothing.
+  test::Temp_dir dir("smooth_defects");
+  const auto in = dir / "two.off";
+  cut::write_labelled_surface(in, {m, {}});
+  const auto r = test::run_vasc("smooth \"" + in.string() + "\" \"" + (dir / "out.off").string() + "\"");
+  INFO(r.output);
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find("two.off") != std::string::npos);
+  CHECK(r.output.find("self-intersecting") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "out.off"));
 }

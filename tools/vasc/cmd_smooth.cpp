@@ -16,6 +16,7 @@
 #include <cgal_vasc/surface/marching_tetrahedra.h>
 #include <cgal_vasc/surface/topology.h>
 
+#include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Surface_mesh.h>
 
 #include <cmath>
@@ -24,6 +25,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <sstream>
 
 namespace {
 
@@ -36,6 +38,8 @@ struct Smooth_options {
   double sphere_scale = -1;
   double voxel_size = 1.0;
   bool report = false;
+  bool no_guard = false;
+  double max_volume_change = 0.5;
   std::string orient = "keep";
 };
 
@@ -107,15 +111,37 @@ void setup_smooth(CLI::App& app) {
       ->required();
   add_smoothing_options(app, *o);
   vasc::add_orient_option(app, o->orient);
+  app.add_flag("--no-validity-guard", o->no_guard,
+               "study the raw scheme: do not move vertices near new self-intersections back (the output is "
+               "still checked and refused if invalid)");
+  app.add_option("--max-volume-change", o->max_volume_change,
+                 "refuse (nothing written) when the enclosed volume of a closed surface changes by more than this "
+                 "fraction: the mesh is too coarse for lambda|mu, whose filter then shrinks it toward a point")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--report", o->report, "print what changed: constraints, sphere term, quality, fidelity to the input");
   app.add_option("--voxel-size", o->voxel_size, "voxel size in mm, for distances in voxels in the report")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.callback([o]() {
     finish_smoothing_options(*o);
+    o->p.keep_valid = !o->no_guard;
     auto s = vasc::read_tool_surface(o->in, o->orient);
+    vasc::require_no_defects(s.mesh, o->in, "smoothing");
     const Surface_mesh before = s.mesh;
     const auto st = smooth::smooth_surface(s.mesh, o->p, vasc::logger());
+    vasc::require_no_defects(s.mesh, o->in, "smoothing", true);
+    if (CGAL::is_closed(before)) {
+      const double v0 = CGAL::Polygon_mesh_processing::volume(before), v1 = CGAL::Polygon_mesh_processing::volume(s.mesh);
+      if (v0 != 0 && std::abs(v1 / v0 - 1) > o->max_volume_change) {
+        std::ostringstream m;
+        m << "smoothing of '" << o->in << "' changed the enclosed volume from " << v0 << " to " << v1 << " mm^3 ("
+          << std::showpos << std::setprecision(3) << 100 * (v1 / v0 - 1) << std::noshowpos
+          << " %, more than --max-volume-change " << o->max_volume_change
+          << "): the mesh is too coarse for lambda|mu smoothing (refine it first, e.g. vasc remesh); nothing written";
+        throw Algorithm_failure(m.str());
+      }
+    }
     cut::write_labelled_surface(o->out, s);
     if (o->report) {
       std::cout << smooth::to_string(st) << "\n";

@@ -79,7 +79,7 @@ struct Pipeline_config {
     double lambda = 0.6307;         ///< eq. 5, Taubin 1995
     double mu = -0.6732;            ///< eq. 8, Taubin 1995
     double sphere_scale = 0.3;      ///< sphere-neighbour term scale, 3.2
-    bool untangle = true;           ///< move vertices near self-intersections back toward the raw surface (pipeline/untangle.h)
+    bool untangle = true;           ///< move vertices near self-intersections back toward the raw surface (smooth/untangle.h: Smoothing_parameters::keep_valid)
   } smooth;
 
   struct Improve {

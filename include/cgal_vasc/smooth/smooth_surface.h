@@ -28,6 +28,7 @@
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/core/logger.h>
 #include <cgal_vasc/core/mesh_types.h>
+#include <cgal_vasc/smooth/untangle.h>
 #include <cgal_vasc/smooth/vertex_constraints.h>
 
 #include <CGAL/boost/graph/helpers.h>
@@ -72,6 +73,11 @@ struct Smoothing_parameters {
   /// lists are exact for any value > 0).
   double sphere_skin_rel = 0.5;
   Rim_motion rim = Rim_motion::slide; ///< rim vertices slide along the rim (project choice)
+  /// Validity guard (beyond the paper, untangle.h): smooth_surface() never adds a self-intersecting
+  /// pair or a degenerate face; vertices near one are moved back toward the input (project choice:
+  /// on by default; off only to study the raw scheme).
+  bool keep_valid = true;
+  Untangle_parameters guard; ///< parameters of the validity guard
 };
 
 /// \brief What smooth_surface() did.
@@ -88,6 +94,8 @@ struct Smoothing_statistics {
   double mean_displacement = 0;             ///< mean |x_final - x_initial| (mesh units)
   double seconds = 0;                       ///< wall time of the iterations
   double sphere_seconds = 0;                ///< part of it spent building the sphere lists
+  bool guarded = false;                     ///< the validity guard ran (keep_valid)
+  Untangle_statistics guard;                ///< what the validity guard did (displacements above are before it)
 };
 
 /// \brief Flat arrays the smoothing kernel runs on (built once from the mesh).
@@ -210,6 +218,9 @@ Smoothing_arrays make_smoothing_arrays(const Mesh& mesh, const Vertex_classifica
 /// \brief Smooths `mesh` in place (section 3.2). Face labels are untouched; boundary labels survive
 /// through the vertex constraints.
 /// \pre `mesh` is a triangle mesh.
+/// With `keep_valid` (the default), the result has no self-intersecting pair and no degenerate face
+/// that `mesh` did not have (untangle.h; instantiated for Surface_mesh in src/smooth/untangle.cpp,
+/// include smooth/internal/untangle_impl.h for another mesh type).
 /// \throw Invalid_input if a parameter is out of range or the mesh has a non-triangle face.
 template <class Mesh>
 Smoothing_statistics smooth_surface(Mesh& mesh, const Smoothing_parameters& parameters = {},
@@ -220,6 +231,9 @@ Smoothing_statistics smooth_surface(Mesh& mesh, const Smoothing_parameters& para
   Smoothing_statistics statistics;
   const auto classification = classify_vertices(mesh);
   auto arrays = make_smoothing_arrays(mesh, classification, parameters, &statistics);
+  std::vector<Point_3> before;
+  if (parameters.keep_valid)
+    before = vertex_positions(mesh);
   smooth_arrays(arrays, parameters, statistics, logger);
   auto vim = CGAL::get_initialized_vertex_index_map(mesh);
   auto vpm = get(CGAL::vertex_point, mesh);
@@ -227,6 +241,16 @@ Smoothing_statistics smooth_surface(Mesh& mesh, const Smoothing_parameters& para
   for (auto v : vertices(mesh)) {
     const auto i = get(vim, v);
     put(vpm, v, Point(arrays.xyz[3 * i], arrays.xyz[3 * i + 1], arrays.xyz[3 * i + 2]));
+  }
+  if (parameters.keep_valid) {
+    statistics.guarded = true;
+    statistics.guard = untangle_toward(mesh, before, parameters.guard);
+    if (statistics.guard.new_pairs + statistics.guard.new_degenerate > 0)
+      logger.info("smoothing: the validity guard removed " + std::to_string(statistics.guard.new_pairs) +
+                  " self-intersecting pairs and " + std::to_string(statistics.guard.new_degenerate) +
+                  " degenerate faces by moving " + std::to_string(statistics.guard.moved_vertices) +
+                  " vertices back toward the input (" + std::to_string(statistics.guard.rounds) + " rounds" +
+                  (statistics.guard.reverted_all ? ", whole input given back" : "") + ")");
   }
   return statistics;
 }
