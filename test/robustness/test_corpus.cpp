@@ -75,8 +75,9 @@ TEST_CASE("corpus subset: CGAL meshes the stages must refuse clearly", "[robustn
   refused("smooth " + q(quads) + " " + q(dir / "s.ply"), "too coarse for lambda|mu smoothing");
   CHECK_FALSE(fs::exists(dir / "s.ply"));
   ok_and_valid("smooth " + q(quads) + " " + q(dir / "s.ply") + " --max-volume-change 1", dir / "s.ply");
-  // A self-intersecting input is refused by smooth, not smoothed with its defects.
+  // A self-intersecting input is refused by smooth and improve, not processed with its defects.
   const auto boeing = extract(dir, "boeing.off");
   refused("smooth " + q(boeing) + " " + q(dir / "b.ply"), "self-intersecting face pairs");
+  refused("improve " + q(boeing) + " " + q(dir / "b.ply"), "self-intersecting face pairs");
   CHECK_FALSE(fs::exists(dir / "b.ply"));
 }

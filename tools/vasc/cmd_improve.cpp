@@ -48,8 +48,12 @@ void setup_improve(CLI::App& app) {
   app.callback([o]() {
     improve::check_parameters(o->p);
     auto s = vasc::read_tool_surface(o->in, o->orient);
+    vasc::require_no_defects(s.mesh, o->in, "improvement");
     const Surface_mesh before = s.mesh;
     const auto st = improve::improve_surface(s.mesh, o->p, vasc::logger());
+    if (s.mesh.has_garbage())
+      s.mesh.collect_garbage();
+    vasc::require_no_defects(s.mesh, o->in, "improvement", true);
     cut::write_labelled_surface(o->out, s);
     if (o->report) {
       std::cout << improve::to_string(st);
