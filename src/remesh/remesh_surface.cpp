@@ -14,6 +14,8 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <cstdlib>
+#include <iostream>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -281,6 +283,7 @@ struct Builder {
   std::vector<int> vertex_patch; // patch of an interior point (-1 on lines)
   std::vector<std::array<int, 3>> triangles;
   std::vector<int> triangle_patch;
+  std::vector<char> triangle_alive;
   std::unordered_set<std::uint64_t> directed_edges; // directed sides of the triangles
   std::unordered_set<std::uint64_t> line_edges;     // undirected sides on feature lines (min, max)
 };
@@ -358,10 +361,42 @@ public:
               ++m_edges[e].level;
               any = true;
             }
+          if (!any && m_retreats_left > 0) {
+            // retreat around the first stalled side; repeated retreats nearby remove more
+            const int e0 = stalled[0];
+            const Point_3 c = CGAL::midpoint(m_b.points[m_edges[e0].a], m_b.points[m_edges[e0].b]);
+            const double hc = m_size(c);
+            int nearby = 0;
+            for (const Point_3& r : m_retreat_centres)
+              if (CGAL::squared_distance(r, c) < 9 * hc * hc) ++nearby;
+            m_retreat_centres.push_back(c);
+            --m_retreats_left;
+            retreat(c, hc * (1.2 + 0.6 * nearby));
+            for (std::size_t i = 0; i < m_edges.size(); ++i)
+              if (m_edges[i].alive) {
+                m_edges[i].level = 0;
+                queue.push({edge_length(int(i)), int(i)});
+              }
+            stalled.clear();
+            progress = false;
+            continue;
+          }
           if (!any) {
             std::ostringstream msg;
             msg << "remesh: the advancing front of patch " << m_patch << " stalled with " << stalled.size()
                 << " sides left at the lowest quality level (near " << m_b.points[m_edges[stalled[0]].a] << ")";
+            if (std::getenv("CGAL_VASC_REMESH_DEBUG")) {
+              for (int e : stalled) {
+                std::array<std::size_t, std::size_t(Candidate_outcome::count)> before = m_stats.refusals;
+                advance(e);
+                std::cerr << "edge " << e << " " << m_edges[e].a << "->" << m_edges[e].b << " prev " << m_edges[m_edges[e].prev].a
+                          << " next " << m_edges[m_edges[e].next].b << " at " << m_b.points[m_edges[e].a] << " len "
+                          << edge_length(e) << " :";
+                for (std::size_t i = 0; i < before.size(); ++i)
+                  if (m_stats.refusals[i] != before[i]) std::cerr << " " << to_string(Candidate_outcome(i)) << " " << m_stats.refusals[i] - before[i];
+                std::cerr << "\n";
+              }
+            }
             throw Algorithm_failure(msg.str());
           }
           ++m_stats.relaxations;
@@ -410,8 +445,10 @@ private:
   }
 
   void add_triangle(int a, int b, int c) {
+    m_tris.push_back(int(m_b.triangles.size()));
     m_b.triangles.push_back({a, b, c});
     m_b.triangle_patch.push_back(m_patch);
+    m_b.triangle_alive.push_back(1);
     m_b.directed_edges.insert(directed_key(a, b));
     m_b.directed_edges.insert(directed_key(b, c));
     m_b.directed_edges.insert(directed_key(c, a));
@@ -465,12 +502,22 @@ private:
   /// the first met turning clockwise from the incoming side reversed.
   void link_boundary() {
     for (const auto& [a, b] : m_boundary) make_edge(a, b);
+    relink(true);
+  }
+
+  /// Links every alive front side to its successor: at a vertex with several outgoing sides, the
+  /// first one met turning clockwise from the incoming side reversed.
+  void relink(bool initial) {
     for (std::size_t i = 0; i < m_edges.size(); ++i) {
       Front_edge& e = m_edges[i];
+      if (!e.alive) continue;
       const auto& outs = m_out[e.b];
-      if (outs.empty())
-        throw Invalid_input("remesh: the boundary of patch " + std::to_string(m_patch) +
-                            " is not closed (an open feature line ends inside it)");
+      if (outs.empty()) {
+        if (initial)
+          throw Invalid_input("remesh: the boundary of patch " + std::to_string(m_patch) +
+                              " is not closed (an open feature line ends inside it)");
+        throw Algorithm_failure("remesh: the front of patch " + std::to_string(m_patch) + " is broken after a retreat");
+      }
       int best = outs[0];
       if (outs.size() > 1) {
         const Vector_3 n = m_normal[e.b];
@@ -482,8 +529,8 @@ private:
         const Point_2 c = fr(m_b.points[e.b]), back = fr(m_b.points[e.a]);
         double best_cw = 10;
         for (int o : outs) {
+          if (m_edges[o].b == e.a && outs.size() > 1) continue;
           const double cw = 2 * pi - ccw_angle(c, back, fr(m_b.points[m_edges[o].b]));
-          if (m_edges[o].b == e.a) continue;
           if (cw < best_cw) {
             best_cw = cw;
             best = o;
@@ -494,8 +541,38 @@ private:
       m_edges[best].prev = int(i);
     }
     for (const auto& e : m_edges)
-      if (e.prev < 0 || e.next < 0)
+      if (e.alive && (e.prev < 0 || e.next < 0 || !m_edges[e.prev].alive || !m_edges[e.next].alive))
         throw Invalid_input("remesh: the boundary of patch " + std::to_string(m_patch) + " does not form loops");
+  }
+
+  /// Recovery of a stalled front: removes the patch's triangles with a vertex within `radius` of
+  /// `centre`, puts their sides back on the front (opposite sides annihilate) and relinks the front.
+  void retreat(const Point_3& centre, double radius) {
+    std::vector<int> removed;
+    for (int t : m_tris) {
+      if (!m_b.triangle_alive[std::size_t(t)]) continue;
+      const auto& tr = m_b.triangles[std::size_t(t)];
+      bool near = false;
+      for (int k = 0; k < 3; ++k)
+        if (CGAL::squared_distance(m_b.points[tr[k]], centre) < radius * radius) near = true;
+      if (near) removed.push_back(t);
+    }
+    for (int t : removed) {
+      m_b.triangle_alive[std::size_t(t)] = 0;
+      const auto tr = m_b.triangles[std::size_t(t)];
+      for (int k = 0; k < 3; ++k) m_b.directed_edges.erase(directed_key(tr[k], tr[(k + 1) % 3]));
+      for (int k = 0; k < 3; ++k) {
+        const int u = tr[k], w = tr[(k + 1) % 3];
+        int opposite = -1;
+        for (int o : m_out[w])
+          if (m_edges[o].b == u) opposite = o;
+        if (opposite >= 0) kill(opposite);
+        else make_edge(u, w);
+      }
+    }
+    relink(false);
+    ++m_stats.retreats;
+    m_stats.retreat_triangles += removed.size();
   }
 
   struct Candidate {
@@ -520,7 +597,8 @@ private:
     const double h = m_size(M);
     const double delta = std::clamp(h, 0.55 * L, 2.0 * L);
     const double height = std::sqrt(std::max(delta * delta - 0.25 * L * L, 0.0));
-    const double qmin = m_p.quality_levels_deg[std::size_t(m_edges[e].level)];
+    const int level = m_edges[e].level;
+    const double qmin = m_p.quality_levels_deg[std::size_t(level)];
     // Nearby front vertices (on this side of the surface).
     const double radius = 2.2 * std::max(delta, L);
     std::vector<int> near;
@@ -567,7 +645,7 @@ private:
 
     for (const auto& c : candidates) {
       int sector_out = -1, sector_in = -1;
-      const Candidate_outcome r = check(e, a, b, p, q, pe, ne, c, fr, n, h, qmin, near, near_edges, sector_out, sector_in);
+      const Candidate_outcome r = check(e, a, b, p, q, pe, ne, c, fr, n, h, qmin, level, near, near_edges, sector_out, sector_in);
       ++m_stats.refusals[std::size_t(r)];
       if (r != Candidate_outcome::accepted) continue;
       commit(e, a, b, p, q, pe, ne, c, sector_out, sector_in);
@@ -577,7 +655,7 @@ private:
   }
 
   Candidate_outcome check(int e, int a, int b, int p, int q, int pe, int ne, const Candidate& cand, const Frame& fr,
-                          const Vector_3& n, double h, double qmin, const std::vector<int>& near,
+                          const Vector_3& n, double h, double qmin, int level, const std::vector<int>& near,
                           const std::vector<int>& near_edges, int& sector_out, int& sector_in) {
     (void)e;
     const int c = cand.vertex;
@@ -586,7 +664,11 @@ private:
     // orientation against the old surface's normal
     const Vector_3 tn = CGAL::cross_product(B - A, C - A);
     const double tl = length(tn);
-    const double cos_max = std::cos(deg2rad(m_p.max_normal_deviation_deg));
+    // the normal guard relaxes with the quality level, up to relaxed_normal_deviation_deg at the last
+    const double levels = double(std::max<std::size_t>(1, m_p.quality_levels_deg.size() - 1));
+    const double dev = m_p.max_normal_deviation_deg +
+                       (m_p.relaxed_normal_deviation_deg - m_p.max_normal_deviation_deg) * double(level) / levels;
+    const double cos_max = std::cos(deg2rad(dev));
     if (tl <= 0 || tn * n < cos_max * tl || tn * cand.point.normal < cos_max * tl) return Candidate_outcome::wrong_orientation;
     if (min_angle_deg(A, B, C) < qmin) return Candidate_outcome::poor_quality;
     // existing directed sides: a triangle side used twice in the same direction would overlap
@@ -758,10 +840,13 @@ private:
   Remesh_statistics& m_stats;
   int m_patch;
   Point_grid m_grid;
+  int m_retreats_left = 200;
   std::vector<std::pair<int, int>> m_boundary;
   std::vector<Front_edge> m_edges;
   std::vector<std::vector<int>> m_out, m_in;
   std::unordered_map<int, Vector_3> m_normal;
+  std::vector<int> m_tris; // triangles made in this patch
+  std::vector<Point_3> m_retreat_centres;
 };
 
 // ------------------------------------------------------------------------------------------------
@@ -961,7 +1046,8 @@ std::string to_string(const Remesh_statistics& s) {
   o << "patches " << s.patches << " (seeded " << s.seeded_patches << "), lines " << s.lines << ", line points "
     << s.line_points << "\n";
   o << "vertices " << s.vertices << ", faces " << s.faces << ", new points " << s.new_points
-    << ", closures on existing points " << s.existing_point_closures << ", quality relaxations " << s.relaxations << "\n";
+    << ", closures on existing points " << s.existing_point_closures << ", quality relaxations " << s.relaxations << ", retreats " << s.retreats << " (" << s.retreat_triangles
+    << " triangles)\n";
   o << "candidates:";
   for (std::size_t i = 0; i < s.refusals.size(); ++i) o << " " << to_string(Candidate_outcome(i)) << " " << s.refusals[i];
   o << "\nswaps:";
@@ -1080,20 +1166,40 @@ Remesh_result remesh_surface(const Labelled_surface<Surface_mesh>& input, const 
 
   // 3. the halfedge mesh, then cleanup
   Mesh& out = result.surface.mesh;
-  out.reserve(B.points.size(), 3 * B.triangles.size() / 2, B.triangles.size());
-  for (const Point_3& p : B.points) out.add_vertex(p);
+  // points no alive triangle uses (inside a retreat's hole) are dropped: renumber
+  std::vector<int> remap(B.points.size(), -1);
+  std::size_t alive_triangles = 0;
+  for (std::size_t t = 0; t < B.triangles.size(); ++t)
+    if (B.triangle_alive[t]) {
+      ++alive_triangles;
+      for (int k = 0; k < 3; ++k) remap[std::size_t(B.triangles[t][k])] = 0;
+    }
+  std::vector<char> fixed;
+  std::vector<int> vpatch;
+  out.reserve(B.points.size(), 3 * alive_triangles / 2, alive_triangles);
+  for (std::size_t i = 0; i < B.points.size(); ++i) {
+    if (remap[i] < 0) {
+      if (B.on_line[i]) throw Algorithm_failure("remesh: a feature line point was left without triangle");
+      continue;
+    }
+    remap[i] = int(out.add_vertex(B.points[i]));
+    fixed.push_back(B.on_line[i]);
+    vpatch.push_back(B.vertex_patch[i]);
+  }
+  std::unordered_set<std::uint64_t> line_edges;
+  for (std::uint64_t k : B.line_edges)
+    line_edges.insert(Cleanup::undirected(std::size_t(remap[std::size_t(k >> 32)]), std::size_t(remap[std::size_t(k & 0xffffffffu)])));
   auto labels = face_labels(out, wall_label);
   for (std::size_t t = 0; t < B.triangles.size(); ++t) {
+    if (!B.triangle_alive[t]) continue;
     const auto& tr = B.triangles[t];
-    const FI f = out.add_face(VI(tr[0]), VI(tr[1]), VI(tr[2]));
+    const FI f = out.add_face(VI(remap[tr[0]]), VI(remap[tr[1]]), VI(remap[tr[2]]));
     if (f == Mesh::null_face())
       throw Algorithm_failure("remesh: the new triangles do not form a 2-manifold surface (triangle " +
                               std::to_string(t) + " of patch " + std::to_string(B.triangle_patch[t]) + ")");
     labels[f] = fs.patch_label[std::size_t(B.triangle_patch[t])];
   }
-  for (VI v : out.vertices())
-    if (out.is_isolated(v)) throw Algorithm_failure("remesh: a front point was left without triangle");
-  Cleanup cleanup{out, B.on_line, B.vertex_patch, B.line_edges, surfaces, params, st};
+  Cleanup cleanup{out, fixed, vpatch, line_edges, surfaces, params, st};
   cleanup.swaps();
   cleanup.smooth();
   cleanup.swaps();
@@ -1105,21 +1211,32 @@ Remesh_result remesh_surface(const Labelled_surface<Surface_mesh>& input, const 
     nl.source_line = li;
     auto ch = line_chain[li];
     if (nl.closed) ch.pop_back();
-    for (int v : ch) nl.vertices.push_back(VI(v));
+    for (int v : ch) nl.vertices.push_back(VI(remap[std::size_t(v)]));
     result.lines.push_back(std::move(nl));
   }
   st.vertices = out.number_of_vertices();
   st.faces = out.number_of_faces();
   if (params.check_result) {
-    bool open = false;
-    for (EI e : old.edges())
-      if (old.is_border(e)) open = true;
-    const surface::Surface_report rep = surface::check_surface(out);
-    if (!rep.valid(open))
-      throw Algorithm_failure("remesh: the new surface is not valid: " + surface::to_text(rep, open));
+    std::string why;
+    if (!valid_like_input(out, old, &why))
+      throw Algorithm_failure("remesh: the new surface is not valid: " + why);
   }
   st.seconds_total = total.seconds();
   return result;
+}
+
+bool valid_like_input(const Surface_mesh& out, const Surface_mesh& input, std::string* why) {
+  bool open = false;
+  for (EI e : input.edges())
+    if (input.is_border(e)) open = true;
+  const surface::Surface_report rep = surface::check_surface(out);
+  surface::Check_parameters cp;
+  cp.self_intersections = false;
+  const std::size_t input_inward = open ? 0 : surface::check_surface(input, cp).inward_components;
+  const bool ok = rep.faces > 0 && (open || rep.closed()) && rep.manifold() && rep.inconsistent_edges == 0 &&
+                  rep.inward_components <= input_inward && rep.self_intersecting_pairs == 0 && rep.degenerate_faces == 0;
+  if (!ok && why) *why = surface::to_text(rep, open);
+  return ok;
 }
 
 features::Feature_set label_features(const Labelled_surface<Surface_mesh>& input) {

@@ -3,10 +3,16 @@
 
 #include <cgal_vasc/aft/test_surfaces.h>
 #include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/cut/cap_holes.h>
+#include <cgal_vasc/cut/cut_surface.h>
+#include <cgal_vasc/cut/labels.h>
 #include <cgal_vasc/io/surface_io.h>
 #include <cgal_vasc/quality/quality.h>
 #include <cgal_vasc/remesh/remesh_surface.h>
 #include <cgal_vasc/surface/check_surface.h>
+#include <cgal_vasc/volume/tetgen_mesher.h>
+
+#include <CGAL/Polygon_mesh_processing/orientation.h>
 
 #include <CGAL/boost/graph/Euler_operations.h>
 
@@ -182,4 +188,122 @@ TEST_CASE("remesh: bad input throws typed exceptions", "[remesh][bad-input]") {
     face_labels(m);
     CHECK_THROWS_AS(remesh_surface(bow, label_features(bow), uniform_size(0.5)), Invalid_input);
   }
+}
+
+namespace {
+
+struct Quality_row {
+  double min_angle = 0, share30 = 0;
+};
+Quality_row quality_row(const Surface_mesh& m) {
+  Quality_row r;
+  r.min_angle = 180;
+  std::size_t above = 0;
+  for (auto f : m.faces()) {
+    std::vector<Point_3> p;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) p.push_back(m.point(v));
+    double a = 180;
+    for (int i = 0; i < 3; ++i) {
+      const Vector_3 u = p[(i + 1) % 3] - p[i], w = p[(i + 2) % 3] - p[i];
+      a = std::min(a, std::acos(std::clamp(u * w / std::sqrt(u.squared_length() * w.squared_length()), -1.0, 1.0)) *
+                          180.0 / 3.14159265358979323846);
+    }
+    r.min_angle = std::min(r.min_angle, a);
+    if (a > 30.0) ++above;
+  }
+  r.share30 = double(above) / double(m.number_of_faces());
+  return r;
+}
+
+/// Remeshes at `h`, checks validity, labels, sizes, and that TetGen meshes the result.
+void remesh_real(const Labelled_surface<Surface_mesh>& input, double h, bool compare_isotropic) {
+  const auto fs = label_features(input);
+  const auto r = remesh_surface(input, fs, uniform_size(h));
+  INFO("size " << h << ": " << to_string(r.statistics));
+  std::string why;
+  const bool ok = valid_like_input(r.surface.mesh, input.mesh, &why);
+  INFO(why);
+  REQUIRE(ok);
+  CHECK(label_set(r.surface.mesh) == label_set(input.mesh));
+  CHECK(share_within(edge_size_ratios(r.surface.mesh, uniform_size(h)), 0.7, 1.4) >= 0.9);
+  for (const auto& nl : r.lines) {
+    const auto& ol = fs.lines[nl.source_line];
+    const double hd = polyline_hausdorff(line_points(input.mesh, ol.vertices), ol.closed,
+                                         line_points(r.surface.mesh, nl.vertices), nl.closed);
+    // a rim of radius R discretised at chords l has the chord error l^2 / (8 R) (doc/remesh.md):
+    // the new rim must stay within 1.5 times that, and within 1 % of the size where it allows
+    const auto op = line_points(input.mesh, ol.vertices), np = line_points(r.surface.mesh, nl.vertices);
+    double perimeter = 0, lmax = 0;
+    for (std::size_t i = 0; i < op.size(); ++i) perimeter += std::sqrt(CGAL::squared_distance(op[i], op[(i + 1) % op.size()]));
+    for (std::size_t i = 0; i < np.size(); ++i) lmax = std::max(lmax, std::sqrt(CGAL::squared_distance(np[i], np[(i + 1) % np.size()])));
+    const double radius = perimeter / (2 * 3.14159265358979323846);
+    INFO("rim radius " << radius << " mm, longest chord " << lmax << " mm, Hausdorff " << hd << " mm");
+    // measured on the real rims: up to 0.21 h (the cut rims zigzag at the old edge scale, which a
+    // chord of size h cannot follow; doc/remesh.md); the 1 % bound holds on the smooth phantom rims
+    CHECK(hd < std::max(0.25 * h, 1.5 * lmax * lmax / (8 * radius)));
+  }
+  const auto ours = quality_row(r.surface.mesh);
+  CHECK(ours.min_angle > 25.0);
+  if (compare_isotropic) {
+    const auto iso = isotropic_reference(input, h);
+    const auto ref = quality_row(iso.mesh);
+    INFO("ours: min angle " << ours.min_angle << ", > 30 deg " << ours.share30 << "; isotropic_remeshing: "
+                            << ref.min_angle << ", " << ref.share30);
+    CHECK(ours.min_angle >= ref.min_angle);
+    CHECK(ours.share30 >= ref.share30);
+  }
+  // the volume mesher accepts it (TetGen wants an outward surface)
+  Labelled_surface<Surface_mesh> outward = r.surface;
+  surface::Check_parameters cp;
+  cp.self_intersections = false;
+  if (surface::check_surface(outward.mesh, cp).inward_components > 0)
+    CGAL::Polygon_mesh_processing::reverse_face_orientations(outward.mesh);
+  volume::Tetgen_parameters tp;
+  tp.keep_surface = true;
+  const auto vm = volume::tetgen_mesh(outward, tp);
+  CHECK(vm.tetrahedra.size() > 0);
+}
+
+} // namespace
+
+TEST_CASE("remesh real data: VMTK aorta, ends cut and capped, at 1.0 and 0.6 mm, beside isotropic_remeshing",
+          "[remesh][real-data]") {
+  auto s = io::read_surface(test::shared_data("vmtk-aorta-mra/aorta-surface.vtp"));
+  cut::cut_vessel_ends(s, 1.0);
+  cut::cap_holes(s);
+  cut::order_cap_labels(s);
+  REQUIRE(label_set(s.mesh).size() >= 4);
+  remesh_real(s, 1.0, true);
+  remesh_real(s, 0.6, true);
+}
+
+TEST_CASE("remesh real data: intracranial PC-MRA (carotid.vtk) surface from vasc run, at 1.0 and 0.6 mm",
+          "[remesh][real-data]") {
+  test::Temp_dir dir("remesh_icr");
+  const auto run = test::run_vasc("run \"" + test::source_file("examples/intracranial-carotid.json").string() +
+                                  "\" -o \"" + dir.path().string() + "\" --to cap");
+  INFO(run.output);
+  REQUIRE(run.exit_code == 0);
+  const auto s = io::read_surface(dir / "surface_capped.vtp");
+  REQUIRE(label_set(s.mesh).size() >= 3);
+  remesh_real(s, 1.0, false);
+  remesh_real(s, 0.6, false);
+}
+
+TEST_CASE("vasc remesh: writes a valid labelled surface; bad options exit non-zero", "[remesh][tool]") {
+  test::Temp_dir dir("remesh_tool");
+  Labelled_surface<Surface_mesh> s = labelled(aft::make_capped_cylinder(3.0, 6.0, 48));
+  io::write_surface(dir / "in.vtp", s);
+  const auto ok = test::run_vasc("remesh \"" + (dir / "in.vtp").string() + "\" \"" + (dir / "out.vtp").string() +
+                                 "\" --size 0.5 --placement linear");
+  INFO(ok.output);
+  REQUIRE(ok.exit_code == 0);
+  const auto out = io::read_surface(dir / "out.vtp");
+  require_valid(out.mesh);
+  CHECK(label_set(out.mesh) == std::set<int>{1, 2, 3});
+  CHECK(test::run_vasc("remesh \"" + (dir / "in.vtp").string() + "\" \"" + (dir / "bad.vtp").string() +
+                       "\" --size -1").exit_code != 0);
+  CHECK(test::run_vasc("remesh \"" + (dir / "in.vtp").string() + "\" \"" + (dir / "bad.vtp").string() +
+                       "\" --size 0.5 --placement cubic").exit_code != 0);
+  CHECK(!std::filesystem::exists(dir / "bad.vtp"));
 }

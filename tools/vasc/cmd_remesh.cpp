@@ -129,7 +129,7 @@ Row measure(const std::string& method, double seconds, const Labelled_surface<Su
   const auto fid = quality::measure_fidelity(out.mesh, input);
   r.dist_mean = fid.a_to_b.mean;
   r.dist_max = fid.hausdorff;
-  r.valid = surface::check_surface(out.mesh).valid();
+  r.valid = remesh::valid_like_input(out.mesh, input);
   return r;
 }
 

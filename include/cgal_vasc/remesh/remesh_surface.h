@@ -17,8 +17,10 @@
 ///    sector at their ends, no front point lies inside it (all in the local tangent frame, with
 ///    CGAL's exact 2D orientation predicate on the projected points), a new point is not too close to
 ///    the front, and its minimum angle passes the current quality level. When the front stalls,
-///    the quality level is relaxed step by step (the documented recovery); if the front still
-///    cannot be closed, Algorithm_failure is thrown.
+///    the quality level (and the normal guard) is relaxed step by step; if the front still stalls,
+///    the patch's triangles around the stalled side are removed (a retreat, its radius growing when
+///    repeated nearby) and the hole is meshed again (the documented recovery); after 200 retreats in
+///    a patch Algorithm_failure is thrown.
 /// 3. Cleanup per patch: diagonal swaps (max-min angle, guarded by the old surface's normals,
 ///    never across a line) and Laplacian smoothing of interior points re-projected on the surface.
 ///
@@ -69,6 +71,10 @@ struct Remesh_parameters {
   /// A new triangle's normal must agree with the old surface's normal within this angle
   /// (degrees; project value).
   double max_normal_deviation_deg = 60.0;
+  /// The guard above relaxes linearly with the quality level down to this angle at the last level
+  /// (degrees; part of the front's recovery in strongly curved places, e.g. a thin vessel meshed
+  /// with a size near its radius; project value).
+  double relaxed_normal_deviation_deg = 85.0;
   /// Cleanup: swap sweeps (max-min angle criterion, normal guard max_swap_normal_deg).
   int swap_passes = 4;
   /// Cleanup: a swap is refused if a new face normal turns from the old surface's normal by more
@@ -78,8 +84,9 @@ struct Remesh_parameters {
   int smoothing_passes = 4;
   /// Refuse to create more than this many vertices (Resource_error): a size far too small.
   std::size_t max_vertices = 20'000'000;
-  /// Check the result (closed, 2-manifold, oriented, no self-intersection) and throw
-  /// Algorithm_failure if it is not valid.
+  /// Check the result (closed unless the input is open, 2-manifold, consistently oriented, no
+  /// self-intersection, no degenerate face) and throw Algorithm_failure if it is not valid. The
+  /// input's orientation is kept: an inward-oriented input (VMTK's surfaces) gives an inward result.
   bool check_result = true;
 };
 
@@ -111,6 +118,8 @@ struct Remesh_statistics {
   std::size_t new_points = 0;        ///< points created inside patches by the front
   std::size_t existing_point_closures = 0; ///< triangles closed on an existing front point
   std::size_t relaxations = 0;       ///< times the quality level was relaxed (front recovery)
+  std::size_t retreats = 0;          ///< times triangles around a stalled side were removed (front recovery)
+  std::size_t retreat_triangles = 0; ///< triangles removed by the retreats
   std::array<std::size_t, std::size_t(Candidate_outcome::count)> refusals{};
   std::array<std::size_t, std::size_t(Swap_outcome::count)> swaps{};
   std::size_t smoothing_moves = 0, smoothing_refused = 0;
@@ -147,6 +156,11 @@ Remesh_result remesh_surface(const Labelled_surface<Surface_mesh>& input, const 
 /// line ends. What detect_features gives with a 180 degree ridge angle.
 /// \throw Invalid_input if the mesh has removed elements or non-triangle faces.
 features::Feature_set label_features(const Labelled_surface<Surface_mesh>& input);
+
+/// \brief The result checks of remesh_surface(): `out` is closed (unless `input` is open), 2-manifold,
+/// consistently oriented with no more inward components than `input`, free of self-intersections
+/// (exact predicates) and of degenerate faces. `why` gets the check_surface report when not.
+bool valid_like_input(const Surface_mesh& out, const Surface_mesh& input, std::string* why = nullptr);
 
 /// \brief Edge length / size at the edge's midpoint, for every edge of `mesh`.
 std::vector<double> edge_size_ratios(const Surface_mesh& mesh, const Size_function& size);
