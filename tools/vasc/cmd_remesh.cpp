@@ -33,8 +33,9 @@ Labelled_surface<Surface_mesh> load(const fs::path& path) {
 
 features::Feature_set features_of(const Labelled_surface<Surface_mesh>& s, double ridge_angle_deg) {
   if (ridge_angle_deg >= 180.0) return remesh::label_features(s);
-  // TODO(features): features::detect_features once src/features is on main
-  throw Invalid_input("--ridge-angle below 180 needs the feature detector (src/features), not on main yet");
+  features::Feature_parameters fp;
+  fp.ridge_angle_deg = ridge_angle_deg;
+  return features::detect_features(s, fp);
 }
 
 struct Remesh_options {
