@@ -314,6 +314,12 @@ public:
 
   bool has_boundary() const { return !m_boundary.empty(); }
 
+  /// A front that makes many more triangles than the patch's area asks for has run over itself
+  /// (double coverage, e.g. across a thin vessel whose wall turns by more than 90 degrees within
+  /// the search radius): stop early so that the caller can retry the patch (remesh_surface).
+  void set_triangle_budget(std::size_t budget) { m_triangle_budget = budget; }
+
+
   /// Starts a patch without boundary from an equilateral seed triangle near an old face.
   void seed(FI f, const Mesh& old) {
     const HI h = old.halfedge(f);
@@ -372,6 +378,13 @@ public:
             m_retreat_centres.push_back(c);
             --m_retreats_left;
             retreat(c, hc * (1.2 + 0.6 * nearby));
+            if (std::getenv("CGAL_VASC_REMESH_DEBUG")) {
+              std::size_t alive = 0;
+              for (const auto& fe : m_edges) alive += fe.alive ? 1 : 0;
+              std::cerr << "retreat " << m_stats.retreats << " patch " << m_patch << " at " << c << " radius "
+                        << hc * (1.2 + 0.6 * nearby) << " stalled " << stalled.size() << " front " << alive
+                        << " triangles " << m_b.triangles.size() << "\n";
+            }
             for (std::size_t i = 0; i < m_edges.size(); ++i)
               if (m_edges[i].alive) {
                 m_edges[i].level = 0;
@@ -445,6 +458,13 @@ private:
   }
 
   void add_triangle(int a, int b, int c) {
+    if (m_tris.size() >= m_triangle_budget) {
+      std::ostringstream msg;
+      msg << "remesh: the front of patch " << m_patch << " made " << m_tris.size()
+          << " triangles where its area asks for about " << std::size_t(double(m_triangle_budget) / 2.0)
+          << " (the front runs over itself near " << m_b.points[std::size_t(a)] << ")";
+      throw Algorithm_failure(msg.str());
+    }
     m_tris.push_back(int(m_b.triangles.size()));
     m_b.triangles.push_back({a, b, c});
     m_b.triangle_patch.push_back(m_patch);
@@ -505,44 +525,72 @@ private:
     relink(true);
   }
 
-  /// Links every alive front side to its successor: at a vertex with several outgoing sides, the
-  /// first one met turning clockwise from the incoming side reversed.
+  /// Links every alive front side to its successor. At a vertex with one incoming and one outgoing
+  /// side they are linked; at a vertex where the front touches itself (k incoming, k outgoing) the
+  /// sides are matched one to one: each incoming side to the outgoing side met first turning
+  /// clockwise from the incoming side reversed (in the vertex's tangent plane), pairs taken in
+  /// increasing turn so that no outgoing side is chosen twice (a perfect matching: every side gets
+  /// exactly one successor and one predecessor, so the front always forms loops). Immediate
+  /// reversals (u->v followed by v->u) are taken last. Unbalanced counts mean a broken front.
   void relink(bool initial) {
-    for (std::size_t i = 0; i < m_edges.size(); ++i) {
-      Front_edge& e = m_edges[i];
-      if (!e.alive) continue;
-      const auto& outs = m_out[e.b];
-      if (outs.empty()) {
-        if (initial)
-          throw Invalid_input("remesh: the boundary of patch " + std::to_string(m_patch) +
-                              " is not closed (an open feature line ends inside it)");
-        throw Algorithm_failure("remesh: the front of patch " + std::to_string(m_patch) + " is broken after a retreat");
+    std::vector<int> vertices;
+    for (std::size_t i = 0; i < m_edges.size(); ++i)
+      if (m_edges[i].alive) {
+        m_edges[i].next = m_edges[i].prev = -1;
+        vertices.push_back(m_edges[i].b);
       }
-      int best = outs[0];
-      if (outs.size() > 1) {
-        const Vector_3 n = m_normal[e.b];
-        Frame fr{m_b.points[e.b], Vector_3(0, 0, 0), Vector_3(0, 0, 0), n};
-        Vector_3 t = normalized(m_b.points[e.a] - m_b.points[e.b]);
-        t = normalized(t - (t * n) * n);
-        fr.t = t;
-        fr.d = CGAL::cross_product(n, t);
-        const Point_2 c = fr(m_b.points[e.b]), back = fr(m_b.points[e.a]);
-        double best_cw = 10;
-        for (int o : outs) {
-          if (m_edges[o].b == e.a && outs.size() > 1) continue;
-          const double cw = 2 * pi - ccw_angle(c, back, fr(m_b.points[m_edges[o].b]));
-          if (cw < best_cw) {
-            best_cw = cw;
-            best = o;
-          }
+    std::sort(vertices.begin(), vertices.end());
+    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+    for (int v : vertices) {
+      const auto& ins = m_in[std::size_t(v)];
+      const auto& outs = m_out[std::size_t(v)];
+      if (ins.size() != outs.size()) {
+        std::ostringstream msg;
+        if (initial) {
+          msg << "remesh: the boundary of patch " << m_patch << " is not closed at " << m_b.points[std::size_t(v)]
+              << " (" << ins.size() << " sides in, " << outs.size()
+              << " out: an open feature line ends inside the patch)";
+          throw Invalid_input(msg.str());
         }
+        msg << "remesh: the front of patch " << m_patch << " is broken after a retreat at " << m_b.points[std::size_t(v)]
+            << "; try another --size, --placement linear, or a smaller --ridge-angle";
+        throw Algorithm_failure(msg.str());
       }
-      e.next = best;
-      m_edges[best].prev = int(i);
+      if (ins.size() == 1) {
+        link(ins[0], outs[0]);
+        continue;
+      }
+      const Vector_3 n = m_normal[v];
+      const Point_3& P = m_b.points[std::size_t(v)];
+      // tangent frame at v
+      Vector_3 t = std::abs(n.x()) < 0.6 ? CGAL::cross_product(n, Vector_3(1, 0, 0)) : CGAL::cross_product(n, Vector_3(0, 1, 0));
+      t = normalized(t);
+      const Frame fr{P, t, CGAL::cross_product(n, t), n};
+      const Point_2 c = fr(P);
+      struct Pair {
+        double cw;
+        bool reversal;
+        int in, out;
+      };
+      std::vector<Pair> pairs;
+      for (int i : ins)
+        for (int o : outs) {
+          const Point_2 back = fr(m_b.points[std::size_t(m_edges[i].a)]);
+          const double cw = 2 * pi - ccw_angle(c, back, fr(m_b.points[std::size_t(m_edges[o].b)]));
+          pairs.push_back({cw, m_edges[o].b == m_edges[i].a, i, o});
+        }
+      std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
+        return x.reversal != y.reversal ? !x.reversal : x.cw < y.cw;
+      });
+      for (const Pair& pr : pairs)
+        if (m_edges[pr.in].next < 0 && m_edges[pr.out].prev < 0) link(pr.in, pr.out);
     }
     for (const auto& e : m_edges)
-      if (e.alive && (e.prev < 0 || e.next < 0 || !m_edges[e.prev].alive || !m_edges[e.next].alive))
-        throw Invalid_input("remesh: the boundary of patch " + std::to_string(m_patch) + " does not form loops");
+      if (e.alive && (e.prev < 0 || e.next < 0 || !m_edges[e.prev].alive || !m_edges[e.next].alive)) {
+        if (initial) throw Invalid_input("remesh: the boundary of patch " + std::to_string(m_patch) + " does not form loops");
+        throw Algorithm_failure("remesh: the front of patch " + std::to_string(m_patch) +
+                                " does not form loops after a retreat; try another --size or --placement linear");
+      }
   }
 
   /// Recovery of a stalled front: removes the patch's triangles with a vertex within `radius` of
@@ -841,6 +889,7 @@ private:
   int m_patch;
   Point_grid m_grid;
   int m_retreats_left = 200;
+  std::size_t m_triangle_budget = std::numeric_limits<std::size_t>::max();
   std::vector<std::pair<int, int>> m_boundary;
   std::vector<Front_edge> m_edges;
   std::vector<std::vector<int>> m_out, m_in;
@@ -1047,7 +1096,7 @@ std::string to_string(const Remesh_statistics& s) {
     << s.line_points << "\n";
   o << "vertices " << s.vertices << ", faces " << s.faces << ", new points " << s.new_points
     << ", closures on existing points " << s.existing_point_closures << ", quality relaxations " << s.relaxations << ", retreats " << s.retreats << " (" << s.retreat_triangles
-    << " triangles)\n";
+    << " triangles), patch retries " << s.patch_retries << "\n";
   o << "candidates:";
   for (std::size_t i = 0; i < s.refusals.size(); ++i) o << " " << to_string(Candidate_outcome(i)) << " " << s.refusals[i];
   o << "\nswaps:";
@@ -1140,26 +1189,86 @@ Remesh_result remesh_surface(const Labelled_surface<Surface_mesh>& input, const 
   st.seconds_lines = sw.seconds();
   sw.restart();
 
-  // 2. fronts, patch by patch
+  // 2. fronts, patch by patch. A patch whose front fails (Algorithm_failure: stalled after every
+  // recovery, or running over itself) is rolled back and meshed again with the other placement,
+  // then with the other placement at 0.85 x the size inside the patch (the lines keep their
+  // points); only when every attempt fails is the failure thrown, with what to try.
   std::vector<std::unique_ptr<Patch_surface>> surfaces(fs.patch_count);
   for (std::size_t pi = 0; pi < fs.patch_count; ++pi) {
-    surfaces[pi] = std::make_unique<Patch_surface>(old, fs.face_patch, int(pi), params.placement);
-    if (surfaces[pi]->faces().empty()) continue;
-    Patch_front front(B, *surfaces[pi], size, params, st, int(pi), cell);
-    for (std::size_t li = 0; li < fs.lines.size(); ++li) {
-      const auto& line = fs.lines[li];
-      const auto hh = CGAL::halfedge(line.vertices[0], line.vertices[1], old).first;
-      const FI left = old.face(hh), right = old.face(old.opposite(hh));
-      const bool on_left = left != Mesh::null_face() && fs.face_patch[std::size_t(left)] == int(pi);
-      const bool on_right = right != Mesh::null_face() && fs.face_patch[std::size_t(right)] == int(pi);
-      const auto& ch = line_chain[li];
-      if (on_left)
-        for (std::size_t i = 0; i + 1 < ch.size(); ++i) front.add_boundary_edge(ch[i], ch[i + 1]);
-      if (on_right)
-        for (std::size_t i = 0; i + 1 < ch.size(); ++i) front.add_boundary_edge(ch[i + 1], ch[i]);
+    double expected = 0;
+    for (FI f : old.faces())
+      if (fs.face_patch[std::size_t(f)] == int(pi)) {
+        const HI h = old.halfedge(f);
+        const Point_3 &a = old.point(old.source(h)), &b = old.point(old.target(h)), &c = old.point(old.target(old.next(h)));
+        const double hf = size(CGAL::centroid(a, b, c));
+        expected += 0.5 * length(CGAL::cross_product(b - a, c - a)) / (0.433 * hf * hf);
+      }
+    const Placement other = params.placement == Placement::quadratic ? Placement::linear : Placement::quadratic;
+    struct Attempt {
+      Placement placement;
+      double size_scale;
+    };
+    const Attempt attempts[] = {{params.placement, 1.0}, {other, 1.0}, {other, 0.85}};
+    std::string failures;
+    bool done = false;
+    for (const Attempt& at : attempts) {
+      surfaces[pi] = std::make_unique<Patch_surface>(old, fs.face_patch, int(pi), at.placement);
+      if (surfaces[pi]->faces().empty()) {
+        done = true;
+        break;
+      }
+      Remesh_parameters pp = params;
+      pp.placement = at.placement;
+      const Size_function scaled = [&size, k = at.size_scale](const Point_3& x) { return k * size(x); };
+      const Size_function& patch_size = at.size_scale == 1.0 ? size : scaled;
+      // snapshot of the builder: the patch's points and triangles are appended, so a failed
+      // attempt is undone by truncation
+      const std::size_t n_points = B.points.size(), n_triangles = B.triangles.size();
+      Patch_front front(B, *surfaces[pi], patch_size, pp, st, int(pi), cell);
+      front.set_triangle_budget(std::size_t(2.0 * expected / (at.size_scale * at.size_scale)) + 64);
+      for (std::size_t li = 0; li < fs.lines.size(); ++li) {
+        const auto& line = fs.lines[li];
+        const auto hh = CGAL::halfedge(line.vertices[0], line.vertices[1], old).first;
+        const FI left = old.face(hh), right = old.face(old.opposite(hh));
+        const bool on_left = left != Mesh::null_face() && fs.face_patch[std::size_t(left)] == int(pi);
+        const bool on_right = right != Mesh::null_face() && fs.face_patch[std::size_t(right)] == int(pi);
+        const auto& ch = line_chain[li];
+        if (on_left)
+          for (std::size_t i = 0; i + 1 < ch.size(); ++i) front.add_boundary_edge(ch[i], ch[i + 1]);
+        if (on_right)
+          for (std::size_t i = 0; i + 1 < ch.size(); ++i) front.add_boundary_edge(ch[i + 1], ch[i]);
+      }
+      try {
+        if (!front.has_boundary()) front.seed(surfaces[pi]->faces().front(), old);
+        front.run(logger);
+        done = true;
+        break;
+      } catch (const Algorithm_failure& e) {
+        logger.progress_end();
+        for (std::size_t t = n_triangles; t < B.triangles.size(); ++t)
+          if (B.triangle_alive[t]) {
+            const auto& tr = B.triangles[t];
+            for (int k = 0; k < 3; ++k) B.directed_edges.erase(directed_key(tr[k], tr[(k + 1) % 3]));
+          }
+        B.points.resize(n_points);
+        B.on_line.resize(n_points);
+        B.vertex_patch.resize(n_points);
+        B.triangles.resize(n_triangles);
+        B.triangle_patch.resize(n_triangles);
+        B.triangle_alive.resize(n_triangles);
+        ++st.patch_retries;
+        std::ostringstream one;
+        one << (failures.empty() ? "" : "; ") << (at.placement == Placement::quadratic ? "quadratic" : "linear")
+            << " placement at " << at.size_scale << " x size: " << e.what();
+        failures += one.str();
+        logger.info("remesh: patch " + std::to_string(pi) + " failed (" + e.what() + "), retrying");
+      }
     }
-    if (!front.has_boundary()) front.seed(surfaces[pi]->faces().front(), old);
-    front.run(logger);
+    if (!done)
+      throw Algorithm_failure("remesh: patch " + std::to_string(pi) + " (label " +
+                              std::to_string(fs.patch_label[pi]) + ") could not be meshed: " + failures +
+                              ". Try another size, a larger ridge angle (fewer, larger patches), or smoothing the "
+                              "surface more before remeshing");
   }
   st.seconds_front = sw.seconds();
   sw.restart();

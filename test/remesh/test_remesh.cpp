@@ -288,6 +288,19 @@ TEST_CASE("remesh real data: intracranial PC-MRA (carotid.vtk) surface from vasc
   REQUIRE(label_set(s.mesh).size() >= 3);
   remesh_real(s, 1.0, false);
   remesh_real(s, 0.6, false);
+  // Regression: with linear placement at 1 mm the wall's front ran over itself (thin vessels) and,
+  // after a retreat, threw "the boundary of patch 0 does not form loops" as Invalid_input. The
+  // relinking is now a one-to-one matching at each vertex, and a failed patch is rolled back and
+  // meshed again (other placement, then a smaller size): the result is valid.
+  Remesh_parameters pl;
+  pl.placement = Placement::linear;
+  const auto r = remesh_surface(s, label_features(s), uniform_size(1.0), pl);
+  INFO(to_string(r.statistics));
+  std::string why;
+  const bool ok = valid_like_input(r.surface.mesh, s.mesh, &why);
+  INFO(why);
+  CHECK(ok);
+  CHECK(label_set(r.surface.mesh) == label_set(s.mesh));
 }
 
 TEST_CASE("vasc remesh: writes a valid labelled surface; bad options exit non-zero", "[remesh][tool]") {

@@ -20,7 +20,10 @@
 ///    the quality level (and the normal guard) is relaxed step by step; if the front still stalls,
 ///    the patch's triangles around the stalled side are removed (a retreat, its radius growing when
 ///    repeated nearby) and the hole is meshed again (the documented recovery); after 200 retreats in
-///    a patch Algorithm_failure is thrown.
+///    a patch, or when the front makes more than twice the triangles the patch's area asks for
+///    (it runs over itself), the patch fails. A failed patch is rolled back and meshed again with
+///    the other placement, then with the other placement at 0.85 x the size (`patch_retries`);
+///    Algorithm_failure is thrown only when every attempt fails.
 /// 3. Cleanup per patch: diagonal swaps (max-min angle, guarded by the old surface's normals,
 ///    never across a line) and Laplacian smoothing of interior points re-projected on the surface.
 ///
@@ -120,6 +123,7 @@ struct Remesh_statistics {
   std::size_t relaxations = 0;       ///< times the quality level was relaxed (front recovery)
   std::size_t retreats = 0;          ///< times triangles around a stalled side were removed (front recovery)
   std::size_t retreat_triangles = 0; ///< triangles removed by the retreats
+  std::size_t patch_retries = 0;     ///< patches rolled back and meshed again (other placement, then 0.85 x size)
   std::array<std::size_t, std::size_t(Candidate_outcome::count)> refusals{};
   std::array<std::size_t, std::size_t(Swap_outcome::count)> swaps{};
   std::size_t smoothing_moves = 0, smoothing_refused = 0;
