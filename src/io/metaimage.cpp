@@ -66,6 +66,11 @@ std::string orientation_code(const Mat3& d) {
 Any_image read_metaimage(const std::filesystem::path& path) {
   const std::string what = "'" + path.string() + "'";
   Data_source source(path, 1 << 20);
+  // MetaImage compresses its voxel data itself (CompressedData = True); a gzipped .mha/.mhd is not
+  // MetaImage, and its content size is unknown until inflated, which the offsets below rely on.
+  if (source.gzip())
+    throw Format_error(what + ": not a MetaImage file (wrong magic: gzip data; MetaImage compresses with "
+                              "CompressedData = True)");
   const std::string_view bytes = source.head();
   std::map<std::string, std::string> keys; // lower-case key -> value
   std::size_t pos = 0;

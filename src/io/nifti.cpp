@@ -231,12 +231,18 @@ Any_image read_nifti(const std::filesystem::path& path) {
   if (!std::isfinite(vox_offset) || vox_offset < double(header_size) || vox_offset != std::floor(vox_offset))
     throw Format_error(what + ": inconsistent header: vox_offset " + format_number(vox_offset) +
                        " is not an integer of at least 348");
-  const auto start = static_cast<std::size_t>(vox_offset);
-  const std::uint64_t need = data_bytes(g, type);
+  // Compared as doubles before the conversion: a float vox_offset may be far beyond any integer type
+  // (found by fuzzing: 4.5e30 converted to size_t is undefined behaviour).
   if (source.size_known() && vox_offset > double(source.size()))
-    throw Format_error(what + ": inconsistent header: vox_offset " + format_number(vox_offset) +
+    throw Format_error(what + ": inconsistent header: vox_offset " + format_number(static_cast<float>(vox_offset)) +
                        " is beyond the end of the data (" + std::to_string(source.size()) + " bytes)");
-  if (start + need > source.max_content_size())
+  if (vox_offset > double(source.max_content_size()))
+    throw Format_error(what + ": inconsistent header: vox_offset " + format_number(static_cast<float>(vox_offset)) +
+                       " is beyond what the compressed file can hold (at most " +
+                       std::to_string(source.max_content_size()) + " bytes)");
+  const auto start = static_cast<std::uint64_t>(vox_offset);
+  const std::uint64_t need = data_bytes(g, type);
+  if (need > source.max_content_size() - start)
     throw Format_error(what + ": truncated: the voxel data needs " + std::to_string(need) + " bytes after offset " +
                        std::to_string(start) + (source.size_known() ? ", the file has " + std::to_string(source.size() - start)
                                                                     : ", more than the compressed file can hold"));

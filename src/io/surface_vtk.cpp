@@ -280,6 +280,12 @@ std::string Vtk_xml_file::decode_binary_block(std::string_view data, const std::
     format_fail(m_file, what + ": compression header announces " + std::to_string(blocks) + " blocks, more than the data can hold");
   if (blocks > 0 && (block_size == 0 || last > block_size))
     format_fail(m_file, what + ": bad compression header (block size " + std::to_string(block_size) + ", last block " + std::to_string(last) + ")");
+  // The uncompressed size, refused before it can wrap around 2^64 (UInt64 header words: a wrapped
+  // total sized the buffer small while each block inflated its full block size into it).
+  const std::uint64_t max_total = std::uint64_t(data.size()) * 1100 + 1100;
+  if (blocks > 1 && blocks - 1 > max_total / block_size)
+    format_fail(m_file, what + ": compression header announces " + std::to_string(blocks) + " blocks of " + std::to_string(block_size) +
+                            " bytes from " + std::to_string(data.size()) + " compressed bytes (more than zlib can expand)");
   const std::uint64_t total = blocks == 0 ? 0 : (blocks - 1) * block_size + (last ? last : block_size);
   std::size_t pos = m_header_size * static_cast<std::size_t>(3 + blocks);
   if (pos > data.size()) format_fail(m_file, what + ": truncated compression header");

@@ -620,6 +620,11 @@ void read_binary_block(std::string_view bytes, bool compressed, std::size_t word
   if (blocks > bytes.size() / word)
     throw Format_error(what + ": truncated: the compression header announces " + std::to_string(blocks) + " blocks");
   const std::uint64_t last = last_size == 0 ? block_size : last_size;
+  // Checked before the product, which may wrap around 2^64 with UInt64 header words.
+  if (blocks > 0 && (block_size == 0 || last > block_size || blocks - 1 > need / block_size))
+    throw Format_error(what + ": inconsistent header: " + std::to_string(blocks) + " compressed blocks of " +
+                       std::to_string(block_size) + " bytes (last " + std::to_string(last) + ") for an extent of " +
+                       std::to_string(need) + " bytes");
   const std::uint64_t total = blocks == 0 ? 0 : (blocks - 1) * block_size + last;
   if (total != need || (blocks > 0 && (block_size == 0 || last > block_size)))
     throw Format_error(what + ": inconsistent header: the compressed blocks hold " + std::to_string(total) +
@@ -668,8 +673,8 @@ void read_binary_block(Data_source& source, std::uint64_t offset, bool compresse
   block.resize(static_cast<std::size_t>((3 + blocks) * word));
   fetch(offset + 3 * word, blocks * word, block.data() + 3 * word, "compression header");
   std::uint64_t total = 0;
-  for (std::uint64_t b = 0; b < blocks; ++b)
-    total += header_word(block, static_cast<std::size_t>(3 + b), word, order, what);
+  for (std::uint64_t b = 0; b < blocks && total <= size; ++b) // stops before the sum can wrap
+    total += std::min(header_word(block, static_cast<std::size_t>(3 + b), word, order, what), size + 1);
   if (total > size)
     throw Format_error(what + ": truncated: the compressed blocks (" + std::to_string(total) +
                        " bytes) extend beyond the file");
@@ -888,9 +893,11 @@ Any_image read_vti(const std::filesystem::path& path) {
       if (!off)
         throw Format_error(aw + ": appended DataArray without offset");
       const std::int64_t o = parse_int(*off, what, "DataArray offset");
-      if (o < 0 || std::uint64_t(o) >= appended_size)
+      // Base64 appended data ends at </AppendedData> (appended.size()), raw data at the file's end.
+      const std::uint64_t limit = appended_base64 ? appended.size() : appended_size;
+      if (o < 0 || std::uint64_t(o) >= limit)
         throw Format_error(aw + ": inconsistent header: offset " + std::to_string(o) +
-                           " is beyond the appended data (" + std::to_string(appended_size) + " bytes)");
+                           " is beyond the appended data (" + std::to_string(limit) + " bytes)");
       if (appended_base64) {
         const auto next = std::upper_bound(all_offsets.begin(), all_offsets.end(), std::uint64_t(o));
         const std::size_t end = next == all_offsets.end() ? appended.size()

@@ -656,3 +656,38 @@ TEST_CASE("B78 an image larger than the memory available is refused before alloc
                  dir / "out.mha");
   expect_success(run_vasc("convert " + q(dir / "in.nii") + " " + q(dir / "out.mha")), {"wrote"});
 }
+
+// ---- found by fuzzing (test/robustness/regressions/ keeps the fuzzer's inputs) -------------------------
+TEST_CASE("B79 NIfTI: vox_offset 4.5e30, beyond every integer type (fuzz finding)", "[robustness][bad-input]") {
+  // The reader converted the float vox_offset to size_t before comparing it with the file size:
+  // undefined behaviour (UBSan: "outside the range of representable values").
+  Nifti_spec s;
+  s.vox_offset = 4.54319e30f;
+  convert_refuses("a.nii", nifti_bytes(s), {"vox_offset 4.54319e+30 is beyond the end of the data"});
+  const std::string kept = cgal_vasc::read_file_bytes(
+      source_file("test/robustness/regressions/nii/nii-crash-444d22277d524a958616f249502f3782d4a3d32a"));
+  convert_refuses("b.nii", kept, {"vox_offset 4.543193e+30 is beyond the end of the data (772 bytes)"});
+}
+TEST_CASE("B80 .nii.gz: vox_offset 1e20, the inflated size unknown", "[robustness][bad-input]") {
+  Temp_dir dir("bad");
+  Nifti_spec s;
+  s.dims = {64, 64, 64}; // 1 MB of zeros: more than the reader's 64 kB head, so the size is unknown
+  s.vox_offset = 1e20f;
+  write_bytes(dir / "b.nii", nifti_bytes(s));
+  REQUIRE(run_shell("gzip -c " + q(dir / "b.nii") + " > " + q(dir / "a.nii.gz")).exit_code == 0);
+  expect_refusal(run_vasc("convert " + q(dir / "a.nii.gz") + " " + q(dir / "out.mha")),
+                 {q(dir / "a.nii.gz"), "vox_offset 1e+20 is beyond what the compressed file can hold"}, dir / "out.mha");
+}
+TEST_CASE("B81 MetaImage: a gzipped .mha (was an internal error: a 2^64-byte string)", "[robustness][bad-input]") {
+  Temp_dir dir("bad");
+  // CompressedData with more than the 1 MB head after it: the content size of the gzip stream is
+  // unknown, and the reader computed the compressed size as 0 - offset.
+  std::string data(1 << 21, '\0');
+  for (std::size_t i = 0; i < data.size(); ++i)
+    data[i] = char((i * 2654435761u) >> 13);
+  write_bytes(dir / "b.mha", metaimage_bytes("ObjectType = Image\nNDims = 3\nDimSize = 8 8 8\nElementType = MET_UCHAR\n"
+                                             "CompressedData = True\n", data));
+  REQUIRE(run_shell("gzip -c " + q(dir / "b.mha") + " > " + q(dir / "a.mha")).exit_code == 0);
+  expect_refusal(run_vasc("convert " + q(dir / "a.mha") + " " + q(dir / "out.nii")),
+                 {q(dir / "a.mha"), "not a MetaImage file (wrong magic: gzip data"}, dir / "out.nii");
+}
