@@ -25,6 +25,20 @@ using image::Label_image;
 namespace {
 constexpr double pi = 3.14159265358979323846;
 
+// The hot point-operator loops are compiled twice: for the x86-64 baseline (SSE2) and for AVX2,
+// chosen at run time. AVX2 alone (no FMA) changes no result: the same operations in the same order.
+#if defined(__GNUC__) && defined(__x86_64__)
+#define CGAL_VASC_X86_DISPATCH 1
+#define CGAL_VASC_HOT_INLINE static inline __attribute__((always_inline))
+bool have_avx2() {
+  static const bool yes = __builtin_cpu_supports("avx2");
+  return yes;
+}
+#else
+#define CGAL_VASC_X86_DISPATCH 0
+#define CGAL_VASC_HOT_INLINE static inline
+#endif
+
 void check_finite_values(const Image_f& im, const char* what) {
   const float* d = im.data();
   const std::size_t n = im.size();
@@ -50,6 +64,66 @@ double percentile_of(const Image_f& im, double pct) {
   return lo + (pos - double(k)) * (hi - lo);
 }
 
+CGAL_VASC_HOT_INLINE void window_body(const float* s, float* d, std::size_t n, float a, float scale) {
+  for (std::size_t v = 0; v < n; ++v) {
+    const float x = (s[v] - a) * scale;
+    d[v] = x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x);
+  }
+}
+void window_default(const float* s, float* d, std::size_t n, float a, float scale) { window_body(s, d, n, a, scale); }
+#if CGAL_VASC_X86_DISPATCH
+__attribute__((target("avx2"))) void window_avx2(const float* s, float* d, std::size_t n, float a, float scale) {
+  window_body(s, d, n, a, scale);
+}
+#endif
+
+// min, max, and whether a value is not finite (x - x is NaN for them); eight lanes (vectorises)
+CGAL_VASC_HOT_INLINE void min_max_body(const float* d, std::size_t n, float& lo_out, float& hi_out, bool& bad_out) {
+  float lo8[8], hi8[8];
+  std::uint32_t bad8[8];
+  for (int l = 0; l < 8; ++l) {
+    lo8[l] = hi8[l] = d[0];
+    bad8[l] = 0;
+  }
+  std::size_t v = 0;
+  for (; v + 8 <= n; v += 8)
+    for (int l = 0; l < 8; ++l) {
+      const float x = d[v + std::size_t(l)];
+      lo8[l] = x < lo8[l] ? x : lo8[l];
+      hi8[l] = x > hi8[l] ? x : hi8[l];
+      bad8[l] |= std::uint32_t(!(x - x == 0.0f));
+    }
+  for (; v < n; ++v) {
+    const float x = d[v];
+    lo8[0] = x < lo8[0] ? x : lo8[0];
+    hi8[0] = x > hi8[0] ? x : hi8[0];
+    bad8[0] |= std::uint32_t(!(x - x == 0.0f));
+  }
+  float lo = lo8[0], hi = hi8[0];
+  std::uint32_t bad = 0;
+  for (int l = 0; l < 8; ++l) {
+    lo = std::min(lo, lo8[l]);
+    hi = std::max(hi, hi8[l]);
+    bad |= bad8[l];
+  }
+  lo_out = lo;
+  hi_out = hi;
+  bad_out = bad != 0;
+}
+void min_max_default(const float* d, std::size_t n, float& lo, float& hi, bool& bad) { min_max_body(d, n, lo, hi, bad); }
+#if CGAL_VASC_X86_DISPATCH
+__attribute__((target("avx2"))) void min_max_avx2(const float* d, std::size_t n, float& lo, float& hi, bool& bad) {
+  min_max_body(d, n, lo, hi, bad);
+}
+#endif
+void min_max(const float* d, std::size_t n, float& lo, float& hi, bool& bad) {
+#if CGAL_VASC_X86_DISPATCH
+  if (have_avx2())
+    return min_max_avx2(d, n, lo, hi, bad);
+#endif
+  min_max_default(d, n, lo, hi, bad);
+}
+
 void apply_window(const Image_f& im, double lo, double hi, Image_f& out) {
   if (out.dims() != im.dims())
     out = Image_f(im.geometry());
@@ -63,10 +137,11 @@ void apply_window(const Image_f& im, double lo, double hi, Image_f& out) {
     return;
   }
   const float a = float(lo), scale = float(1.0 / (hi - lo));
-  for (std::size_t v = 0; v < n; ++v) {
-    const float x = (s[v] - a) * scale;
-    d[v] = x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x);
-  }
+#if CGAL_VASC_X86_DISPATCH
+  if (have_avx2())
+    return window_avx2(s, d, n, a, scale);
+#endif
+  window_default(s, d, n, a, scale);
 }
 Image_f apply_window(const Image_f& im, double lo, double hi) {
   Image_f out;
@@ -83,36 +158,9 @@ std::pair<double, double> normalize_window(const Image_f& im, const Normalize_pa
     check_finite_values(im, "normalise");
   switch (p.mode) {
   case Normalize_mode::data_range: {
-    // one pass, eight lanes (vectorises): min, max, and non-finite values (x - x is NaN for them)
-    const float* d = im.data();
-    const std::size_t n = im.size();
-    float lo8[8], hi8[8];
-    std::uint32_t bad8[8];
-    for (int l = 0; l < 8; ++l) {
-      lo8[l] = hi8[l] = d[0];
-      bad8[l] = 0;
-    }
-    std::size_t v = 0;
-    for (; v + 8 <= n; v += 8)
-      for (int l = 0; l < 8; ++l) {
-        const float x = d[v + std::size_t(l)];
-        lo8[l] = x < lo8[l] ? x : lo8[l];
-        hi8[l] = x > hi8[l] ? x : hi8[l];
-        bad8[l] |= std::uint32_t(!(x - x == 0.0f));
-      }
-    for (; v < n; ++v) {
-      const float x = d[v];
-      lo8[0] = x < lo8[0] ? x : lo8[0];
-      hi8[0] = x > hi8[0] ? x : hi8[0];
-      bad8[0] |= std::uint32_t(!(x - x == 0.0f));
-    }
-    float lo = lo8[0], hi = hi8[0];
-    std::uint32_t bad = 0;
-    for (int l = 0; l < 8; ++l) {
-      lo = std::min(lo, lo8[l]);
-      hi = std::max(hi, hi8[l]);
-      bad |= bad8[l];
-    }
+    float lo = 0, hi = 0;
+    bool bad = false;
+    min_max(im.data(), im.size(), lo, hi, bad);
     if (bad)
       check_finite_values(im, "normalise"); // throws, naming the voxel
     return {lo, hi};
@@ -220,12 +268,9 @@ double contrast_value(double i0) {
   return std::clamp(s, 0.0, 1.0);
 }
 
-void contrast(Image_f& im, const Contrast_parameters& p) {
-  if (p.iterations < 0)
-    throw Invalid_input("contrast: iterations must be >= 0, got " + std::to_string(p.iterations));
-  float* d = im.data();
-  const std::size_t n = im.size();
-  const int iters = p.iterations;
+namespace {
+// eq. 2 on n values, `iters` times, after clamping the input to [0, 1].
+CGAL_VASC_HOT_INLINE void contrast_body(float* d, std::size_t n, int iters) {
   const float c1 = 1.0f, c3 = -1.0f / 6, c5 = 1.0f / 120, c7 = -1.0f / 5040, c9 = 1.0f / 362880,
               c11 = -1.0f / 39916800;
   const float fpi = float(pi);
@@ -243,6 +288,23 @@ void contrast(Image_f& im, const Contrast_parameters& p) {
       const float y = 0.5f * x + 0.25f * (s + 1.0f);
       d[v] = y < 0.0f ? 0.0f : (y > 1.0f ? 1.0f : y);
     }
+}
+void contrast_default(float* d, std::size_t n, int iters) { contrast_body(d, n, iters); }
+#if CGAL_VASC_X86_DISPATCH
+__attribute__((target("avx2"))) void contrast_avx2(float* d, std::size_t n, int iters) { contrast_body(d, n, iters); }
+#endif
+} // namespace
+
+void contrast(Image_f& im, const Contrast_parameters& p) {
+  if (p.iterations < 0)
+    throw Invalid_input("contrast: iterations must be >= 0, got " + std::to_string(p.iterations));
+#if CGAL_VASC_X86_DISPATCH
+  if (have_avx2()) {
+    contrast_avx2(im.data(), im.size(), p.iterations);
+    return;
+  }
+#endif
+  contrast_default(im.data(), im.size(), p.iterations);
 }
 
 // --- binarize (eq. 3) ----------------------------------------------------------------------------------
@@ -396,6 +458,55 @@ Label_image count_white_neighbours(const Label_image& labels) {
   return cnt;
 }
 
+namespace {
+// One step of the filter on one plane: `out` (the plane in the image) from the step's input planes
+// below (pm), at (p0, a copy) and above (pp); nullptr = outside the image = black. mode 0: black
+// voxels with more than t white 6-neighbours turn white (step 1); 1: white voxels with fewer than t
+// turn black (step 2); 2: black voxels with at least t turn white (step 3). Returns the changes.
+std::size_t filter_plane(std::uint8_t* out, const std::uint8_t* pm, const std::uint8_t* p0, const std::uint8_t* pp,
+                         std::size_t nx, std::size_t ny, const std::uint8_t* zero_row, int mode, std::uint8_t t,
+                         std::uint8_t* c) {
+  std::size_t changed = 0;
+  for (std::size_t j = 0; j < ny; ++j) {
+    const std::uint8_t* s = p0 + j * nx;
+    const std::uint8_t* sjm = j > 0 ? s - nx : zero_row;
+    const std::uint8_t* sjp = j + 1 < ny ? s + nx : zero_row;
+    const std::uint8_t* skm = pm ? pm + j * nx : zero_row;
+    const std::uint8_t* skp = pp ? pp + j * nx : zero_row;
+    for (std::size_t i = 0; i < nx; ++i)
+      c[i] = std::uint8_t(sjm[i] + sjp[i] + skm[i] + skp[i]);
+    if (nx > 1) {
+      c[0] = std::uint8_t(c[0] + s[1]);
+      for (std::size_t i = 1; i + 1 < nx; ++i)
+        c[i] = std::uint8_t(c[i] + s[i - 1] + s[i + 1]);
+      c[nx - 1] = std::uint8_t(c[nx - 1] + s[nx - 2]);
+    }
+    std::uint8_t* o = out + j * nx;
+    unsigned row_changed = 0; // at most nx per row: counted in 32 bits, vectorises
+    if (mode == 0)
+      for (std::size_t i = 0; i < nx; ++i) {
+        const std::uint8_t turn = std::uint8_t((s[i] == 0) & (c[i] > t));
+        row_changed += turn;
+        o[i] = std::uint8_t(s[i] | turn);
+      }
+    else if (mode == 1)
+      for (std::size_t i = 0; i < nx; ++i) {
+        const std::uint8_t turn = std::uint8_t((s[i] != 0) & (c[i] < t));
+        row_changed += turn;
+        o[i] = std::uint8_t(s[i] & (turn ^ 1u));
+      }
+    else
+      for (std::size_t i = 0; i < nx; ++i) {
+        const std::uint8_t turn = std::uint8_t((s[i] == 0) & (c[i] >= t));
+        row_changed += turn;
+        o[i] = std::uint8_t(s[i] | turn);
+      }
+    changed += row_changed;
+  }
+  return changed;
+}
+} // namespace
+
 Statistical_filter_statistics statistical_filter(Label_image& labels, const Statistical_filter_parameters& p,
                                                  std::vector<std::uint8_t>* workspace) {
   auto check = [](int t, const char* name) {
@@ -411,47 +522,51 @@ Statistical_filter_statistics statistical_filter(Label_image& labels, const Stat
   if (labels.empty())
     return st;
   const auto& g = labels.geometry();
-  const std::size_t n = labels.size();
+  const std::size_t n = labels.size(), nx = g.nx(), ny = g.ny(), nz = g.nz(), plane = nx * ny;
   std::uint8_t* b = labels.data();
   for (std::size_t v = 0; v < n; ++v)
     b[v] = b[v] ? 1 : 0;
-  std::vector<std::uint8_t> own, zero(g.nx(), 0);
-  std::vector<std::uint8_t>& cnt = workspace ? *workspace : own;
-  cnt.resize(n);
+  // The enabled steps run as a pipeline over the planes, in one sweep per iteration: at sweep
+  // position k, step s updates plane k - s, whose input (step s - 1's output) is complete on planes
+  // k - s - 1 .. k - s + 1 by then. Each step keeps copies of its own input planes k - s - 1 and k - s
+  // (its output overwrites them in the image), so every step still sees only counts taken before it,
+  // as if applied to the whole image at once, while the image is read and written once per sweep.
+  struct Step {
+    int mode;
+    std::uint8_t t;
+    std::size_t* count;
+  };
+  std::vector<Step> steps;
+  if (p.step1)
+    steps.push_back({0, std::uint8_t(p.fill_more_than), &st.filled});
+  if (p.step2)
+    steps.push_back({1, std::uint8_t(p.remove_fewer_than), &st.removed});
+  if (p.step3)
+    steps.push_back({2, std::uint8_t(p.bridge_at_least), &st.bridged});
+  if (steps.empty())
+    return st;
+  const std::size_t ns = steps.size();
+  std::vector<std::uint8_t> own, zero(nx, 0);
+  std::vector<std::uint8_t>& ws = workspace ? *workspace : own;
+  ws.resize(2 * ns * plane + nx); // per step: previous and current input plane; one count row
+  std::uint8_t* crow = ws.data() + 2 * ns * plane;
   for (int it = 0; it < p.iterations; ++it) {
-    if (p.step1) {
-      count6(b, cnt.data(), g.nx(), g.ny(), g.nz(), zero.data());
-      const std::uint8_t t = std::uint8_t(p.fill_more_than);
-      std::size_t changed = 0;
-      for (std::size_t v = 0; v < n; ++v) {
-        const std::uint8_t turn = std::uint8_t((b[v] == 0) & (cnt[v] > t));
-        changed += turn;
-        b[v] = std::uint8_t(b[v] | turn);
-      }
-      st.filled += changed;
+    std::vector<std::uint8_t*> prev(ns), cur(ns);
+    for (std::size_t s = 0; s < ns; ++s) {
+      prev[s] = ws.data() + 2 * s * plane;
+      cur[s] = prev[s] + plane;
     }
-    if (p.step2) {
-      count6(b, cnt.data(), g.nx(), g.ny(), g.nz(), zero.data());
-      const std::uint8_t t = std::uint8_t(p.remove_fewer_than);
-      std::size_t changed = 0;
-      for (std::size_t v = 0; v < n; ++v) {
-        const std::uint8_t turn = std::uint8_t((b[v] != 0) & (cnt[v] < t));
-        changed += turn;
-        b[v] = std::uint8_t(b[v] & ~turn);
+    for (std::size_t k = 0; k < nz + ns - 1; ++k)
+      for (std::size_t s = 0; s < ns; ++s) {
+        if (k < s || k - s >= nz)
+          continue;
+        const std::size_t kk = k - s;
+        std::uint8_t* out = b + kk * plane;
+        std::memcpy(cur[s], out, plane);
+        *steps[s].count += filter_plane(out, kk > 0 ? prev[s] : nullptr, cur[s], kk + 1 < nz ? out + plane : nullptr,
+                                        nx, ny, zero.data(), steps[s].mode, steps[s].t, crow);
+        std::swap(prev[s], cur[s]);
       }
-      st.removed += changed;
-    }
-    if (p.step3) {
-      count6(b, cnt.data(), g.nx(), g.ny(), g.nz(), zero.data());
-      const std::uint8_t t = std::uint8_t(p.bridge_at_least);
-      std::size_t changed = 0;
-      for (std::size_t v = 0; v < n; ++v) {
-        const std::uint8_t turn = std::uint8_t((b[v] == 0) & (cnt[v] >= t));
-        changed += turn;
-        b[v] = std::uint8_t(b[v] | turn);
-      }
-      st.bridged += changed;
-    }
   }
   return st;
 }

@@ -52,6 +52,55 @@ std::vector<Operation> parse_operations(const std::string& text) {
   return ops;
 }
 
+std::size_t keep_components_containing(Label_image& labels, const std::vector<image::Index3>& voxels) {
+  const auto d = labels.dims();
+  const std::size_t nx = d[0], ny = d[1], nz = d[2], sx = 1, sy = nx, sz = nx * ny;
+  // 2 = kept; BFS over nonzero voxels from the start voxels
+  std::vector<std::size_t> stack;
+  auto push = [&](std::size_t v) {
+    if (labels[v] == 1) {
+      labels[v] = 2;
+      stack.push_back(v);
+    }
+  };
+  for (auto& x : labels.values()) // nonzero -> 1; kept -> 2 below
+    x = x ? 1 : 0;
+  for (const auto& s : voxels) {
+    if (s.i < 0 || s.j < 0 || s.k < 0 || std::size_t(s.i) >= nx || std::size_t(s.j) >= ny || std::size_t(s.k) >= nz)
+      throw Invalid_input("keep_components_containing: voxel (" + std::to_string(s.i) + ", " + std::to_string(s.j) +
+                          ", " + std::to_string(s.k) + ") is outside the image");
+    const std::size_t v = std::size_t(s.i) + nx * (std::size_t(s.j) + ny * std::size_t(s.k));
+    if (labels[v]) {
+      push(v);
+      continue;
+    }
+    for (int dk = -1; dk <= 1; ++dk)
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const long i = s.i + di, j = s.j + dj, k = s.k + dk;
+          if (i >= 0 && j >= 0 && k >= 0 && std::size_t(i) < nx && std::size_t(j) < ny && std::size_t(k) < nz)
+            push(std::size_t(i) + nx * (std::size_t(j) + ny * std::size_t(k)));
+        }
+  }
+  while (!stack.empty()) {
+    const std::size_t v = stack.back();
+    stack.pop_back();
+    const std::size_t i = v % nx, j = (v / nx) % ny, k = v / sz;
+    if (i > 0) push(v - sx);
+    if (i + 1 < nx) push(v + sx);
+    if (j > 0) push(v - sy);
+    if (j + 1 < ny) push(v + sy);
+    if (k > 0) push(v - sz);
+    if (k + 1 < nz) push(v + sz);
+  }
+  std::size_t removed = 0;
+  for (auto& x : labels.values()) {
+    removed += x == 1;
+    x = x == 2 ? 1 : 0;
+  }
+  return removed;
+}
+
 Segment_result run_segmentation(const image::Any_image& input, const Segment_parameters& p, Logger& logger) {
   std::vector<Operation> ops = p.operations;
   auto has = [&](Operation o) { return std::find(ops.begin(), ops.end(), o) != ops.end(); };
@@ -197,6 +246,13 @@ Segment_result run_segmentation(const image::Any_image& input, const Segment_par
   }
   for (std::size_t v = 0; v < labels.size(); ++v)
     labels[v] = labels[v] ? 1 : 0;
+  if (p.keep_seed_components && res.grow && region.dims() == labels.dims()) {
+    std::vector<image::Index3> voxels;
+    for (const auto& s : res.grow->seeds)
+      voxels.push_back(s.voxel);
+    res.dropped = keep_components_containing(labels, voxels);
+    say("keep the seeds' components: -" + std::to_string(res.dropped) + " voxels");
+  }
   res.labels = std::move(labels);
   return res;
 }

@@ -354,6 +354,104 @@ TEST_CASE("statistical filter: the three steps of Fig. 3", "[segment]") {
   CHECK_THROWS_AS(statistical_filter(full, bad), Invalid_input);
 }
 
+TEST_CASE("statistical filter: the one-sweep pipeline equals the steps applied to the whole image in turn", "[segment][random]") {
+  // reference: each step from counts of the whole image taken before it (count_white_neighbours)
+  auto reference = [](Label_image im, const Statistical_filter_parameters& p) {
+    Statistical_filter_statistics st;
+    for (int it = 0; it < p.iterations; ++it)
+      for (int step = 1; step <= 3; ++step) {
+        if ((step == 1 && !p.step1) || (step == 2 && !p.step2) || (step == 3 && !p.step3))
+          continue;
+        const Label_image c = count_white_neighbours(im);
+        for (std::size_t v = 0; v < im.size(); ++v) {
+          const bool white = im[v] != 0;
+          if (step == 1 && !white && c[v] > p.fill_more_than) {
+            im[v] = 1;
+            ++st.filled;
+          } else if (step == 2 && white && c[v] < p.remove_fewer_than) {
+            im[v] = 0;
+            ++st.removed;
+          } else if (step == 3 && !white && c[v] >= p.bridge_at_least) {
+            im[v] = 1;
+            ++st.bridged;
+          }
+        }
+      }
+    return std::make_pair(im, st);
+  };
+  phantom::Normal_generator rnd(2001);
+  const std::array<std::array<std::size_t, 3>, 5> dims{{{1, 1, 1}, {1, 7, 5}, {9, 1, 4}, {13, 11, 9}, {32, 5, 17}}};
+  int cases = 0;
+  for (const auto& d : dims)
+    for (int mask = 1; mask < 8; ++mask)
+      for (int iterations : {1, 2}) {
+        Label_image im(grid(d[0], d[1], d[2]), 0);
+        for (std::size_t v = 0; v < im.size(); ++v)
+          im[v] = rnd() > 0.1 ? 1 : 0; // about 46 % white
+        Statistical_filter_parameters p;
+        p.step1 = mask & 1;
+        p.step2 = mask & 2;
+        p.step3 = mask & 4;
+        p.iterations = iterations;
+        const auto [want, want_st] = reference(im, p);
+        std::vector<std::uint8_t> ws;
+        const auto st = statistical_filter(im, p, cases % 2 ? &ws : nullptr);
+        INFO("dims " << d[0] << "x" << d[1] << "x" << d[2] << ", steps mask " << mask << ", iterations " << iterations);
+        CHECK(im.values() == want.values());
+        CHECK(st.filled == want_st.filled);
+        CHECK(st.removed == want_st.removed);
+        CHECK(st.bridged == want_st.bridged);
+        ++cases;
+      }
+  CHECK(cases == 70);
+}
+
+TEST_CASE("keep_components_containing and the seeds' components after the filter", "[segment]") {
+  Label_image im(grid(10, 4, 4), 0);
+  for (std::size_t i = 0; i < 4; ++i)
+    im(i, 1, 1) = 1;
+  for (std::size_t i = 6; i < 10; ++i)
+    im(i, 1, 1) = 7; // another component, nonzero values other than 1
+  im(5, 2, 2) = 1;   // touches (6, 1, 1) only diagonally: a third component
+  Label_image a = im;
+  CHECK(keep_components_containing(a, {Index3{2, 1, 1}}) == 5);
+  CHECK(count(a) == 4);
+  CHECK(a(0, 1, 1) == 1);
+  CHECK(a(6, 1, 1) == 0);
+  // a voxel that is 0 takes the components of its nonzero 26-neighbours
+  Label_image b = im;
+  CHECK(keep_components_containing(b, {Index3{5, 1, 1}}) == 4);
+  CHECK(b(7, 1, 1) == 1);
+  CHECK(b(5, 2, 2) == 1);
+  Label_image c = im;
+  CHECK_THROWS_AS(keep_components_containing(c, {Index3{10, 0, 0}}), Invalid_input);
+  // in run_segmentation: step 2 cuts a one-voxel neck (2 white neighbours), the far piece is dropped
+  Image_f g(grid(12, 5, 5), 0.0f);
+  for (std::size_t k = 1; k < 4; ++k)
+    for (std::size_t j = 1; j < 4; ++j)
+      for (std::size_t i = 1; i < 11; ++i)
+        if (i < 4 || i > 7)
+          g(i, j, k) = 1.0f;
+  for (std::size_t i = 4; i < 8; ++i)
+    g(i, 2, 2) = 1.0f; // the neck: each of its voxels has 2 white neighbours
+  Segment_parameters p;
+  p.operations = {Operation::grow, Operation::binarize, Operation::filter};
+  p.filter.step1 = p.filter.step3 = false;
+  p.grow.seeds = {Seed{{2, 2, 2}, Seed::Units::voxels, {}, {}}};
+  const image::Any_image any{image::Any_image::Variant(g)};
+  const auto kept = run_segmentation(any, p);
+  CHECK(kept.grow->voxels == 2 * 27 + 4);
+  CHECK(kept.filter.removed == 4); // the neck (block corners have 3 white neighbours: kept)
+  CHECK(kept.dropped == 27);
+  CHECK(count(kept.labels) == 27);
+  CHECK(kept.labels(2, 2, 2) == 1);
+  CHECK(kept.labels(9, 2, 2) == 0);
+  p.keep_seed_components = false;
+  const auto all = run_segmentation(any, p);
+  CHECK(all.dropped == 0);
+  CHECK(count(all.labels) == 2 * 27);
+}
+
 TEST_CASE("paint: scripts in mm and voxels, errors name the line", "[segment]") {
   Image_geometry g = grid(20, 20, 20);
   g.spacing = {0.5, 0.5, 0.5};

@@ -7,6 +7,11 @@
 #include <cgal_vasc/phantom/phantom.h>
 #include <cgal_vasc/phantom/rasterize.h>
 #include <cgal_vasc/segment/segment.h>
+#include <cgal_vasc/surface/check_surface.h>
+#include <cgal_vasc/surface/marching_tetrahedra.h>
+#include <cgal_vasc/surface/surface_distance.h>
+#include <cgal_vasc/surface/tessellate_direct.h>
+#include <cgal_vasc/surface/topology.h>
 
 #include <cmath>
 #include <fstream>
@@ -140,6 +145,100 @@ TEST_CASE("real data, aortic dissection CTA: true lumen with crop, cuts, two see
     CHECK(d >= 0.80);
     CHECK(r.painted > 0);
   }
+}
+
+namespace {
+// A seeded segmentation of a real image, tessellated: one closed valid surface component holding
+// the seed, its volume in a band measured once (doc/image.md), and its distance to the
+// marching-tetrahedra iso-surface of the gray image at the grow's I_min (image units), component
+// enclosing the seed: no reference vessel surface exists for these images in ../shared/data, so the
+// iso-surface of the same intensity rule is the comparison (it shows the voxel staircase).
+void check_seeded_vessel(const std::string& name, const image::Any_image& input, const Segment_parameters& p,
+                         const image::Index3& seed, double iso_value, double volume_low, double volume_high) {
+  const auto r = run_segmentation(input, p);
+  REQUIRE(r.grow);
+  REQUIRE(r.grow->seeds.size() == 1);
+  CHECK(r.grow->seeds[0].voxel == seed);
+  CHECK(r.labels(seed.i, seed.j, seed.k) == 1);
+  std::size_t n = 0;
+  for (std::size_t v = 0; v < r.labels.size(); ++v)
+    n += r.labels[v];
+  const double voxel_volume = double(n) * r.labels.geometry().voxel_volume();
+  auto soup = surface::tessellate_direct(r.labels);
+  const auto report = surface::check_soup(soup);
+  INFO(name << ": " << surface::to_text(report));
+  REQUIRE(report.valid());
+  CHECK(report.components == 1);
+  // the voxel count times the voxel volume, but for the few vertices split at non-manifold points
+  // and moved to their circuit centroids (paper 3.3)
+  CHECK(report.volume == Approx(voxel_volume).epsilon(1e-3));
+  const auto w = r.labels.geometry().index_to_world(seed);
+  CHECK(surface::winding_number(soup, {w[0], w[1], w[2]}) > 0.5); // the seed is inside the surface
+  CHECK(report.volume >= volume_low);
+  CHECK(report.volume <= volume_high);
+
+  const auto gray = image::to_float(input);
+  surface::Marching_tetrahedra_parameters mp;
+  mp.iso_value = iso_value;
+  auto iso = surface::marching_tetrahedra(gray, mp);
+  surface::Component_selection sel;
+  sel.keep_point = std::array<double, 3>{w[0], w[1], w[2]};
+  surface::select_components(iso, sel);
+  const auto to_iso = surface::vertex_to_surface_distance(soup, iso);
+  const auto from_iso = surface::vertex_to_surface_distance(iso, soup);
+  const double h = std::min({r.labels.geometry().spacing[0], r.labels.geometry().spacing[1], r.labels.geometry().spacing[2]});
+  WARN(name << ": " << n << " voxels, " << report.volume << " mm^3, " << report.faces << " triangles, genus "
+            << report.component_reports.front().genus << "; voxel surface -> iso-surface " << iso_value
+            << ": mean " << to_iso.mean << " p95 " << to_iso.p95 << " max " << to_iso.max
+            << " mm; iso-surface -> voxel surface: mean " << from_iso.mean << " p95 " << from_iso.p95 << " max "
+            << from_iso.max << " mm (smallest spacing " << h << " mm); filter " << r.filter.filled << "/"
+            << r.filter.removed << "/" << r.filter.bridged << ", dropped " << r.dropped);
+  CHECK(to_iso.mean < h); // the voxel faces lie within a voxel of the iso-surface on average
+  CHECK(from_iso.mean < h);
+}
+} // namespace
+
+TEST_CASE("real data, intracranial PC-MRA (carotid.vtk): one internal carotid tree grown from a seed", "[segment][real-data]") {
+  // Seed chosen once by hand: voxel (50, 25, 6), in the petrous segment of the internal carotid at
+  // the bottom of the volume (speed 239, a lower-intensity lumen voxel as the paper advises); alpha
+  // 0.9 gives I_min = 215: the carotid siphon, the middle and the anterior cerebral arteries of that
+  // side. The two carotid trees join through the circle of Willis only below a speed of about 170.
+  Segment_parameters p;
+  p.operations = {Operation::normalise, Operation::grow, Operation::binarize, Operation::filter};
+  p.normalize.mode = Normalize_mode::window;
+  p.normalize.low = 0;
+  p.normalize.high = 330;
+  p.grow.seeds = {Seed{{50, 25, 6}, Seed::Units::voxels, {}, {}}};
+  check_seeded_vessel("carotid.vtk", io::read_image(test::shared_data("intracranial-pcmra/carotid.vtk")), p, {50, 25, 6},
+                      0.9 * 239.0, 1150.0, 1450.0);
+}
+
+TEST_CASE("real data, brain CTA (AVM.nii.gz): the malformation's coiled vessel grown from a seed", "[segment][real-data]") {
+  // Seed chosen once by hand: voxel (63, 86, 105), the deepest voxel of the coiled, dilated vessel
+  // of the malformation (value 504, its lumen at about 500). I_min = 0.43 of the window [0, 700],
+  // i.e. 301: half the lumen's value plus a margin, because the vessel joins the rest of the tree
+  // (the sinuses, through partial-volume contacts) only below about 260; the alpha rule (0.9 x 504)
+  // would keep only its core.
+  Segment_parameters p;
+  p.operations = {Operation::normalise, Operation::grow, Operation::binarize, Operation::filter};
+  p.normalize.mode = Normalize_mode::window;
+  p.normalize.low = 0;
+  p.normalize.high = 700;
+  p.grow.seeds = {Seed{{63, 86, 105}, Seed::Units::voxels, 0.43, {}}};
+  check_seeded_vessel("AVM.nii.gz", io::read_image(test::shared_data("cta-brain-avm/AVM.nii.gz")), p, {63, 86, 105},
+                      0.43 * 700.0, 1650.0, 2100.0);
+}
+
+TEST_CASE("vasc segment: the carotid tree of carotid.vtk from a seed", "[segment][real-data][tool]") {
+  test::Temp_dir dir("segment_carotid");
+  const auto out = (dir / "carotid.nii.gz").string();
+  const auto r = test::run_vasc("segment \"" + test::shared_data("intracranial-pcmra/carotid.vtk").string() + "\" \"" +
+                                out + "\" --ops normalise,grow,binarize,filter --normalise window --window 0,330 --seed 50,25,6");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.output.find("keep the seeds' components") != std::string::npos);
+  const auto labels = std::get<Label_image>(io::read_image(out).stored);
+  CHECK(labels(50, 25, 6) == 1);
 }
 
 TEST_CASE("bundled phantom: regenerating it gives the same bytes, and it segments", "[segment][phantom][tool]") {

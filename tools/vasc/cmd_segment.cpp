@@ -7,9 +7,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <ctime>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 namespace {
 
@@ -198,6 +201,8 @@ void setup(CLI::App& app) {
   app.add_option("--binarize", o->binarize, "eq. 3 interval LOW,HIGH (default: the region growing's range)");
   app.add_option("--filter-iterations", o->p.filter.iterations, "repetitions of the statistical filter's 3 steps");
   app.add_option("--paint", o->paint, "paint file (boxes, spheres, cylinders; see doc/image.md)");
+  app.add_flag("!--keep-all-components", o->p.keep_seed_components,
+               "keep every component of the result (default: only the 6-connected components holding a grow seed)");
   app.add_option("--blurred", o->blurred, "also write eq. 4 (normalised blur) of the labels as float32 here");
   app.callback([o]() { run(*o); });
 }
@@ -208,14 +213,27 @@ struct Bench_options {
   int repeats = 3;
 };
 
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+double last_wall_seconds = 0; // best wall-clock time of the last best_seconds call
+
+// Best of `repeats` runs in thread CPU time (the machine is shared: time spent descheduled is not
+// the operator's), the best wall-clock time kept beside it.
 template <class F>
 double best_seconds(int repeats, F&& f) {
-  double best = 1e300;
+  double best = 1e300, best_wall = 1e300;
   for (int r = 0; r < repeats; ++r) {
     Stopwatch w;
+    const double c0 = thread_cpu_seconds();
     f();
-    best = std::min(best, w.seconds());
+    best = std::min(best, thread_cpu_seconds() - c0);
+    best_wall = std::min(best_wall, w.seconds());
   }
+  last_wall_seconds = best_wall;
   return best;
 }
 
@@ -237,8 +255,15 @@ void bench(const Bench_options& o) {
       sizes.push_back(d);
     }
   }
-  std::cout << "vasc bench image: each operator on one core, best of " << o.repeats
-            << " runs; ratio = operator voxels/s over a one-pass scan of the same image (same type) in this run\n";
+  std::cout << "vasc bench image: each operator on one core (no threads, like the scan), best of " << o.repeats
+            << " runs in thread CPU time (wall-clock beside it); ratio = operator voxels/s over a one-pass scan of the "
+               "same image (same type) in this run\n";
+  {
+    double load[3] = {0, 0, 0};
+    if (getloadavg(load, 3) == 3)
+      std::cout << "load average " << std::fixed << std::setprecision(2) << load[0] << " " << load[1] << " " << load[2]
+                << " on " << std::thread::hardware_concurrency() << " hardware threads\n";
+  }
   for (const auto& d : sizes) {
     image::Image_geometry g;
     g.dims = d;
@@ -266,6 +291,7 @@ void bench(const Bench_options& o) {
         s += p[v];
       bench_sink = double(s);
     });
+    const double scan_f_wall = last_wall_seconds;
     const double scan_u8 = best_seconds(o.repeats, [&] {
       std::uint64_t s = 0;
       const std::uint8_t* p = labels.data();
@@ -273,6 +299,7 @@ void bench(const Bench_options& o) {
         s += p[v];
       bench_sink = double(s);
     });
+    const double scan_u8_wall = last_wall_seconds;
     // cost of a fresh image: allocate and first touch
     const double t_alloc = [&] {
       Stopwatch w;
@@ -284,17 +311,21 @@ void bench(const Bench_options& o) {
     }();
     std::cout << "\nimage " << d[0] << "x" << d[1] << "x" << d[2] << " (" << n / 1e6 << " M voxels)\n";
     std::cout << std::left << std::setw(34) << "operator" << std::right << std::setw(14) << "voxels/s" << std::setw(14)
-              << "scan voxels/s" << std::setw(9) << "ratio" << std::setw(9) << "target" << "\n";
+              << "scan voxels/s" << std::setw(9) << "ratio" << std::setw(9) << "target" << std::setw(12) << "wall ratio"
+              << "\n";
     auto row = [&](const std::string& name, double seconds, bool u8, double target) {
       const double rate = n / seconds, scan = n / (u8 ? scan_u8 : scan_f);
+      const double wall_ratio = (u8 ? scan_u8_wall : scan_f_wall) / last_wall_seconds;
       std::cout << std::left << std::setw(34) << name << std::right << std::scientific << std::setprecision(2)
                 << std::setw(14) << rate << std::setw(14) << scan << std::fixed << std::setprecision(3)
-                << std::setw(9) << rate / scan << std::setw(9) << target << (rate / scan < target ? "  below" : "")
-                << "\n";
+                << std::setw(9) << rate / scan << std::setw(9) << target << std::setw(12) << wall_ratio
+                << (rate / scan < target ? "  below" : "") << "\n";
     };
+    last_wall_seconds = scan_f_wall;
     row("scan float32 (reference)", scan_f, false, 1.0);
     std::cout << "(allocating and zeroing a fresh float image: " << std::fixed << std::setprecision(3) << t_alloc
               << " s, " << std::scientific << std::setprecision(2) << n / t_alloc << " voxels/s)\n";
+    last_wall_seconds = scan_u8_wall;
     row("scan uint8 (reference)", scan_u8, true, 1.0);
     // outputs and scratch space are reused between runs (see the allocation line above)
     image::Image_f out_f;

@@ -43,6 +43,10 @@ struct Segment_parameters {
   std::optional<Binarize_parameters> binarize;
   Statistical_filter_parameters filter;
   std::vector<Paint_shape> paint;       ///< shapes; "paint" is put before "grow" if absent from `operations`
+  /// Beyond the paper: after the last operation keep only the 6-connected components of the labels
+  /// that hold a grow seed (a grown region is connected, but the statistical filter's step 2 can
+  /// split pieces off it and step 3 can add isolated ones). Only when a grow ran on the same grid.
+  bool keep_seed_components = true;
 };
 
 struct Segment_result {
@@ -51,6 +55,7 @@ struct Segment_result {
   std::optional<Auto_seed_result> automatic;
   Statistical_filter_statistics filter;
   std::size_t painted = 0;
+  std::size_t dropped = 0;              ///< voxels removed by keep_seed_components
   std::vector<std::string> log;         ///< one line per operation, what it did
 };
 
@@ -60,6 +65,11 @@ struct Segment_result {
 /// a grow without seeds and not automatic, and whatever the operators throw.
 Segment_result run_segmentation(const image::Any_image& image, const Segment_parameters& parameters,
                                 Logger& logger = null_logger());
+
+/// \brief Keeps the 6-connected components of `labels` (nonzero = in) that hold one of `voxels`;
+/// a voxel that is 0 takes the components of its nonzero 26-neighbours instead. Everything else
+/// becomes 0. Returns the number of voxels removed. \throw Invalid_input for a voxel outside the image.
+std::size_t keep_components_containing(image::Label_image& labels, const std::vector<image::Index3>& voxels);
 
 /// \brief Dice coefficient 2 |A and B| / (|A| + |B|) of two label images on the same grid (nonzero =
 /// in); 1 for two empty images. \throw Invalid_input if the dimensions differ.
