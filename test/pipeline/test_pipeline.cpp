@@ -254,7 +254,7 @@ void run_example(const std::string& name, std::size_t min_caps) {
 
 TEST_CASE("vasc run examples/intracranial-carotid.json: PC-MRA speed image to a valid labelled mesh",
           "[pipeline][real-data][tool]") {
-  run_example("intracranial-carotid", 3); // one internal carotid tree grown from a seed: ICA, MCA, ACA
+  run_example("intracranial-carotid", 4);
 }
 
 TEST_CASE("vasc run examples/vmtk-aorta.json: MR angiography of the aorta to a valid labelled mesh",
