@@ -8,6 +8,7 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <cmath>
 #include <iomanip>
@@ -27,6 +28,7 @@ const char* to_string(Candidate_refusal reason) {
   case Candidate_refusal::point_inside: return "point_inside";
   case Candidate_refusal::too_close: return "too_close";
   case Candidate_refusal::beyond_neighbour: return "beyond_neighbour";
+  case Candidate_refusal::thin_wedge: return "thin_wedge";
   default: return "?";
   }
 }
@@ -422,6 +424,8 @@ private:
   std::vector<Point_entry> m_near_points;
   std::vector<Candidate> m_candidates;
   std::size_t m_retreats_allowed = 0;
+  bool m_trace = std::getenv("CGAL_VASC_AFT_TRACE") != nullptr;
+  double m_cos2_min_wedge = 1; // cos^2 of min_wedge_deg
 
   double size_at(const Point_3& p) const {
     if (m_prm.size_field) {
@@ -565,6 +569,26 @@ private:
     });
   }
 
+  // Do triangles t1 and t2, sharing exactly one edge, make a wedge thinner than the minimum angle there?
+  bool thin_wedge(const u32* t1, const u32* t2) const {
+    int shared = 0, i1 = -1, i2 = -1;
+    for (int i = 0; i < 3; ++i) {
+      const bool s1 = t1[i] == t2[0] || t1[i] == t2[1] || t1[i] == t2[2];
+      const bool s2 = t2[i] == t1[0] || t2[i] == t1[1] || t2[i] == t1[2];
+      shared += s1;
+      if (!s1) i1 = i;
+      if (!s2) i2 = i;
+    }
+    if (shared != 2) return false;
+    const Point_3& u = pts[t1[(i1 + 1) % 3]];
+    const Vector_3 e = pts[t1[(i1 + 2) % 3]] - u;
+    const double ee = e.squared_length();
+    const Vector_3 a = pts[t1[i1]] - u, b = pts[t2[i2]] - u;
+    const Vector_3 va = a - ((a * e) / ee) * e, vb = b - ((b * e) / ee) * e;
+    const double dot = va * vb;
+    return dot > 0 && dot * dot > m_cos2_min_wedge * va.squared_length() * vb.squared_length();
+  }
+
   Candidate_refusal validate(u32 fid, u32 p, bool is_new, int level, double h, u32* closes) {
     const u32 a = m_faces[fid].v[0], b = m_faces[fid].v[1], c = m_faces[fid].v[2];
     const Point_3& P = pts[p];
@@ -613,8 +637,15 @@ private:
           CGAL::orientation(A, Q, C, P) != CGAL::NEGATIVE && CGAL::orientation(A, B, Q, P) != CGAL::NEGATIVE)
         return Candidate_refusal::point_inside;
       for (int i = 0; i < 3; ++i)
-        if (closes[i] == none && point_triangle_distance2(Q, pts[nf[i][0]], pts[nf[i][1]], pts[nf[i][2]]) < face_margin2)
-          return Candidate_refusal::too_close;
+        if (closes[i] == none && point_triangle_distance2(Q, pts[nf[i][0]], pts[nf[i][1]], pts[nf[i][2]]) < face_margin2) {
+          // A front point closer to a vertex of the new face than the margin (a cluster of nearly
+          // coincident input points) could never satisfy it: its margin is half that distance.
+          const double dv2 = std::min({CGAL::squared_distance(Q, pts[nf[i][0]]), CGAL::squared_distance(Q, pts[nf[i][1]]),
+                                       CGAL::squared_distance(Q, pts[nf[i][2]])});
+          if (dv2 >= 4 * face_margin2 ||
+              point_triangle_distance2(Q, pts[nf[i][0]], pts[nf[i][1]], pts[nf[i][2]]) < 0.0625 * dv2)
+            return Candidate_refusal::too_close;
+        }
     }
     // Front faces: exact intersection with the new faces; distance margin of a new point.
     // (A query of the face grid per candidate: the candidate's box is much smaller than the
@@ -627,6 +658,14 @@ private:
       const u32 e = F.id;
       if (e == fid || e == closes[0] || e == closes[1] || e == closes[2]) return false;
       const Point_3 &x = pts[F.v[0]], &y = pts[F.v[1]], &z = pts[F.v[2]];
+      // A new face folded onto a front face across a shared edge (wedge angle below
+      // min_wedge_deg): the gap between them could only be filled by a flat tetrahedron (planar
+      // caps: faces of cap points at 1e-9 degrees from a cap face). Exact tests allow it; refuse it.
+      for (int i = 0; i < 3; ++i)
+        if (closes[i] == none && thin_wedge(nf[i], F.v)) {
+          refusal = Candidate_refusal::thin_wedge;
+          return true;
+        }
       if (is_new && point_triangle_distance2(P, x, y, z) < margin2) {
         refusal = Candidate_refusal::too_close;
         return true;
@@ -642,6 +681,9 @@ private:
       }
       for (int i = 0; i < 3; ++i)
         if (closes[i] == none && !certainly_separated(pts, nf[i], F.v) && internal::triangles_conflict(pts, nf[i], F.v)) {
+          if (m_trace && level == max_level)
+            std::fprintf(stderr, "trace   new face (%u %u %u) meets front face %u (%u %u %u)\n", nf[i][0], nf[i][1], nf[i][2],
+                         F.id, F.v[0], F.v[1], F.v[2]);
           refusal = Candidate_refusal::face_intersection;
           return true;
         }
@@ -650,6 +692,8 @@ private:
     if (refusal != Candidate_refusal::accepted) return refusal;
     return Candidate_refusal::accepted;
   }
+
+  static u32 fv_of(u32 a, u32 b, u32 c, int i) { return i % 3 == 0 ? a : (i % 3 == 1 ? b : c); }
 
   bool try_face(u32 fid, int level) {
     const u32 a = m_faces[fid].v[0], b = m_faces[fid].v[1], c = m_faces[fid].v[2];
@@ -661,13 +705,24 @@ private:
     const Point_3 g = CGAL::centroid(A, B, C);
     const double s = (std::sqrt(CGAL::squared_distance(A, B)) + std::sqrt(CGAL::squared_distance(B, C)) +
                       std::sqrt(CGAL::squared_distance(C, A))) / 3.0;
-    const double h = std::min(m_prm.max_size_rel * s, std::max(m_prm.min_size_rel * s, size_at(g)));
+    const double target = size_at(g);
+    const double h = std::min(m_prm.max_size_rel * s, std::max(m_prm.min_size_rel * s, target));
     const double r2 =
         (CGAL::squared_distance(g, A) + CGAL::squared_distance(g, B) + CGAL::squared_distance(g, C)) / 3.0;
-    const double d = std::sqrt(std::max(h * h - r2, 0.09 * s * s));
+    // A degenerate face (an altitude much shorter than the local size: a needle, a cap or a tiny triangle of
+    // the input) makes no new point: a point above it would be as small as its short edge and start
+    // a bubble of tiny tetrahedra squeezed between needles. It connects to an existing point near the
+    // point the size field asks for, accepting any positive quality (the input forces slivers there).
+    // Shortest altitude = 2 area / longest edge (small for needles, caps and tiny triangles).
+    const double shortest = nl / std::sqrt(std::max({CGAL::squared_distance(A, B), CGAL::squared_distance(B, C),
+                                                     CGAL::squared_distance(C, A)}));
+    const bool degenerate = shortest < m_prm.degenerate_altitude_rel * target;
+    const double d = degenerate ? 0.8165 * target : std::sqrt(std::max(h * h - r2, 0.09 * s * s));
     const Point_3 ideal = g + d * n;
-    const double R = m_prm.search_radius_rel[level] * h;
-    const double margin = m_prm.margin_rel[level] * h;
+    const double R = m_prm.search_radius_rel[level] * (degenerate ? target : h);
+    // Margins (heuristic) of a degenerate face: relative to its altitude (its own vertices are that close).
+    const double h_margin = degenerate ? 0.1 * shortest : h;
+    const double margin = m_prm.margin_rel[level] * h_margin;
     double lo[3], hi[3];
     for (int k = 0; k < 3; ++k) {
       lo[k] = std::min({A[k], B[k], C[k], ideal[k] - R}) - margin;
@@ -686,7 +741,29 @@ private:
       // Existing points that close front faces are preferred (they shrink the front).
       m_candidates.push_back({quality, quality, q, Q});
     }
-    const int n_heights = level == 0 ? 1 : (level == 1 ? 2 : 3);
+    // The far vertices of the front faces across the three edges, however far from the ideal point:
+    // where the boundary has needles (an edge much shorter than the other two, e.g. VMTK's aorta,
+    // angles down to 0.02 degrees) the only tetrahedron that fits between a small face and a needle
+    // neighbour is the one closing that neighbour, whose apex lies far outside the search radius.
+    // (Every front face on the edge: the directed-edge map keeps one face per edge and can miss
+    // one where the front is non-manifold; the grid cell of the edge's midpoint holds them all.)
+    for (int i = 0; i < 3; ++i) {
+      const u32 u = fv_of(a, b, c, i), w = fv_of(a, b, c, i + 1);
+      const Point_3 mid = CGAL::midpoint(pts[u], pts[w]);
+      const double m3[3] = {mid.x(), mid.y(), mid.z()};
+      m_face_grid.visit(m3, m3, [&](const Face_entry& F) {
+        int k = 0;
+        while (k < 3 && F.v[k] != w) ++k;
+        if (k == 3 || F.v[(k + 1) % 3] != u) return; // not containing the directed edge (w, u)
+        const u32 x = F.v[(k + 2) % 3];
+        if (x == a || x == b || x == c || CGAL::squared_distance(pts[x], ideal) <= R2) return;
+        for (const Candidate& q : m_candidates)
+          if (q.point == x) return;
+        const double quality = internal::mean_ratio(A, B, C, pts[x]);
+        if (quality > 0) m_candidates.push_back({quality, quality, x, pts[x]});
+      });
+    }
+    const int n_heights = degenerate ? 0 : (level == 0 ? 1 : (level == 1 ? 2 : 3));
     const double heights[3] = {1.0, 0.6, 0.35};
     for (int k = 0; k < n_heights; ++k) {
       const Point_3 P = g + (heights[k] * d) * n;
@@ -719,11 +796,16 @@ private:
         neighbour_apex[n_neighbours++] = x;
       }
     }
-    const double qmin = m_prm.min_quality[level];
+    const double qmin = degenerate ? m_prm.min_quality[max_level] : m_prm.min_quality[level];
     u32 closes[3];
     for (const Candidate& cand : m_candidates) {
-      if (cand.quality < qmin) {
+      // A degenerate face accepts any quality, but not a point (nearly) in its own plane: on a
+      // planar cap four cap points make a positive but flat tetrahedron whose new faces would lie
+      // in the cap and leave the front there with nothing but flat candidates.
+      if (cand.quality < qmin ||
+          ((cand.position - g) * n < m_prm.degenerate_min_elevation * std::sqrt((cand.position - g).squared_length()))) {
         ++m_st.refusals[static_cast<int>(Candidate_refusal::low_quality)];
+        if (m_trace && level == max_level) std::fprintf(stderr, "trace face %u cand %u q %.3g: low_quality\n", fid, cand.point, cand.quality);
         continue;
       }
       bool beyond = false;
@@ -731,6 +813,7 @@ private:
         beyond = cand.point != neighbour_apex[i] && neighbour[i].side(cand.position) < 0;
       if (beyond) {
         ++m_st.refusals[static_cast<int>(Candidate_refusal::beyond_neighbour)];
+        if (m_trace && level == max_level) std::fprintf(stderr, "trace face %u cand %u q %.3g: beyond_neighbour\n", fid, cand.point, cand.quality);
         continue;
       }
       u32 p = cand.point;
@@ -741,10 +824,15 @@ private:
       }
       if (CGAL::orientation(A, B, C, pts[p]) != CGAL::POSITIVE) {
         ++m_st.refusals[static_cast<int>(Candidate_refusal::not_positive)];
+        if (m_trace && level == max_level) std::fprintf(stderr, "trace face %u cand %u q %.3g: not_positive\n", fid, cand.point, cand.quality);
         if (is_new) pts.pop_back();
         continue;
       }
-      const Candidate_refusal r = validate(fid, p, is_new, level, h, closes);
+      const Candidate_refusal r = validate(fid, p, is_new, level, h_margin, closes);
+      if (m_trace && level == max_level)
+        std::fprintf(stderr, "trace face %u (%u %u %u) h %.3g cand %s %u at (%.6f %.6f %.6f) q %.3g: %s\n", fid, a, b, c, h,
+                     is_new ? "new" : "old", p, cand.position.x(), cand.position.y(), cand.position.z(), cand.quality,
+                     to_string(r));
       if (is_new) pts.pop_back();
       if (r != Candidate_refusal::accepted) {
         ++m_st.refusals[static_cast<int>(r)];
@@ -1007,6 +1095,21 @@ private:
   }
 
   void handle_stall(u32 fid) {
+    if (m_trace) {
+      const Front_face& f = m_faces[fid];
+      std::fprintf(stderr, "trace stall face %u (%u %u %u) retreat levels %d %d %d, tets %zu front %zu\n", fid, f.v[0], f.v[1],
+                   f.v[2], m_pretreat[f.v[0]], m_pretreat[f.v[1]], m_pretreat[f.v[2]], tets.size(), m_front_size);
+      for (u32 i = 0; i < m_faces.size(); ++i) {
+        const Front_face& o = m_faces[i];
+        if (!o.alive) continue;
+        int shared = 0;
+        for (int k = 0; k < 3; ++k) shared += (o.v[k] == f.v[0] || o.v[k] == f.v[1] || o.v[k] == f.v[2]);
+        if (shared == 0) continue;
+        std::fprintf(stderr, "trace   front face %u (%u %u %u) level %d shared %d\n", i, o.v[0], o.v[1], o.v[2], o.level, shared);
+      }
+      for (u32 v : {f.v[0], f.v[1], f.v[2], 1093u, 1094u, 1095u, 1096u, 1101u, 1549u})
+        if (v < pts.size()) std::fprintf(stderr, "trace   point %u %.17g %.17g %.17g\n", v, pts[v].x(), pts[v].y(), pts[v].z());
+    }
     std::vector<u32> comp = component(fid);
     if (comp.size() <= static_cast<std::size_t>(m_prm.star_fill_max_faces)) {
       if (star_fill(comp)) return;
@@ -1014,10 +1117,23 @@ private:
     }
     if (m_st.retreats < m_retreats_allowed) {
       const Front_face& f = m_faces[fid];
+      // Depth from the retreat counters of the face's vertices and of every vertex of the
+      // tetrahedra around them: a face of new points (re-created by the last retreat) inherits the
+      // count of the older points around it, so a region that stalls again goes one ring deeper.
       int layers = 1;
-      for (int k = 0; k < 3; ++k) layers = std::max(layers, 1 + static_cast<int>(m_pretreat[f.v[k]]));
+      for (int k = 0; k < 3; ++k) {
+        layers = std::max(layers, 1 + static_cast<int>(m_pretreat[f.v[k]]));
+        for (u32 t = m_vhead[f.v[k]]; t != none;) {
+          const Tet& T = tets[t];
+          int j = 0;
+          while (T[j] != f.v[k]) ++j;
+          if (talive[t])
+            for (u32 w : T) layers = std::max(layers, 1 + static_cast<int>(m_pretreat[w]));
+          t = m_tnext[t][j];
+        }
+      }
       const u32 v0 = f.v[0], v1 = f.v[1], v2 = f.v[2];
-      if (layers <= 6) {
+      if (layers <= m_prm.max_retreat_layers) {
         const std::size_t removed = retreat(fid, layers);
         ++m_st.retreats;
         if (removed == 0) // nothing to remove here: escalate this spot anyway
@@ -1062,6 +1178,8 @@ public:
   void init(const std::vector<Point_3>& boundary_points, const std::vector<std::array<u32, 3>>& boundary,
             double mean_edge) {
     m_h0 = m_prm.size_mm > 0 ? m_prm.size_mm : mean_edge;
+    const double cw = std::cos(m_prm.min_wedge_deg * 0.017453292519943295);
+    m_cos2_min_wedge = cw * cw;
     Kernel::Iso_cuboid_3 box = CGAL::bounding_box(boundary_points.begin(), boundary_points.end());
     const double pad = 0.01 * std::sqrt(CGAL::squared_distance(box.min(), box.max())) + 1e-9;
     const Point_3 lo(box.xmin() - pad, box.ymin() - pad, box.zmin() - pad);
@@ -1101,6 +1219,9 @@ void check_parameters(const Aft_parameters& p) {
   auto bad = [](const std::string& what) { throw Invalid_input("advancing_front_mesh: " + what); };
   if (!(p.size_mm >= 0) || !std::isfinite(p.size_mm)) bad("size_mm must be >= 0 (0 = mean boundary edge length)");
   if (!(p.min_size_rel > 0) || !(p.max_size_rel >= p.min_size_rel)) bad("need 0 < min_size_rel <= max_size_rel");
+  if (!(p.degenerate_altitude_rel >= 0 && p.degenerate_altitude_rel < 1)) bad("degenerate_altitude_rel must be in [0, 1)");
+  if (!(p.degenerate_min_elevation >= 0 && p.degenerate_min_elevation < 1)) bad("degenerate_min_elevation must be in [0, 1)");
+  if (!(p.min_wedge_deg >= 0 && p.min_wedge_deg < 30)) bad("min_wedge_deg must be in [0, 30) degrees");
   for (int l = 0; l < 4; ++l) {
     if (!(p.min_quality[l] > 0 && p.min_quality[l] < 1)) bad("min_quality must be in (0, 1)");
     if (!(p.search_radius_rel[l] > 0)) bad("search_radius_rel must be > 0");

@@ -62,6 +62,7 @@ enum class [[nodiscard]] Candidate_refusal : int {
   too_close,          ///< distance margin to the front violated (relative to the local size)
   beyond_neighbour,   ///< certainly beyond the plane of the front face across an edge where the front is convex
                       ///< (such a tetrahedron would contain part of that face: an intersection found cheaply)
+  thin_wedge,         ///< a new face folded onto a front face across a shared edge (angle below min_wedge_deg)
   count
 };
 const char* to_string(Candidate_refusal reason);
@@ -83,10 +84,24 @@ struct Aft_parameters {
   std::array<double, 4> search_radius_rel = {1.2, 1.6, 2.2, 3.0};
   /// Distance margin of a new point from front faces and points, relative to the local size, per level.
   std::array<double, 4> margin_rel = {0.35, 0.22, 0.12, 0.04};
+  /// A front face whose shortest altitude (2 area / longest edge) is below this times the local size
+  /// is degenerate (a needle, a cap or a tiny triangle of the input): it makes no new point and
+  /// connects to an existing one with any quality above min_quality[3] (project choice, for surfaces
+  /// such as VMTK's aorta: angles down to 0.02 degrees, triangles of 0.4 micrometre).
+  double degenerate_altitude_rel = 0.01;
+  /// A degenerate face refuses candidates whose elevation above its plane (sine of the angle seen
+  /// from its centroid) is below this: flat tetrahedra on planar caps (project choice).
+  double degenerate_min_elevation = 1e-3;
+  /// Smallest angle (degrees) between a new face and a front face sharing an edge with it (the
+  /// wedge left between them must be filled later; project choice, 0.06 degrees).
+  double min_wedge_deg = 0.06;
   /// Score factor of a new point against an existing one (< 1 prefers existing points).
   double new_point_factor = 0.8;
   /// Retreats allowed in total (0 = automatic: 100 + boundary faces / 4).
   int max_retreats = 0;
+  /// Deepest retreat (rings of tetrahedra around the stuck face); a spot that stalls again retreats
+  /// one ring deeper each time, up to this.
+  int max_retreat_layers = 16;
   /// Cavities up to this many faces are tried as a star fill before retreating.
   int star_fill_max_faces = 64;
   /// Optional last-resort cavity filler (e.g. TetGen); the result is verified exactly.
