@@ -39,7 +39,8 @@ std::string Aft_statistics::summary() const {
     << ", cavity filler " << tetrahedra_by_cavity_filler << "), points " << points << " (interior "
     << interior_points << "), boundary faces " << boundary_faces << "\n";
   s << "retreats " << retreats << " (tetrahedra removed " << tetrahedra_removed_by_retreat << "), star fills "
-    << star_fills << ", cavity fills " << cavity_fills << ", postponed faces " << postponed_faces << "\n";
+    << star_fills << ", cavity fills " << cavity_fills << ", postponed faces " << postponed_faces
+    << ", deferred faces " << deferred_faces << "\n";
   s << "refusals:";
   for (int r = 1; r < static_cast<int>(Candidate_refusal::count); ++r)
     s << " " << to_string(static_cast<Candidate_refusal>(r)) << "=" << refusals[r];
@@ -426,6 +427,7 @@ private:
   std::size_t m_retreats_allowed = 0;
   bool m_trace = std::getenv("CGAL_VASC_AFT_TRACE") != nullptr;
   double m_cos2_min_wedge = 1; // cos^2 of min_wedge_deg
+  bool m_final = false;        // filling the cavities left around deferred faces (no more deferral)
 
   double size_at(const Point_3& p) const {
     if (m_prm.size_field) {
@@ -1034,8 +1036,8 @@ private:
 
   // Removes the tetrahedra around the vertices of face `fid` (`layers` rings); their faces return
   // to the front at a relaxed level. Returns the number removed.
-  std::size_t retreat(u32 fid, int layers) {
-    std::vector<u32> verts(m_faces[fid].v, m_faces[fid].v + 3);
+  std::size_t retreat(u32 fid, int layers) { return retreat_from(std::vector<u32>(m_faces[fid].v, m_faces[fid].v + 3), layers); }
+  std::size_t retreat_from(std::vector<u32> verts, int layers) {
     std::vector<u32> removed;
     for (int layer = 0; layer < layers; ++layer) {
       std::vector<u32> ring;
@@ -1107,8 +1109,8 @@ private:
         if (shared == 0) continue;
         std::fprintf(stderr, "trace   front face %u (%u %u %u) level %d shared %d\n", i, o.v[0], o.v[1], o.v[2], o.level, shared);
       }
-      for (u32 v : {f.v[0], f.v[1], f.v[2], 1093u, 1094u, 1095u, 1096u, 1101u, 1549u})
-        if (v < pts.size()) std::fprintf(stderr, "trace   point %u %.17g %.17g %.17g\n", v, pts[v].x(), pts[v].y(), pts[v].z());
+      for (u32 v : {f.v[0], f.v[1], f.v[2]})
+        std::fprintf(stderr, "trace   point %u %.17g %.17g %.17g\n", v, pts[v].x(), pts[v].y(), pts[v].z());
     }
     std::vector<u32> comp = component(fid);
     if (comp.size() <= static_cast<std::size_t>(m_prm.star_fill_max_faces)) {
@@ -1147,13 +1149,98 @@ private:
         }
       }
     }
-    if (filler_fill(comp)) return;
-    if (star_fill(comp)) return;
+    if (comp.size() <= 8 * static_cast<std::size_t>(m_prm.star_fill_max_faces)) {
+      if (filler_fill(comp)) return;
+      if (star_fill(comp)) return;
+    }
+    if (!m_final) {
+      // Defer: the face stays in the front (an obstacle the others respect) but leaves the heap;
+      // the front closes around it and leaves a small cavity, filled at the end.
+      ++m_st.deferred_faces;
+      return;
+    }
     stalled(fid, "every relaxation level, retreat, star fill and cavity filler refused");
+  }
+
+  // After the heap ran empty: the deferred faces and the front closed around them form small
+  // closed cavities; each is filled as a star or by the cavity filler, else the mesher fails.
+  // Returns true when the front is empty.
+  bool fill_remaining(bool final_round) {
+    m_final = final_round;
+    if (!final_round) {
+      // Non-final round: a cavity that is not a star is enlarged by 2 rings of tetrahedra and
+      // given back to the advancing front (a different starting front, so a different outcome).
+      std::vector<std::vector<u32>> comps;
+      std::vector<std::uint8_t> seen(m_faces.size(), 0);
+      for (u32 f = 0; f < m_faces.size(); ++f)
+        if (m_faces[f].alive && !seen[f]) {
+          comps.push_back(component(f));
+          for (u32 g : comps.back()) seen[g] = 1;
+        }
+      std::vector<u32> verts;
+      for (const auto& comp : comps) {
+        if (m_trace) std::fprintf(stderr, "trace round cavity of %zu faces (front %zu)\n", comp.size(), m_front_size);
+        if (filler_fill(comp) || star_fill(comp)) continue;
+        for (u32 f : comp) {
+          if (!m_faces[f].alive) continue;
+          for (int k = 0; k < 3; ++k) verts.push_back(m_faces[f].v[k]);
+          m_faces[f].level = 2; // deferred faces go back to the heap
+          m_heap.push({m_faces[f].key, f, m_faces[f].gen});
+        }
+      }
+      std::sort(verts.begin(), verts.end());
+      verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+      if (!verts.empty() && retreat_from(verts, 2) > 0) ++m_st.retreats;
+      return m_front_size == 0;
+    }
+    while (m_front_size != 0) {
+
+      u32 fid = 0;
+      while (!m_faces[fid].alive) ++fid;
+      std::vector<u32> comp = component(fid);
+      if (m_trace) std::fprintf(stderr, "trace remaining cavity of %zu faces (front %zu)\n", comp.size(), m_front_size);
+      if (filler_fill(comp)) continue;
+      if (star_fill(comp)) continue;
+      // Not star-shaped: enlarge it by rings of tetrahedra around its vertices (the enlarged
+      // cavity often is), up to 4 rings.
+      bool filled = false;
+      for (int layers = 1; layers <= 4 && !filled; ++layers) {
+        std::vector<u32> verts;
+        for (u32 f : comp)
+          for (int k = 0; k < 3; ++k) verts.push_back(m_faces[f].v[k]);
+        std::sort(verts.begin(), verts.end());
+        verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+        if (retreat_from(verts, 1) == 0) break;
+        ++m_st.retreats;
+        u32 g = 0;
+        while (!m_faces[g].alive) ++g;
+        const std::vector<u32> bigger = component(g);
+        if (m_trace) std::fprintf(stderr, "trace   enlarged to %zu faces\n", bigger.size());
+        filled = filler_fill(bigger) || star_fill(bigger);
+        if (!filled) comp = bigger;
+      }
+      if (filled) continue;
+      ++m_st.unfilled_cavities;
+      std::ostringstream why;
+      why << "a cavity of " << comp.size() << " faces left around deferred faces is neither star-shaped nor filled by the cavity filler";
+      stalled(fid, why.str().c_str());
+    }
+    return true;
   }
 
 public:
   void mesh_front() {
+    for (int round = 0; round < 4; ++round) {
+      advance();
+      if (m_front_size == 0) return;
+      if (fill_remaining(false) && m_front_size == 0) return;
+    }
+    advance();
+    if (m_front_size != 0) fill_remaining(true);
+    if (m_front_size != 0) throw Algorithm_failure("advancing_front_mesh: internal error, front not empty");
+  }
+
+  void advance() {
     std::size_t steps = 0;
     while (!m_heap.empty()) {
       const Heap_entry e = m_heap.top();
@@ -1172,7 +1259,6 @@ public:
       }
       handle_stall(e.face);
     }
-    if (m_front_size != 0) throw Algorithm_failure("advancing_front_mesh: internal error, front not empty");
   }
 
   void init(const std::vector<Point_3>& boundary_points, const std::vector<std::array<u32, 3>>& boundary,

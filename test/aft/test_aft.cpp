@@ -5,6 +5,10 @@
 #include <cgal_vasc/aft/internal/aft_internal.h>
 #include <cgal_vasc/aft/test_surfaces.h>
 #include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/cut/cap_holes.h>
+#include <cgal_vasc/cut/cut_surface.h>
+#include <cgal_vasc/cut/labels.h>
+#include <cgal_vasc/io/surface_io.h>
 #include <cgal_vasc/volume/check_volume_mesh.h>
 
 #include <CGAL/Polygon_mesh_processing/measure.h>
@@ -197,4 +201,38 @@ TEST_CASE("aft: larger random closed surfaces (hidden)", "[.aft-large]") {
       INFO(to_string(kind) << " seed " << seed << ", " << s.number_of_faces() << " faces");
       require_valid(s, advancing_front_mesh(s));
     }
+}
+
+// The surface of issue 9's failure ("front stalled at (228.5, 118.7, 21.0) mm ... 6 retreats"):
+// VMTK's aorta lumen (inward in its STL, reversed), every end cut at one diameter and capped, at
+// its mean edge length (0.71 mm). Its triangles go down to 0.02 degrees and 0.4 micrometre
+// (clusters of nearly coincident points with needles around them), which the degenerate-face
+// rule, the thin-wedge refusal and the deferred cavities handle.
+TEST_CASE("real data: the capped VMTK aorta meshes by advancing front (issue 9's stall)", "[aft][real-data]") {
+  Labelled_surface<> s = io::read_surface(test::shared_data("vmtk-aorta-mra/aorta-surface.stl"));
+  if (!CGAL::Polygon_mesh_processing::is_outward_oriented(s.mesh))
+    CGAL::Polygon_mesh_processing::reverse_face_orientations(s.mesh);
+  const auto ends = cut::cut_vessel_ends(s, 1.0);
+  REQUIRE(ends.cut >= 3);
+  const auto caps = cut::cap_holes(s);
+  REQUIRE(caps.capped == ends.cut);
+  cut::order_cap_labels(s);
+  std::map<int, int> input_labels;
+  {
+    auto [lab, has] = s.mesh.property_map<Surface_mesh::Face_index, int>(face_label_property);
+    REQUIRE(has);
+    for (auto f : s.mesh.faces()) ++input_labels[lab[f]];
+  }
+  REQUIRE(input_labels.size() == 1 + static_cast<std::size_t>(ends.cut));
+  Aft_statistics st;
+  const auto vm = advancing_front_mesh(s.mesh, {}, &st);
+  INFO(st.summary());
+  // Exact orientation of every tetrahedron, boundary = input faces (order, orientation, labels),
+  // volume sum = enclosed volume within 1e-9 relative, and the volume engineer's check.
+  require_valid(s.mesh, vm);
+  std::map<int, int> output_labels;
+  for (int l : vm.boundary_labels) ++output_labels[l];
+  CHECK(output_labels == input_labels);
+  CHECK(vm.tetrahedra.size() > 100000);
+  WARN("capped VMTK aorta by aft: " << st.summary());
 }

@@ -101,7 +101,7 @@ struct Aft_parameters {
   int max_retreats = 0;
   /// Deepest retreat (rings of tetrahedra around the stuck face); a spot that stalls again retreats
   /// one ring deeper each time, up to this.
-  int max_retreat_layers = 16;
+  int max_retreat_layers = 6;
   /// Cavities up to this many faces are tried as a star fill before retreating.
   int star_fill_max_faces = 64;
   /// Optional last-resort cavity filler (e.g. TetGen); the result is verified exactly.
@@ -123,6 +123,8 @@ struct Aft_statistics {
   std::size_t star_fills = 0, tetrahedra_by_star_fill = 0;
   std::size_t cavity_fills = 0, tetrahedra_by_cavity_filler = 0;
   std::size_t postponed_faces = 0;           ///< faces pushed back to a relaxed level
+  std::size_t deferred_faces = 0;            ///< stuck faces left in the front until the end (filled as cavities)
+  std::size_t unfilled_cavities = 0;         ///< cavities left at the end that nothing could fill (then the mesher fails)
   std::array<std::size_t, static_cast<int>(Candidate_refusal::count)> refusals{};
   std::size_t swaps_2_3 = 0, swaps_3_2 = 0, swaps_4_4 = 0, swaps_5_6 = 0, smoothing_moves = 0;
   double min_dihedral_before_improve_deg = 0, min_dihedral_deg = 0, max_dihedral_deg = 0;
