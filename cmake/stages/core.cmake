@@ -4,4 +4,5 @@ list(APPEND CGAL_VASC_SOURCES
   src/core/logger.cpp
   src/image/any_image.cpp)
 list(APPEND CGAL_VASC_TEST_SOURCES
-  test/core/test_core.cpp)
+  test/core/test_core.cpp
+  test/fixtures/real_data.cpp)

@@ -8,6 +8,7 @@
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Surface_mesh_default_triangulation_3.h>
+#include <CGAL/Random.h>
 #include <CGAL/make_surface_mesh.h>
 
 #include <cmath>
@@ -71,6 +72,10 @@ Surface_mesh mesh_implicit(const std::function<double(const Point_3&)>& f, const
   C2t3 c2t3(tr);
   CGAL::Implicit_surface_3<GT, Implicit> surface(Implicit{&f}, GT::Sphere_3(GT::Point_3(centre.x(), centre.y(), centre.z()), radius * radius), 1e-6);
   CGAL::Surface_mesh_default_criteria_3<Tr> criteria(25.0, edge, edge * 0.05);
+  // The oracle's initial points come from CGAL's default random generator, seeded from the clock:
+  // a fixed seed makes the phantom the same in every run (it was not: the capped Y folded in one
+  // run and not in the next).
+  CGAL::get_default_random() = CGAL::Random(0);
   CGAL::make_surface_mesh(c2t3, surface, criteria, CGAL::Manifold_tag());
   Surface_mesh m;
   CGAL::facets_in_complex_2_to_triangle_mesh(c2t3, m);
@@ -92,6 +97,10 @@ Surface_mesh capsule_union(const std::vector<Vessel_segment>& segments, double e
   C2t3 c2t3(tr);
   CGAL::Implicit_surface_3<GT, Capsules> surface(f, GT::Sphere_3(c, R * R), 1e-6);
   CGAL::Surface_mesh_default_criteria_3<Tr> criteria(25.0, edge, edge * 0.05);
+  // The oracle's initial points come from CGAL's default random generator, seeded from the clock:
+  // a fixed seed makes the phantom the same in every run (it was not: the capped Y folded in one
+  // run and not in the next).
+  CGAL::get_default_random() = CGAL::Random(0);
   CGAL::make_surface_mesh(c2t3, surface, criteria, CGAL::Manifold_tag());
   Surface_mesh m;
   CGAL::facets_in_complex_2_to_triangle_mesh(c2t3, m);

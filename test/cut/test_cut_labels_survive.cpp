@@ -5,6 +5,7 @@
 #include "test_support.h"
 
 #include "cut/cut_phantoms.h"
+#include "fixtures/real_data.h"
 
 #include <cgal_vasc/cut/cap_holes.h>
 #include <cgal_vasc/cut/cut_surface.h>
@@ -28,9 +29,9 @@
 
 using namespace cgal_vasc;
 
-TEST_CASE("labels survive smoothing and improvement after capping", "[cut][smooth][improve]") {
-  using F = Surface_mesh::Face_index;
-  using V = Surface_mesh::Vertex_index;
+namespace {
+/// The capsule-union Y phantom cut by geodesic contours 4 radii from its three tips and capped.
+Labelled_surface<Surface_mesh> capped_y() {
   const auto segs = test::y_segments(14.0, 14.0, 2.0, 1.6, 35.0);
   Labelled_surface<Surface_mesh> s;
   s.mesh = test::capsule_union(segs, 0.25);
@@ -42,6 +43,14 @@ TEST_CASE("labels survive smoothing and improvement after capping", "[cut][smoot
   }
   cut::cap_holes(s);
   cut::order_cap_labels(s);
+  return s;
+}
+} // namespace
+
+TEST_CASE("labels survive smoothing and improvement after capping", "[cut][smooth][improve]") {
+  using F = Surface_mesh::Face_index;
+  using V = Surface_mesh::Vertex_index;
+  auto s = capped_y();
   const auto before = cut::label_infos(s);
   REQUIRE(before.size() == 4);
   double size = 0;
@@ -99,22 +108,13 @@ TEST_CASE("labels survive smoothing and improvement after capping", "[cut][smoot
 
 TEST_CASE("labels survive vasc smooth and vasc improve after capping (.vtp arrays, .stl solids, sidecar)", "[cut][smooth][improve][tool]") {
   using F = Surface_mesh::Face_index;
-  const auto segs = test::y_segments(14.0, 14.0, 2.0, 1.6, 35.0);
-  Labelled_surface<Surface_mesh> s;
-  s.mesh = test::capsule_union(segs, 0.25);
-  for (const auto& seg : segs) {
-    const Vector_3 ax = seg.axis();
-    const Vector_3 perp = CGAL::cross_product(ax, Vector_3(0, 1, 0));
-    (void)cut::cut_by_geodesic_contour(s, seg.b - 4 * seg.r * ax + seg.r * perp / std::sqrt(perp.squared_length()),
-                                       std::nullopt);
-  }
-  cut::cap_holes(s);
-  cut::order_cap_labels(s);
+  auto s = capped_y();
   cut::rename_label(s, 3, "left_branch"); // a user's name must survive too
   const auto before = cut::label_infos(s);
   REQUIRE(before.size() == 4);
-  { // The crotch of this capped Y folds under the raw lambda|mu scheme (the CI failure of
-    // 2026-12-15: `vasc smooth` wrote 5 self-intersecting pairs); the validity guard removes them.
+  { // In the CI run of 2026-12-15 the crotch of this capped Y folded under the raw lambda|mu scheme
+    // (`vasc smooth` wrote 5 self-intersecting pairs; the phantom was then clock-seeded, now seed 0,
+    // which does not fold): whatever the raw scheme does, the guarded result is valid.
     Surface_mesh raw = s.mesh, guarded = s.mesh;
     smooth::Smoothing_parameters p;
     p.keep_valid = false;
@@ -189,22 +189,7 @@ TEST_CASE("labels survive vasc smooth and vasc improve after capping (.vtp array
 TEST_CASE("real data: aorta.mha segmented, tessellated, smoothed, improved, every end cut and capped, labelled", "[cut][smooth][improve][real-data]") {
   using F = Surface_mesh::Face_index;
   const auto t0 = std::chrono::steady_clock::now();
-  // segment stage (doc/image.md): crop to the box of VMTK's level set, normalise, region growing
-  // from the recorded seed (file voxel 76, 119, 15), binarize
-  segment::Segment_parameters sp;
-  segment::Crop_parameters box;
-  box.box.low = {56, 84, 9};
-  box.box.high = {94, 178, 23};
-  sp.crop = box;
-  sp.operations = {segment::Operation::normalise, segment::Operation::grow, segment::Operation::binarize};
-  sp.grow.seeds = {segment::Seed{{76.0 - 56, 119.0 - 84, 15.0 - 9}, segment::Seed::Units::voxels, {}, {}}};
-  const auto seg = segment::run_segmentation(io::read_image(test::shared_data("vmtk-aorta-mra/aorta.mha")), sp);
-  auto soup = surface::tessellate_direct(seg.labels);
-  surface::Component_selection sel;
-  sel.keep_largest = 1;
-  surface::select_components(soup, sel);
-  Labelled_surface<Surface_mesh> s;
-  surface::to_mesh(soup, s.mesh);
+  auto s = test::segmented_vmtk_aorta(); // segment stage (doc/image.md), direct tessellation
   (void)smooth::smooth_surface(s.mesh);
   (void)improve::improve_surface(s.mesh);
   if (s.mesh.has_garbage())

@@ -1,6 +1,7 @@
 // Tests of the surface improvement (section 3.5): guards on hand-built configurations, the
 // real aorta surface (smoothed, then improved), labels on a capped cylinder, the tool.
 #include "test_support.h"
+#include "fixtures/real_data.h"
 
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/improve/improve_surface.h>
@@ -246,20 +247,7 @@ TEST_CASE("improve: the smoothed real aorta surfaces (VMTK aorta-surface.stl; ao
   }
   {
     // the segment stage's aorta (doc/image.md), direct tessellation, the paper's defaults
-    segment::Segment_parameters p;
-    segment::Crop_parameters crop;
-    crop.box.low = {56, 84, 9};
-    crop.box.high = {94, 178, 23};
-    p.crop = crop;
-    p.operations = {segment::Operation::normalise, segment::Operation::grow, segment::Operation::binarize};
-    p.grow.seeds = {segment::Seed{{76.0 - 56, 119.0 - 84, 15.0 - 9}, segment::Seed::Units::voxels, {}, {}}};
-    const auto seg = segment::run_segmentation(io::read_image(test::shared_data("vmtk-aorta-mra/aorta.mha")), p);
-    auto soup = surface::tessellate_direct(seg.labels);
-    surface::Component_selection sel;
-    sel.keep_largest = 1;
-    surface::select_components(soup, sel);
-    Labelled_surface<Surface_mesh> s;
-    surface::to_mesh(soup, s.mesh);
+    auto s = test::segmented_vmtk_aorta();
     check_improvement(std::move(s), smooth::Smoothing_parameters{}, "aorta.mha segmented, direct tessellation");
   }
 }

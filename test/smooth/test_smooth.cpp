@@ -436,19 +436,36 @@ TEST_CASE("untangle: vertices pushed through another wall go back until no face 
 TEST_CASE("smooth: the validity guard keeps a 12-triangle cube valid",
           "[smooth][untangle]") {
   namespace PMP = CGAL::Polygon_mesh_processing;
+  // CGAL's data/meshes/cube.off (2 x 2 x 2, 12 triangles), as that file lists it.
   Surface_mesh cube;
-  CGAL::make_hexahedron(Point_3(0, 0, 0), Point_3(1, 0, 0), Point_3(1, 1, 0), Point_3(0, 1, 0), Point_3(0, 1, 1),
-                        Point_3(0, 0, 1), Point_3(1, 0, 1), Point_3(1, 1, 1), cube);
-  PMP::triangulate_faces(cube);
+  {
+    const double xyz[8][3] = {{-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}, {1, -1, -1},
+                              {-1, -1, 1},  {-1, 1, 1},  {1, 1, 1},  {1, -1, 1}};
+    const int tri[12][3] = {{0, 1, 3}, {3, 1, 2}, {0, 4, 1}, {1, 4, 5}, {3, 2, 7}, {7, 2, 6},
+                            {4, 0, 3}, {7, 4, 3}, {6, 4, 7}, {6, 5, 4}, {1, 5, 6}, {2, 1, 6}};
+    std::vector<Surface_mesh::Vertex_index> v;
+    for (const auto& p : xyz)
+      v.push_back(cube.add_vertex(Point_3(p[0], p[1], p[2])));
+    for (const auto& t : tri)
+      REQUIRE(cube.add_face(v[t[0]], v[t[1]], v[t[2]]) != Surface_mesh::null_face());
+  }
   REQUIRE(surface::check_surface(cube, {}).valid());
   const double v0 = surface::check_surface(cube, {}).volume;
+  { // the raw scheme folds it (3 self-intersecting pairs: what `vasc smooth` wrote before the guard)
+    Surface_mesh raw = cube;
+    smooth::Smoothing_parameters p;
+    p.keep_valid = false;
+    (void)smooth::smooth_surface(raw, p);
+    CHECK(surface::check_surface(raw, {}).self_intersecting_pairs > 0);
+  }
   // Taubin's filter attenuates every non-zero frequency of so coarse a mesh: the cube shrinks toward
-  // a point (the tool warns); whatever it does, the result must stay valid.
+  // a point (`vasc smooth` refuses that result); whatever it does, the result must stay valid.
   Surface_mesh m = cube;
   const auto st = smooth::smooth_surface(m);
   const auto r = surface::check_surface(m, {});
   INFO(surface::to_text(r) << "\n" << smooth::to_string(st));
   CHECK(st.guarded);
+  CHECK(st.guard.new_pairs > 0);
   CHECK(r.valid());
   CHECK(r.volume > 0);
   CHECK(r.volume <= v0 * (1 + 1e-9));
