@@ -196,13 +196,15 @@ Pipeline_config read_pipeline_config(const std::filesystem::path& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) { // parse_error, and out_of_range for a number overflow
     throw Format_error("config '" + path.string() + "': " + e.what());
   }
   try {
     return config_from_json(j, path.parent_path());
   } catch (const Invalid_input& e) {
     throw Invalid_input("config '" + path.string() + "': " + e.what());
+  } catch (const nlohmann::json::exception& e) {
+    throw Format_error("config '" + path.string() + "': " + e.what());
   }
 }
 
