@@ -248,6 +248,10 @@ Triangle_soup read_ply(const std::string& bytes, const std::string& file, const 
             else if (int(k) == iz) soup.points[r][2] = v;
             else (*fields[k])[r] = v;
           } else if (is_face && int(k) == ilabel) {
+            // a label must be an int: a float or huge value would be undefined behaviour to convert
+            if (!(v >= double(std::numeric_limits<int>::min()) && v <= double(std::numeric_limits<int>::max())) ||
+                v != std::floor(v))
+              format_fail(file, "face " + std::to_string(r) + ": label " + std::to_string(v) + " is not an int");
             label = static_cast<int>(v);
           }
         }
