@@ -1,5 +1,6 @@
 // Tests of the surface stage, part 2: marching tetrahedra, topology, phantoms, real data, the tools.
 #include "test_support.h"
+#include "fixtures/real_data.h"
 
 #include <cgal_vasc/image/any_image.h>
 #include <cgal_vasc/io/image_io.h>
@@ -438,14 +439,7 @@ TEST_CASE("real data: VMTK's aorta segmentation tessellates into a valid surface
   {
     // the image stage's segmentation of aorta.mha (doc/image.md: crop to the box, normalise, region
     // growing from the recorded seed, file voxel (76, 119, 15), binarize)
-    segment::Segment_parameters sp;
-    segment::Crop_parameters crop;
-    crop.box.low = {56, 84, 9};
-    crop.box.high = {94, 178, 23};
-    sp.crop = crop;
-    sp.operations = {segment::Operation::normalise, segment::Operation::grow, segment::Operation::binarize};
-    sp.grow.seeds = {segment::Seed{{76.0 - 56, 119.0 - 84, 15.0 - 9}, segment::Seed::Units::voxels, {}, {}}};
-    const auto sr = segment::run_segmentation(io::read_image(test::shared_data("vmtk-aorta-mra/aorta.mha")), sp);
+    const auto sr = test::segment_vmtk_aorta();
     const auto direct = largest(tessellate_direct(sr.labels));
     require_valid(check(direct), "aorta.mha, segment stage, direct");
     const auto d = vertex_to_surface_distance(direct, vmtk);
