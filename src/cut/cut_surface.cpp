@@ -915,6 +915,13 @@ Ends_statistics cut_vessel_ends(Labelled_surface<Surface_mesh>& surface, double 
       ends.push_back(End{false, {m.point(v)}, m.point(v)});
   }
   logger.info("auto-ends cut: " + std::to_string(ends.size()) + (cycles.empty() ? " tips" : " open loops"));
+  if (!(params.min_end_diameter >= 0) || !(params.min_end_diameter_edges >= 0) ||
+      !std::isfinite(params.min_end_diameter) || !std::isfinite(params.min_end_diameter_edges))
+    throw Invalid_input("auto-ends cut: the minimum end diameter must be a finite number >= 0");
+  // The relative bound applies to closed tips only: an open loop is an opening of the input that is
+  // capped anyway, whatever its size.
+  const double tip_bound = std::max(params.min_end_diameter, params.min_end_diameter_edges * mean_edge_length(m));
+  stats.min_tip_diameter = tip_bound;
   for (const auto& e : ends) {
     End_result er;
     er.open_loop = e.loop;
@@ -959,12 +966,13 @@ Ends_statistics cut_vessel_ends(Labelled_surface<Surface_mesh>& surface, double 
       }
     }
     er.diameter = diameter;
-    if (diameter > 0 && diameter < params.min_end_diameter) {
+    const double bound = e.loop ? params.min_end_diameter : tip_bound;
+    if (diameter > 0 && diameter < bound) {
       er.outcome = End_outcome::too_narrow;
       ++stats.too_narrow;
       stats.ends.push_back(er);
       logger.info("auto-ends cut: end at " + str(e.centre) + " skipped: diameter " + std::to_string(diameter) +
-                  " mm is below the minimum " + std::to_string(params.min_end_diameter) + " mm");
+                  " mm is below the minimum " + std::to_string(bound) + " mm");
       continue;
     }
     V keep = sources.front();

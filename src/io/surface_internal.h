@@ -165,6 +165,28 @@ inline void append_int(std::string& out, I v) {
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   out.append(buf, static_cast<std::size_t>(r.ptr - buf));
 }
+/// "x y z" of a point (any type indexable by 0..2), no line end.
+template <class P>
+inline void append_xyz(std::string& out, const P& p) {
+  append_double(out, p[0]);
+  out += ' ';
+  append_double(out, p[1]);
+  out += ' ';
+  append_double(out, p[2]);
+}
+/// "3 a b c label\n": an OFF/PLY ASCII face line of a labelled triangle.
+template <class T>
+inline void append_labelled_triangle_line(std::string& out, const T& t, int label) {
+  out += "3 ";
+  append_int(out, t[0]);
+  out += ' ';
+  append_int(out, t[1]);
+  out += ' ';
+  append_int(out, t[2]);
+  out += ' ';
+  append_int(out, label);
+  out += '\n';
+}
 template <class T>
 inline void append_binary(std::string& out, T v, Endian order = Endian::little) {
   append_value<T>(out, v, order);

@@ -189,24 +189,12 @@ std::string internal::write_off(const Triangle_soup& soup, const std::string& fi
   append_int(out, soup.triangles.size());
   out += " 0\n";
   for (const auto& p : soup.points) {
-    append_double(out, p[0]);
-    out += ' ';
-    append_double(out, p[1]);
-    out += ' ';
-    append_double(out, p[2]);
+    append_xyz(out, p);
     out += '\n';
   }
   for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
     const auto& t = soup.triangles[f];
-    out += "3 ";
-    append_int(out, t[0]);
-    out += ' ';
-    append_int(out, t[1]);
-    out += ' ';
-    append_int(out, t[2]);
-    out += ' ';
-    append_int(out, soup.labels.empty() ? wall_label : soup.labels[f]);
-    out += '\n';
+    append_labelled_triangle_line(out, t, soup.labels.empty() ? wall_label : soup.labels[f]);
   }
   return out;
 }
@@ -291,11 +279,7 @@ std::string internal::write_obj(const Triangle_soup& soup, const std::string& fi
   }
   for (const auto& p : soup.points) {
     out += "v ";
-    append_double(out, p[0]);
-    out += ' ';
-    append_double(out, p[1]);
-    out += ' ';
-    append_double(out, p[2]);
+    append_xyz(out, p);
     out += '\n';
   }
   int current = std::numeric_limits<int>::min();

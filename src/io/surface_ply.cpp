@@ -292,11 +292,7 @@ std::string write_ply(const Triangle_soup& soup, const Surface_write_options& op
       for (int k = 0; k < 3; ++k) append_binary<double>(out, p[k], order);
       for (const auto* f : fields) append_binary<double>(out, (*f)[i], order);
     } else {
-      append_double(out, p[0]);
-      out += ' ';
-      append_double(out, p[1]);
-      out += ' ';
-      append_double(out, p[2]);
+      append_xyz(out, p);
       for (const auto* f : fields) {
         out += ' ';
         append_double(out, (*f)[i]);
@@ -312,15 +308,7 @@ std::string write_ply(const Triangle_soup& soup, const Surface_write_options& op
       for (int k = 0; k < 3; ++k) append_binary<std::int32_t>(out, static_cast<std::int32_t>(t[k]), order);
       append_binary<std::int32_t>(out, label, order);
     } else {
-      out += "3 ";
-      append_int(out, t[0]);
-      out += ' ';
-      append_int(out, t[1]);
-      out += ' ';
-      append_int(out, t[2]);
-      out += ' ';
-      append_int(out, label);
-      out += '\n';
+      append_labelled_triangle_line(out, t, label);
     }
   }
   return out;

@@ -309,11 +309,7 @@ std::string write_medit(const Volume_mesh& m) {
   out.reserve(m.points.size() * 64 + (m.tetrahedra.size() + m.boundary_faces.size()) * 40 + 256);
   out += "Vertices\n" + std::to_string(m.points.size()) + "\n";
   for (const auto& p : m.points) {
-    append_double(out, p[0]);
-    out += ' ';
-    append_double(out, p[1]);
-    out += ' ';
-    append_double(out, p[2]);
+    append_xyz(out, p);
     out += " 0\n";
   }
   out += "Triangles\n" + std::to_string(m.boundary_faces.size()) + "\n";

@@ -384,14 +384,9 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
         std::string skipped;
         if (config.cap.end_diameters > 0) {
           // Ends narrower than min_end_diameter_edges mean edge lengths (a voxel spike, a branch stub)
-          // would give caps of a few triangles: they are left closed.
-          double total = 0;
-          for (auto e : capped.mesh.edges())
-            total += std::sqrt(CGAL::squared_distance(capped.mesh.point(capped.mesh.vertex(e, 0)),
-                                                      capped.mesh.point(capped.mesh.vertex(e, 1))));
+          // would give caps of a few triangles: they are left closed (the rule lives in the cut stage).
           cut::Cut_params cp;
-          cp.min_end_diameter =
-              config.cap.min_end_diameter_edges * total / double(std::max<std::size_t>(1, capped.mesh.number_of_edges()));
+          cp.min_end_diameter_edges = config.cap.min_end_diameter_edges;
           const auto ends = cut::cut_vessel_ends(capped, config.cap.end_diameters, cp, logger);
           cuts += ends.cut;
           nlohmann::json jends = nlohmann::json::array();
@@ -404,11 +399,11 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
                                          : e.outcome == cut::End_outcome::not_separating    ? "not separating"
                                                                                             : "removed by an earlier cut"}});
           json["cap"]["ends"] = jends;
-          json["cap"]["min_end_diameter_mm"] = cp.min_end_diameter;
+          json["cap"]["min_end_diameter_mm"] = ends.min_tip_diameter;
           const std::size_t left = ends.ends.size() - ends.cut;
           if (left)
             skipped = " (" + std::to_string(left) + " of " + std::to_string(ends.ends.size()) + " ends left closed: " +
-                      std::to_string(ends.too_narrow) + " narrower than " + fmt(cp.min_end_diameter) + " mm, " +
+                      std::to_string(ends.too_narrow) + " narrower than " + fmt(ends.min_tip_diameter) + " mm, " +
                       std::to_string(ends.branch_too_short) + " too short, " + std::to_string(ends.not_separating) +
                       " not separating, " + std::to_string(ends.overlaps_previous) + " removed earlier)";
         }

@@ -577,6 +577,11 @@ TEST_CASE("tools: bad arguments give a one-line error and exit 1", "[cut][tool][
   CHECK(test::run_vasc("cut \"" + in + "\" \"" + out + "\" --plane 1,2,3").exit_code == 1);
   CHECK(test::run_vasc("cut \"" + in + "\" \"" + out + "\" --plane 0,0,5,0,0,0").exit_code == 1);
   CHECK(test::run_vasc("cut \"" + in + "\" \"" + out + "\" --auto-ends -1").exit_code == 1);
+  {
+    const auto r = test::run_vasc("cut \"" + in + "\" \"" + out + "\" --auto-ends 1 --min-diameter-edges -2");
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.output, Catch::Contains("minimum end diameter"));
+  }
   CHECK(test::run_vasc("cut \"" + in + "\" \"" + out + "\" --at 100,100,100").exit_code == 1);
   CHECK(test::run_vasc("cap \"" + in + "\" \"" + out + "\" --inlet 99").exit_code == 1);
   CHECK(test::run_vasc("cap \"" + in + "\" \"" + out + "\" --inlet x").exit_code == 1);

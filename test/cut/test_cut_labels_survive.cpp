@@ -239,6 +239,10 @@ TEST_CASE("real data: aorta.mha segmented, tessellated, smoothed, improved, ever
           worst = std::max(worst, std::abs((s.mesh.point(v) - c) * n));
     CHECK(worst < 1e-9 * size); // planar cap
     const double D = l.equivalent_diameter;
+    // no cap of a voxel spike: every cap is at least as wide as the tip bound (2 mean edge lengths;
+    // with no bound this chain gave a 0.15 mm outlet of 4 triangles)
+    CHECK(ends.min_tip_diameter > 0);
+    CHECK(D >= 0.8 * ends.min_tip_diameter); // the end's estimate and the cap's area differ a little
     Vector_3 sum(0, 0, 0);
     std::size_t count = 0;
     for (auto v : wall.vertices()) {

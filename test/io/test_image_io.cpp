@@ -54,6 +54,16 @@ void write_text(const fs::path& p, const std::string& s) {
 
 std::string read_text(const fs::path& p) { return read_file_bytes(p); }
 
+// `good` with its first `from` replaced by `to`, written to `path` (a bad-input variant of a good file).
+fs::path write_variant(const fs::path& path, const std::string& good, const std::string& from, const std::string& to) {
+  std::string b = good;
+  const auto p = b.find(from);
+  REQUIRE(p != std::string::npos);
+  b.replace(p, from.size(), to);
+  write_text(path, b);
+  return path;
+}
+
 /// Checks that reading `file` throws exactly `E` with a message naming the file (and `part`).
 template <class E>
 void require_refused(const fs::path& file, const std::string& part = "") {
@@ -616,12 +626,7 @@ TEST_CASE("bad input: INRIMAGE", "[io][bad-input]") {
   io::write_image(dir / "good.inr", Image<float>(test_geometry(false), 1.0f));
   const std::string good = read_text(dir / "good.inr");
   auto variant = [&](const std::string& name, const std::string& from, const std::string& to) {
-    std::string b = good;
-    const auto p = b.find(from);
-    REQUIRE(p != std::string::npos);
-    b.replace(p, from.size(), to);
-    write_text(dir / name, b);
-    return dir / name;
+    return write_variant(dir / name, good, from, to);
   };
   require_refused<Format_error>(variant("magic.inr", "#INRIMAGE-4#{", "#INRIMAGE-5#{"), "magic");
   require_refused<Format_error>(variant("end.inr", "##}", "###"), "truncated");
@@ -711,12 +716,7 @@ TEST_CASE("bad input: VTK XML ImageData", "[io][bad-input]") {
   io::write_image(dir / "good.vti", im, o);
   const std::string good = read_text(dir / "good.vti");
   auto variant = [&](const std::string& name, const std::string& from, const std::string& to) {
-    std::string b = good;
-    const auto p = b.find(from);
-    REQUIRE(p != std::string::npos);
-    b.replace(p, from.size(), to);
-    write_text(dir / name, b);
-    return dir / name;
+    return write_variant(dir / name, good, from, to);
   };
   require_refused<Format_error>(variant("magic.vti", "<VTKFile", "<VTKFool"), "magic");
   require_refused<Format_error>(variant("poly.vti", "type=\"ImageData\"", "type=\"PolyData\""), "not ImageData");

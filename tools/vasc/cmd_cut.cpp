@@ -95,7 +95,11 @@ void setup_cut(CLI::App& app) {
                  "half-width of the band around the contour whose element normals give the cut normal, contour diameters")
       ->capture_default_str();
   app.add_option("--min-diameter", o->params.min_end_diameter,
-                 "--auto-ends: leave ends whose estimated diameter is below this (mm) closed, part of the wall (0: cut every end)")
+                 "--auto-ends: leave ends whose estimated diameter is below this (mm) closed, part of the wall (0: no absolute bound)")
+      ->capture_default_str();
+  app.add_option("--min-diameter-edges", o->params.min_end_diameter_edges,
+                 "--auto-ends: leave closed tips narrower than this many mean edge lengths closed too (voxel spikes; "
+                 "0: cut every tip; open loops are always cut)")
       ->capture_default_str();
   app.add_option("--heat", o->heat, "heat method variant: idt (intrinsic Delaunay) or direct")->capture_default_str();
   app.add_option("--distance-field", o->distance_field,

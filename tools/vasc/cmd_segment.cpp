@@ -19,20 +19,7 @@ namespace {
 using namespace cgal_vasc;
 using namespace cgal_vasc::segment;
 
-std::vector<double> parse_numbers(const std::string& text, std::size_t count, const std::string& what) {
-  std::string s = text;
-  std::replace(s.begin(), s.end(), ',', ' ');
-  std::istringstream in(s);
-  std::vector<double> v;
-  double x;
-  while (in >> x)
-    v.push_back(x);
-  std::string rest;
-  in.clear();
-  if ((in >> rest) || v.size() != count)
-    throw Invalid_input(what + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + text + "'");
-  return v;
-}
+using vasc::parse_numbers; // the driver's: comma-separated, exact count, finite
 
 // "x,y,z" or "x,y,z,imin=0.5,opening=2"
 Seed parse_seed(const std::string& text, Seed::Units units, const std::string& what) {

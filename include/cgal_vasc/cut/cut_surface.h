@@ -33,9 +33,15 @@ struct Cut_params {
   /// Heat method variant of the geodesic distance (3.4).
   Geodesic_params geodesic;
   /// cut_vessel_ends: an end whose estimated diameter is below this (mm) is left closed, part of
-  /// the wall (a voxel spike or a branch stub would give a cap of a few triangles; 0: cut every end).
-  /// Beyond the paper; the pipeline sets it from the surface's mean edge length (doc/pipeline.md).
+  /// the wall (a voxel spike or a branch stub would give a cap of a few triangles; 0: no absolute bound).
+  /// Beyond the paper.
   double min_end_diameter = 0;
+  /// cut_vessel_ends: an end whose estimated diameter is below this many mean edge lengths of the
+  /// surface is left closed too (dimensionless; 0: no relative bound). A cap less than two edges
+  /// across has at most a handful of triangles: on a tessellated segmentation such "ends" are voxel
+  /// spikes (the aorta.mha chain gave a 0.15 mm outlet with the bound at 0). Beyond the paper; the
+  /// effective bound is max(min_end_diameter, min_end_diameter_edges x mean edge length).
+  double min_end_diameter_edges = 2.0;
 };
 
 /// \brief An oriented plane: the side `normal` points to is the side a cut removes.
@@ -75,7 +81,7 @@ enum class [[nodiscard]] End_outcome {
   branch_too_short,    ///< the level set at that distance is not a single loop around the branch
   not_separating,      ///< the plane loop did not separate the end from the rest
   overlaps_previous,   ///< the end was removed by an earlier cut
-  too_narrow           ///< the estimated diameter is below Cut_params::min_end_diameter
+  too_narrow           ///< the estimated diameter is below the bound of Cut_params::min_end_diameter(_edges)
 };
 
 /// \brief One vessel end found by cut_vessel_ends().
@@ -91,6 +97,7 @@ struct End_result {
 struct Ends_statistics {
   std::vector<End_result> ends;
   std::size_t cut = 0, branch_too_short = 0, not_separating = 0, overlaps_previous = 0, too_narrow = 0;
+  double min_tip_diameter = 0; ///< the effective bound below which a closed tip was left closed, mm
 };
 
 /// \brief Paper 3.4, the one-click cut. The geodesic distance from `source` (the vertex nearest to
