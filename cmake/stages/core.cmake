@@ -5,4 +5,5 @@ list(APPEND CGAL_VASC_SOURCES
   src/image/any_image.cpp)
 list(APPEND CGAL_VASC_TEST_SOURCES
   test/core/test_core.cpp
-  test/fixtures/real_data.cpp)
+  test/fixtures/real_data.cpp
+  test/fixtures/kuhn_grid.cpp)

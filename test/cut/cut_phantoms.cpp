@@ -64,13 +64,14 @@ struct Capsules {
     return best;
   }
 };
-} // namespace
 
-Surface_mesh mesh_implicit(const std::function<double(const Point_3&)>& f, const Point_3& centre, double radius,
-                           double edge) {
+// CGAL's Surface_mesher on the implicit function `f` (negative inside) within `bound`: facet angle
+// 25 deg, radius `edge`, distance edge/20; outward oriented.
+template <class F>
+Surface_mesh mesh_oracle(const F& f, const GT::Sphere_3& bound, double edge) {
   Tr tr;
   C2t3 c2t3(tr);
-  CGAL::Implicit_surface_3<GT, Implicit> surface(Implicit{&f}, GT::Sphere_3(GT::Point_3(centre.x(), centre.y(), centre.z()), radius * radius), 1e-6);
+  CGAL::Implicit_surface_3<GT, F> surface(f, bound, 1e-6);
   CGAL::Surface_mesh_default_criteria_3<Tr> criteria(25.0, edge, edge * 0.05);
   // The oracle's initial points come from CGAL's default random generator, seeded from the clock:
   // a fixed seed makes the phantom the same in every run (it was not: the capped Y folded in one
@@ -83,6 +84,12 @@ Surface_mesh mesh_implicit(const std::function<double(const Point_3&)>& f, const
     PMP::reverse_face_orientations(m);
   return m;
 }
+} // namespace
+
+Surface_mesh mesh_implicit(const std::function<double(const Point_3&)>& f, const Point_3& centre, double radius,
+                           double edge) {
+  return mesh_oracle(Implicit{&f}, GT::Sphere_3(GT::Point_3(centre.x(), centre.y(), centre.z()), radius * radius), edge);
+}
 
 Surface_mesh capsule_union(const std::vector<Vessel_segment>& segments, double edge) {
   Capsules f{segments};
@@ -93,20 +100,7 @@ Surface_mesh capsule_union(const std::vector<Vessel_segment>& segments, double e
     R = std::max({R, std::sqrt(CGAL::squared_distance(s.a, segments[0].a)) + s.r,
                   std::sqrt(CGAL::squared_distance(s.b, segments[0].a)) + s.r});
   R *= 1.2;
-  Tr tr;
-  C2t3 c2t3(tr);
-  CGAL::Implicit_surface_3<GT, Capsules> surface(f, GT::Sphere_3(c, R * R), 1e-6);
-  CGAL::Surface_mesh_default_criteria_3<Tr> criteria(25.0, edge, edge * 0.05);
-  // The oracle's initial points come from CGAL's default random generator, seeded from the clock:
-  // a fixed seed makes the phantom the same in every run (it was not: the capped Y folded in one
-  // run and not in the next).
-  CGAL::get_default_random() = CGAL::Random(0);
-  CGAL::make_surface_mesh(c2t3, surface, criteria, CGAL::Manifold_tag());
-  Surface_mesh m;
-  CGAL::facets_in_complex_2_to_triangle_mesh(c2t3, m);
-  if (!PMP::is_outward_oriented(m))
-    PMP::reverse_face_orientations(m);
-  return m;
+  return mesh_oracle(f, GT::Sphere_3(c, R * R), edge);
 }
 
 std::vector<Vessel_segment> y_segments(double trunk_length, double branch_length, double r_trunk, double r_branch,

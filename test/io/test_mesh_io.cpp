@@ -1,6 +1,7 @@
 // Tests of the mesh readers and writers (surfaces: OFF STL PLY OBJ VTP; volumes: VTU MSH MEDIT TETGEN):
 // real data with labels, round trips in every format and mode, bad input.
 #include "test_support.h"
+#include "fixtures/kuhn_grid.h"
 
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/io/surface_io.h>
@@ -440,28 +441,15 @@ double signed_volume(const Volume_mesh& m, const std::array<std::uint32_t, 4>& t
 /// regions 1 / 2 by the side of x = mid when `with_regions`.
 Volume_mesh cube_mesh(int n, bool with_regions) {
   Volume_mesh m;
-  auto id = [&](int i, int j, int k) { return static_cast<std::uint32_t>(i + (n + 1) * (j + (n + 1) * k)); };
   for (int k = 0; k <= n; ++k)
     for (int j = 0; j <= n; ++j)
       for (int i = 0; i <= n; ++i)
         m.points.push_back({i * 1.1 / n + 0.01 * std::sin(j + 2.0 * k) * (i > 0 && i < n), j * 0.7 / n + 1e-3 * std::cos(i + k) * (j > 0 && j < n),
                             k * 2.3 / n + 0.1});
-  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i)
-        for (const auto& p : perms) {
-          int c[3] = {i, j, k};
-          std::array<std::uint32_t, 4> t{};
-          t[0] = id(c[0], c[1], c[2]);
-          for (int s = 0; s < 3; ++s) {
-            ++c[p[s]];
-            t[s + 1] = id(c[0], c[1], c[2]);
-          }
-          if (signed_volume(m, t) < 0) std::swap(t[2], t[3]);
-          m.tetrahedra.push_back(t);
-          if (with_regions) m.regions.push_back(2 * i < n ? 1 : 2);
-        }
+  test::add_kuhn_tetrahedra(m, n);
+  if (with_regions)
+    for (std::size_t t = 0; t < m.tetrahedra.size(); ++t)
+      m.regions.push_back(2 * int((t / 6) % std::size_t(n)) < n ? 1 : 2); // cube i = (t / 6) mod n
   // boundary: faces used once, oriented away from the opposite vertex
   std::map<std::array<std::uint32_t, 3>, std::pair<int, std::array<std::uint32_t, 4>>> faces;
   for (const auto& t : m.tetrahedra)

@@ -1,6 +1,7 @@
 // Tests of the volume-mesh validator and quality report on hand-built meshes: good ones pass,
 // each kind of defect fails the check that names it.
 #include "test_support.h"
+#include "fixtures/kuhn_grid.h"
 
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/volume/boundary.h>
@@ -22,28 +23,11 @@ namespace {
 /// diagonal; boundary faces labelled 2 on x = min, 3 on x = max, 1 (wall) elsewhere.
 Volume_mesh make_box(int n, double h, std::array<double, 3> offset = {0, 0, 0}) {
   Volume_mesh m;
-  auto id = [n](int i, int j, int k) { return std::uint32_t(i + (n + 1) * (j + (n + 1) * k)); };
   for (int k = 0; k <= n; ++k)
     for (int j = 0; j <= n; ++j)
       for (int i = 0; i <= n; ++i)
         m.points.push_back({offset[0] + i * h, offset[1] + j * h, offset[2] + k * h});
-  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i)
-        for (const auto& p : perms) {
-          int c[3] = {i, j, k};
-          std::array<std::uint32_t, 4> t{};
-          t[0] = id(c[0], c[1], c[2]);
-          for (int s = 0; s < 3; ++s) {
-            ++c[p[s]];
-            t[s + 1] = id(c[0], c[1], c[2]);
-          }
-          auto P = [&](std::uint32_t v) { return Point_3(m.points[v][0], m.points[v][1], m.points[v][2]); };
-          if (CGAL::orientation(P(t[0]), P(t[1]), P(t[2]), P(t[3])) == CGAL::NEGATIVE)
-            std::swap(t[0], t[1]);
-          m.tetrahedra.push_back(t);
-        }
+  test::add_kuhn_tetrahedra(m, n);
   m.boundary_faces = extract_boundary_faces(m.tetrahedra);
   const double lo = offset[0], hi = offset[0] + n * h;
   for (const auto& f : m.boundary_faces) {
