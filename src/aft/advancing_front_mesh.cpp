@@ -46,10 +46,11 @@ std::string Aft_statistics::summary() const {
     s << " " << to_string(static_cast<Candidate_refusal>(r)) << "=" << refusals[r];
   s << "\n";
   s << "swaps 2-3 " << swaps_2_3 << ", 3-2 " << swaps_3_2 << ", 4-4 " << swaps_4_4 << ", 5-6 " << swaps_5_6
-    << ", smoothing moves " << smoothing_moves << "\n";
-  s << std::fixed << std::setprecision(2) << "min dihedral " << min_dihedral_before_improve_deg << " -> "
+    << ", 6-8/7-10 " << swaps_6_8_7_10 << ", smoothing moves " << smoothing_moves << ", max-min optimised points "
+    << optimised_points << ", inserted points " << inserted_points << "\n";
+  s << std::setprecision(4) << "min dihedral " << min_dihedral_before_improve_deg << " -> "
     << min_dihedral_deg << " deg, max dihedral " << max_dihedral_deg << " deg\n";
-  s << std::setprecision(3) << "time: input check " << seconds_input_check << " s, front " << seconds_front << " s, improve " << seconds_improve << " s, total "
+  s << std::fixed << std::setprecision(3) << "time: input check " << seconds_input_check << " s, front " << seconds_front << " s, improve " << seconds_improve << " s, total "
     << seconds_total << " s";
   return s.str();
 }

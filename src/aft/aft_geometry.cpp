@@ -217,3 +217,114 @@ std::string verify_tiling(const std::vector<Point_3>& P, const std::vector<Tet>&
 }
 
 } // namespace cgal_vasc::aft::internal
+
+namespace cgal_vasc::aft {
+
+namespace {
+struct D3 {
+  double x, y, z;
+};
+inline D3 operator-(const D3& a, const D3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline D3 cross3(const D3& a, const D3& b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+inline double dot3(const D3& a, const D3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline double len3(const D3& a) { return std::sqrt(dot3(a, a)); }
+
+// Smallest dihedral angle (degrees) by atan2 (accurate near 0, unlike acos): the angle at an edge
+// between the outward normals u, w of its two faces is pi - angle(u, w).
+double min_dihedral_atan2(const D3 p[4]) {
+  const D3 n[4] = {cross3(p[2] - p[1], p[3] - p[1]), cross3(p[3] - p[0], p[2] - p[0]), cross3(p[1] - p[0], p[3] - p[0]),
+                   cross3(p[2] - p[0], p[1] - p[0])};
+  double best = 180;
+  for (int k = 0; k < 4; ++k)
+    for (int l = k + 1; l < 4; ++l) {
+      const double s = len3(cross3(n[k], n[l])), c = -dot3(n[k], n[l]);
+      best = std::min(best, std::atan2(s, c) * 57.29577951308232);
+    }
+  return best;
+}
+// -(largest cosine of the six dihedral angles): increasing in the smallest dihedral angle, no
+// atan2 (the pattern search below evaluates it thousands of times per face).
+double min_dihedral_score(const D3 p[4]) {
+  D3 n[4] = {cross3(p[2] - p[1], p[3] - p[1]), cross3(p[3] - p[0], p[2] - p[0]), cross3(p[1] - p[0], p[3] - p[0]),
+             cross3(p[2] - p[0], p[1] - p[0])};
+  for (auto& v : n) {
+    const double l = len3(v);
+    if (!(l > 0)) return -1.0;
+    v = {v.x / l, v.y / l, v.z / l};
+  }
+  double mx = -1;
+  for (int k = 0; k < 4; ++k)
+    for (int l = k + 1; l < 4; ++l) mx = std::max(mx, -dot3(n[k], n[l]));
+  return -mx;
+}
+} // namespace
+
+double min_dihedral_deg(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
+  const D3 p[4] = {{a.x(), a.y(), a.z()}, {b.x(), b.y(), b.z()}, {c.x(), c.y(), c.z()}, {d.x(), d.y(), d.z()}};
+  return min_dihedral_atan2(p);
+}
+
+double internal::best_apex(const Point_3& a, const Point_3& b, const Point_3& c, Point_3* apex) {
+  const D3 A{a.x(), a.y(), a.z()}, B{b.x(), b.y(), b.z()}, C{c.x(), c.y(), c.z()};
+  // Frame: origin the centroid, t1 along the longest edge, n the normal, t2 = n x t1; unit L = longest edge.
+  const D3 e[3] = {B - A, C - B, A - C};
+  int k = 0;
+  for (int i = 1; i < 3; ++i)
+    if (dot3(e[i], e[i]) > dot3(e[k], e[k])) k = i;
+  const double L = len3(e[k]);
+  D3 n = cross3(B - A, C - A);
+  const double nl = len3(n);
+  if (!(L > 0) || !(nl > 0)) {
+    if (apex) *apex = a;
+    return 0.0;
+  }
+  n = {n.x / nl, n.y / nl, n.z / nl};
+  const D3 t1{e[k].x / L, e[k].y / L, e[k].z / L};
+  const D3 t2 = cross3(n, t1);
+  const D3 g{(A.x + B.x + C.x) / 3, (A.y + B.y + C.y) / 3, (A.z + B.z + C.z) / 3};
+  auto f = [&](const double q[3]) {
+    if (!(q[2] > 0)) return -1.0;
+    const D3 d{g.x + L * (q[0] * t1.x + q[1] * t2.x + q[2] * n.x), g.y + L * (q[0] * t1.y + q[1] * t2.y + q[2] * n.y),
+               g.z + L * (q[0] * t1.z + q[1] * t2.z + q[2] * n.z)};
+    const D3 p[4] = {A, B, C, d};
+    return min_dihedral_score(p);
+  };
+  static constexpr double starts[][3] = {{0, 0, 0.8}, {0, 0, 0.3}, {0, 0, 1.5}, {0.5, 0, 0.5}, {-0.5, 0, 0.5},
+                                         {0, 0.5, 0.5}, {0, -0.5, 0.5}, {0, 0, 0.05}};
+  double best = -2, best_q[3] = {0, 0, 0.8};
+  for (const auto& s : starts) {
+    double q[3] = {s[0], s[1], s[2]};
+    double fq = f(q);
+    for (double step = 0.25; step > 1e-4;) {
+      bool moved = false;
+      for (int axis = 0; axis < 3; ++axis)
+        for (double sign : {1.0, -1.0}) {
+          double r[3] = {q[0], q[1], q[2]};
+          r[axis] += sign * step;
+          const double fr = f(r);
+          if (fr > fq) {
+            fq = fr;
+            q[0] = r[0], q[1] = r[1], q[2] = r[2];
+            moved = true;
+          }
+        }
+      if (!moved) step *= 0.5;
+    }
+    if (fq > best) {
+      best = fq;
+      best_q[0] = q[0], best_q[1] = q[1], best_q[2] = q[2];
+    }
+  }
+  const D3 d{g.x + L * (best_q[0] * t1.x + best_q[1] * t2.x + best_q[2] * n.x),
+             g.y + L * (best_q[0] * t1.y + best_q[1] * t2.y + best_q[2] * n.y),
+             g.z + L * (best_q[0] * t1.z + best_q[1] * t2.z + best_q[2] * n.z)};
+  if (apex) *apex = Point_3(d.x, d.y, d.z);
+  const D3 p[4] = {A, B, C, d};
+  return best > -1 ? min_dihedral_atan2(p) : 0.0;
+}
+
+double face_dihedral_bound_deg(const Point_3& a, const Point_3& b, const Point_3& c) {
+  return internal::best_apex(a, b, c, nullptr);
+}
+
+} // namespace cgal_vasc::aft

@@ -30,30 +30,50 @@ struct Csr {
 
 class Improver {
 public:
-  Improver(std::vector<Point_3>& P, std::vector<Tet>& T, const std::vector<std::uint8_t>& movable,
+  Improver(std::vector<Point_3>& P, std::vector<Tet>& T, std::vector<std::uint8_t> movable,
            const Aft_parameters& prm, Aft_statistics& st)
-      : m_P(P), m_T(T), m_movable(movable), m_prm(prm), m_st(st) {}
+      : m_P(P), m_T(T), m_movable(std::move(movable)), m_prm(prm), m_st(st) {}
 
   void run() {
     for (int pass = 0; pass < m_prm.improve_passes; ++pass) {
       const std::size_t swaps = swap_pass();
       const std::size_t moves = smooth_pass();
-      if (swaps == 0 && moves == 0) break;
+      const std::size_t inserted = m_prm.improve_insert_below_deg > 0 ? insert_pass() : 0;
+      if (swaps == 0 && moves == 0 && inserted == 0) break;
     }
+    // A cavity replaced by a star may have swallowed every tetrahedron of an interior point:
+    // drop such points (boundary points, the first ones and never movable, always stay in order).
+    std::vector<u32> remap(m_P.size(), none);
+    for (const Tet& t : m_T)
+      for (u32 v : t) remap[v] = 0;
+    u32 next = 0;
+    for (u32 v = 0; v < m_P.size(); ++v)
+      if (remap[v] == 0 || !m_movable[v]) {
+        remap[v] = next;
+        m_P[next] = m_P[v];
+        m_movable[next] = m_movable[v];
+        ++next;
+      }
+    m_P.resize(next);
+    m_movable.resize(next);
+    for (Tet& t : m_T)
+      for (u32& v : t) v = remap[v];
   }
 
 private:
   std::vector<Point_3>& m_P;
   std::vector<Tet>& m_T;
-  const std::vector<std::uint8_t>& m_movable;
+  std::vector<std::uint8_t> m_movable; // grows with inserted points
   const Aft_parameters& m_prm;
   Aft_statistics& m_st;
   Csr m_csr;
   std::vector<std::uint8_t> m_touched;
-  std::vector<double> m_q;
+  std::vector<double> m_q, m_trial;
 
   double quality(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) const {
-    return min_dihedral(a, b, c, d);
+    // acos loses precision near 0 (1 - cos ~ eps at 1e-6 degrees): slivers are ranked by atan2.
+    const double q = min_dihedral(a, b, c, d);
+    return q < 1.0 ? min_dihedral_deg(a, b, c, d) : q;
   }
   double quality(const Tet& t) const { return quality(m_P[t[0]], m_P[t[1]], m_P[t[2]], m_P[t[3]]); }
   bool positive(const Tet& t) const {
@@ -75,7 +95,7 @@ private:
     double gain = 0;
     std::vector<u32> old_tets;
     std::vector<Tet> new_tets;
-    int kind = 0; // 23, 32, 44, 56
+    int kind = 0; // 23, 32, 44, 56, 106 (6-8), 107 (7-10)
   };
 
   void try_edge(u32 u, u32 v, Op& best) {
@@ -83,9 +103,9 @@ private:
     const u32 e[2] = {u, v};
     tets_with(e, 2, ring_tets);
     const std::size_t k = ring_tets.size();
-    if (k < 3 || k > 5) return;
+    if (k < 3 || k > 7) return;
     double old_min = 180;
-    u32 from[5], to[5];
+    u32 from[7], to[7];
     for (std::size_t i = 0; i < k; ++i) {
       const u32 t = ring_tets[i];
       if (m_touched[t]) return;
@@ -109,7 +129,7 @@ private:
       to[i] = y;
     }
     // Chain the ring x -> y; it must be one closed cycle through all k tetrahedra (interior edge).
-    u32 ring[5];
+    u32 ring[7];
     ring[0] = from[0];
     for (std::size_t i = 1; i <= k; ++i) {
       const u32 cur = ring[i - 1];
@@ -146,7 +166,7 @@ private:
         best.gain = gain;
         best.old_tets = ring_tets;
         best.new_tets = nt;
-        best.kind = k == 3 ? 32 : (k == 4 ? 44 : 56);
+        best.kind = k == 3 ? 32 : (k == 4 ? 44 : (k == 5 ? 56 : 100 + static_cast<int>(k)));
       }
     }
   }
@@ -207,7 +227,8 @@ private:
       case 23: ++m_st.swaps_2_3; break;
       case 32: ++m_st.swaps_3_2; break;
       case 44: ++m_st.swaps_4_4; break;
-      default: ++m_st.swaps_5_6; break;
+      case 56: ++m_st.swaps_5_6; break;
+      default: ++m_st.swaps_6_8_7_10; break;
       }
       ++done;
     }
@@ -219,6 +240,120 @@ private:
       if (!replaced) m_T[w++] = m_T[t];
     }
     m_T.resize(w);
+    return done;
+  }
+
+  // Sliver removal by point insertion: for a tetrahedron whose min dihedral is below
+  // improve_insert_below_deg, the best apex of each of its faces (the point that maximises the min
+  // dihedral of a tetrahedron on that face, on the tetrahedron's side) is tried as a new interior
+  // point; the cavity (the tetrahedron and its face neighbours, or every tetrahedron around the
+  // face's vertices) is replaced by the star of the point when every cavity face sees it strictly
+  // positive (exact) and the star's worst tetrahedron is better than the cavity's. Positive
+  // tetrahedra with the cavity's boundary tile the cavity exactly (doc/aft.md): the boundary
+  // faces are cavity faces and stay as they are.
+  std::size_t insert_pass() {
+    m_csr.build(m_P.size(), m_T);
+    const std::size_t n_old = m_T.size();
+    m_touched.assign(n_old, 0);
+    m_q.resize(n_old);
+    std::vector<std::pair<double, u32>> order;
+    for (u32 t = 0; t < n_old; ++t) {
+      m_q[t] = quality(m_T[t]);
+      if (m_q[t] < m_prm.improve_insert_below_deg) order.push_back({m_q[t], t});
+    }
+    std::sort(order.begin(), order.end());
+    static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
+    std::vector<u32> cavity, best_cavity;
+    std::vector<std::array<u32, 3>> shell, best_shell;
+    std::size_t done = 0;
+    for (const auto& [q0, t] : order) {
+      if (m_touched[t]) continue;
+      double best_min = m_q[t] + 1e-9;
+      Point_3 best_p;
+      bool found = false;
+      for (int f = 0; f < 4; ++f) {
+        const Tet& T = m_T[t];
+        const u32 a = T[inward[f][0]], b = T[inward[f][1]], c = T[inward[f][2]];
+        Point_3 p;
+        best_apex(m_P[a], m_P[b], m_P[c], &p);
+        for (int variant = 0; variant < 2; ++variant) {
+          cavity.clear();
+          if (variant == 0) {
+            cavity.push_back(t);
+            for (int g = 0; g < 4; ++g) {
+              const u32 fv[3] = {T[inward[g][0]], T[inward[g][1]], T[inward[g][2]]};
+              std::vector<u32> two;
+              tets_with(fv, 3, two);
+              for (u32 o : two)
+                if (o != t) cavity.push_back(o);
+            }
+          } else {
+            for (u32 w : {a, b, c})
+              for (const u32* it = m_csr.begin(w); it != m_csr.end(w); ++it) cavity.push_back(*it);
+            std::sort(cavity.begin(), cavity.end());
+            cavity.erase(std::unique(cavity.begin(), cavity.end()), cavity.end());
+            if (cavity.size() > 64) continue;
+          }
+          double old_min = 180;
+          bool skip = false;
+          for (u32 o : cavity) {
+            if (m_touched[o]) skip = true;
+            old_min = std::min(old_min, m_q[o]);
+          }
+          if (skip) continue;
+          // Faces of the cavity seen once (its shell), oriented so that the cavity is on their positive side.
+          shell.clear();
+          for (u32 o : cavity)
+            for (int g = 0; g < 4; ++g) {
+              std::array<u32, 3> fc{m_T[o][inward[g][0]], m_T[o][inward[g][1]], m_T[o][inward[g][2]]};
+              shell.push_back(fc);
+            }
+          auto key = [](std::array<u32, 3> k) {
+            std::sort(k.begin(), k.end());
+            return k;
+          };
+          std::vector<std::pair<std::array<u32, 3>, std::size_t>> keys;
+          for (std::size_t i = 0; i < shell.size(); ++i) keys.push_back({key(shell[i]), i});
+          std::sort(keys.begin(), keys.end());
+          std::vector<std::array<u32, 3>> once;
+          for (std::size_t i = 0; i < keys.size();) {
+            std::size_t j = i + 1;
+            while (j < keys.size() && keys[j].first == keys[i].first) ++j;
+            if (j - i == 1) once.push_back(shell[keys[i].second]);
+            i = j;
+          }
+          double new_min = 180;
+          bool ok = true;
+          for (const auto& fc : once) {
+            if (CGAL::orientation(m_P[fc[0]], m_P[fc[1]], m_P[fc[2]], p) != CGAL::POSITIVE) { ok = false; break; }
+            new_min = std::min(new_min, quality(m_P[fc[0]], m_P[fc[1]], m_P[fc[2]], p));
+            if (new_min <= std::max(best_min, old_min + 1e-9)) { ok = false; break; }
+          }
+          if (!ok) continue;
+          best_min = new_min;
+          best_p = p;
+          best_cavity = cavity;
+          best_shell = once;
+          found = true;
+        }
+      }
+      if (!found) continue;
+      const u32 np = static_cast<u32>(m_P.size());
+      m_P.push_back(best_p);
+      m_movable.push_back(1);
+      for (u32 o : best_cavity) m_touched[o] = 1;
+      for (const auto& fc : best_shell) {
+        m_T.push_back(Tet{fc[0], fc[1], fc[2], np});
+        m_touched.push_back(1);
+        m_q.push_back(0);
+      }
+      ++done;
+    }
+    std::size_t w = 0;
+    for (std::size_t t = 0; t < m_T.size(); ++t)
+      if (!(t < n_old && m_touched[t])) m_T[w++] = m_T[t];
+    m_T.resize(w);
+    m_st.inserted_points += done;
     return done;
   }
 
@@ -272,9 +407,74 @@ private:
       }
       if (!moved) m_P[v] = old;
       else ++moves;
+      if (optimise_vertex(v, nbrs)) ++moves;
     }
     m_st.smoothing_moves += moves;
     return moves;
+  }
+
+  // Smallest min dihedral over the tetrahedra around v with v at its current position; -1 when one
+  // of them is not positive (exact). Fills trial qualities in m_trial.
+  // (Stops at the first tetrahedron not better than `floor`: the trial cannot be accepted.)
+  double incident_min(u32 v, double floor = -1) {
+    double mn = 180;
+    m_trial.clear();
+    for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) {
+      const double q = quality(m_T[*it]);
+      m_trial.push_back(q);
+      mn = std::min(mn, q);
+      if (mn <= floor) return mn;
+    }
+    return mn;
+  }
+  bool all_positive(u32 v) const {
+    for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it)
+      if (!positive(m_T[*it])) return false;
+    return true;
+  }
+
+  // Max-min smoothing: a pattern search over v's position maximising the smallest dihedral angle of
+  // the tetrahedra around it (steps from a tenth of the shortest incident edge, halved 6 times),
+  // every accepted position checked for exact positivity. Only for points whose worst incident
+  // tetrahedron is below improve_optimise_below_deg.
+  bool optimise_vertex(u32 v, const std::vector<u32>& nbrs) {
+    double cur = 180;
+    for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) cur = std::min(cur, m_q[*it]);
+    if (cur >= m_prm.improve_optimise_below_deg) return false;
+    double shortest = 1e300;
+    for (u32 w : nbrs) shortest = std::min(shortest, std::sqrt(CGAL::squared_distance(m_P[w], m_P[v])));
+    if (!(shortest > 0)) return false;
+    const Point_3 start = m_P[v];
+    Point_3 pos = start;
+    double step = 0.1 * shortest;
+    bool improved = false;
+    for (int halvings = 0, iter = 0; halvings < 6 && iter < 40; ++iter) {
+      bool moved = false;
+      for (int axis = 0; axis < 3 && !moved; ++axis)
+        for (double sign : {1.0, -1.0}) {
+          double c[3] = {pos.x(), pos.y(), pos.z()};
+          c[axis] += sign * step;
+          m_P[v] = Point_3(c[0], c[1], c[2]);
+          const double q = incident_min(v, cur + 1e-12);
+          if (q > cur + 1e-12 && all_positive(v)) {
+            cur = q;
+            pos = m_P[v];
+            moved = improved = true;
+            break;
+          }
+        }
+      if (!moved) {
+        step *= 0.5;
+        ++halvings;
+      }
+    }
+    m_P[v] = pos;
+    if (!improved) return false;
+    incident_min(v);
+    std::size_t k = 0;
+    for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) m_q[*it] = m_trial[k++];
+    ++m_st.optimised_points;
+    return true;
   }
 };
 } // namespace

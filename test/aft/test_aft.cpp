@@ -10,6 +10,7 @@
 #include <cgal_vasc/cut/labels.h>
 #include <cgal_vasc/io/surface_io.h>
 #include <cgal_vasc/volume/check_volume_mesh.h>
+#include <cgal_vasc/volume/test_surfaces.h>
 
 #include <CGAL/Polygon_mesh_processing/measure.h>
 
@@ -98,6 +99,39 @@ TEST_CASE("aft: capped cylinder keeps wall and cap labels", "[aft]") {
   std::map<int, int> count;
   for (int l : vm.boundary_labels) ++count[l];
   CHECK(count.size() == 3);
+}
+
+TEST_CASE("aft: the capped Y-bifurcation meshes, slivers removed", "[aft]") {
+  const auto y = volume::make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24);
+  Aft_statistics st;
+  const auto vm = advancing_front_mesh(y.mesh, {}, &st);
+  INFO(st.summary());
+  require_valid(y.mesh, vm);
+  std::map<int, int> count;
+  for (int l : vm.boundary_labels) ++count[l];
+  CHECK(count.size() == 4);
+  CHECK(st.min_dihedral_deg > 1.0);
+  CHECK(st.min_dihedral_deg > st.min_dihedral_before_improve_deg);
+}
+
+TEST_CASE("aft: the bound a boundary triangle puts on its tetrahedron", "[aft]") {
+  // Equilateral: the regular tetrahedron, 70.53 degrees.
+  const double eq = face_dihedral_bound_deg(Point_3(0, 0, 0), Point_3(1, 0, 0), Point_3(0.5, std::sqrt(0.75), 0));
+  CHECK(std::abs(eq - 70.5288) < 0.05);
+  // No tetrahedron beats the regular one; the bound is reached by the apex best_apex returns, and
+  // is at least what the apex of the regular tetrahedron over the centroid gives.
+  for (const Point_3& c : {Point_3(0.5, 1e-3, 0), Point_3(1, 1e-3, 0), Point_3(0.2, 0.1, 0), Point_3(3, 0.5, 0)}) {
+    const Point_3 a(0, 0, 0), b(1, 0, 0);
+    Point_3 apex;
+    const double bound = internal::best_apex(a, b, c, &apex);
+    INFO("third point " << c << ": bound " << bound);
+    CHECK(bound <= 70.5288 + 1e-6);
+    CHECK(min_dihedral_deg(a, b, c, apex) == Approx(bound));
+    const Point_3 g((a.x() + b.x() + c.x()) / 3, (a.y() + b.y() + c.y()) / 3, 0);
+    CHECK(bound >= min_dihedral_deg(a, b, c, Point_3(g.x(), g.y(), 0.8)) - 1e-9);
+  }
+  CHECK(min_dihedral_deg(Point_3(0, 0, 0), Point_3(1, 0, 0), Point_3(0, 1, 0), Point_3(0, 0, 1)) ==
+        Approx(54.7356).epsilon(1e-4));
 }
 
 TEST_CASE("aft: the same input and options give the same mesh bit for bit", "[aft]") {
@@ -234,5 +268,8 @@ TEST_CASE("real data: the capped VMTK aorta meshes by advancing front (issue 9's
   for (int l : vm.boundary_labels) ++output_labels[l];
   CHECK(output_labels == input_labels);
   CHECK(vm.tetrahedra.size() > 100000);
+  // Quality improvement (max-min smoothing, swaps, sliver removal by insertion): TetGen -pq1.414 -Y
+  // on this surface reaches 0.0117 degrees (vasc bench aft --surface ..., doc/aft.md).
+  CHECK(st.min_dihedral_deg > 0.0117);
   WARN("capped VMTK aorta by aft: " << st.summary());
 }

@@ -110,6 +110,12 @@ struct Aft_parameters {
   int improve_passes = 4;
   /// Tetrahedra whose minimum dihedral angle (degrees) is below this are swap targets.
   double improve_target_dihedral_deg = 35.0;
+  /// Interior points whose worst incident tetrahedron has a minimum dihedral angle (degrees) below
+  /// this are moved by a max-min pattern search after the Laplacian step (project choice).
+  double improve_optimise_below_deg = 15.0;
+  /// Tetrahedra with a minimum dihedral angle (degrees) below this get a point inserted at the best
+  /// apex of one of their faces when that improves the cavity (0 = no insertion; project choice).
+  double improve_insert_below_deg = 10.0;
   /// Check the input (closed, oriented, no self-intersection: exact) before meshing.
   bool check_input = true;
 };
@@ -127,6 +133,9 @@ struct Aft_statistics {
   std::size_t unfilled_cavities = 0;         ///< cavities left at the end that nothing could fill (then the mesher fails)
   std::array<std::size_t, static_cast<int>(Candidate_refusal::count)> refusals{};
   std::size_t swaps_2_3 = 0, swaps_3_2 = 0, swaps_4_4 = 0, swaps_5_6 = 0, smoothing_moves = 0;
+  std::size_t swaps_6_8_7_10 = 0;      ///< edge removal with 6 or 7 tetrahedra around the edge
+  std::size_t optimised_points = 0;    ///< interior points moved by the max-min dihedral search
+  std::size_t inserted_points = 0;     ///< sliver removal: points inserted at a face's best apex
   double min_dihedral_before_improve_deg = 0, min_dihedral_deg = 0, max_dihedral_deg = 0;
   double seconds_input_check = 0, seconds_front = 0, seconds_improve = 0, seconds_total = 0;
   std::string summary() const; ///< multi-line human-readable report
@@ -146,5 +155,14 @@ volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_
 
 /// \brief Dihedral angles (degrees, 6 per tetrahedron) of a volume mesh, for histograms.
 std::vector<double> dihedral_angles_deg(const volume::Volume_mesh& mesh);
+
+/// \brief Smallest dihedral angle (degrees) of tetrahedron (a, b, c, d), by atan2 (accurate near 0).
+double min_dihedral_deg(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d);
+
+/// \brief The bound a boundary triangle puts on any tetrahedron built on it: the largest minimum
+/// dihedral angle (degrees) of (a, b, c, d) over every apex d, estimated by a pattern search from 8
+/// starts (a lower estimate of the true maximum). A needle or cap triangle (an angle near 0 or 180)
+/// forces a small value: no boundary-conforming mesh can beat min over boundary faces of this bound.
+double face_dihedral_bound_deg(const Point_3& a, const Point_3& b, const Point_3& c);
 
 } // namespace cgal_vasc::aft

@@ -26,6 +26,9 @@ double min_dihedral(const Point_3& a, const Point_3& b, const Point_3& c, const 
 /// \brief The six dihedral angles (degrees).
 std::array<double, 6> dihedrals(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d);
 
+/// \brief face_dihedral_bound_deg with the apex that reaches it (on the side of the normal (b - a) x (c - a)).
+double best_apex(const Point_3& a, const Point_3& b, const Point_3& c, Point_3* apex);
+
 /// \brief Exact test: do triangles (points[t1]) and (points[t2]) intersect anywhere except in the
 /// vertices and edges they share (by index)? Shared-vertex rules in doc/aft.md.
 bool triangles_conflict(const std::vector<Point_3>& points, const u32* t1, const u32* t2);
