@@ -8,6 +8,7 @@
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Polygon_mesh_processing/manifoldness.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/boost/graph/Euler_operations.h>
 #include <CGAL/boost/graph/helpers.h>
 
@@ -303,7 +304,7 @@ public:
   Patch_front(Builder& builder, const Patch_surface& surface, const Size_function& size,
               const Remesh_parameters& params, Remesh_statistics& stats, int patch, double grid_cell)
       : m_b(builder), m_surface(surface), m_size(size), m_p(params), m_stats(stats), m_patch(patch),
-        m_grid(grid_cell) {}
+        m_grid(grid_cell), m_tri_grid(grid_cell) {}
 
   /// Adds a directed boundary side (patch on its left).
   void add_boundary_edge(int a, int b) {
@@ -367,6 +368,24 @@ public:
               ++m_edges[e].level;
               any = true;
             }
+          if (!any) {
+            // a small front loop that no candidate can close (a spike or a tunnel thinner than
+            // the size: the cap stage leaves ends narrower than 2 edges closed) is filled as a
+            // polygon (CGAL's minimum-area hole triangulation) before any retreat
+            bool filled = false;
+            for (int e0 : stalled)
+              if (m_edges[e0].alive && fill_loop(e0)) filled = true;
+            if (filled) {
+              for (std::size_t i = 0; i < m_edges.size(); ++i)
+                if (m_edges[i].alive) {
+                  m_edges[i].level = 0;
+                  queue.push({edge_length(int(i)), int(i)});
+                }
+              stalled.clear();
+              progress = false;
+              continue;
+            }
+          }
           if (!any && m_retreats_left > 0) {
             // retreat around the first stalled side; repeated retreats nearby remove more
             const int e0 = stalled[0];
@@ -458,7 +477,7 @@ private:
   }
 
   void add_triangle(int a, int b, int c) {
-    if (m_tris.size() >= m_triangle_budget) {
+    if (m_tris.size() - m_removed >= m_triangle_budget) {
       std::ostringstream msg;
       msg << "remesh: the front of patch " << m_patch << " made " << m_tris.size()
           << " triangles where its area asks for about " << std::size_t(double(m_triangle_budget) / 2.0)
@@ -466,6 +485,8 @@ private:
       throw Algorithm_failure(msg.str());
     }
     m_tris.push_back(int(m_b.triangles.size()));
+    m_tri_grid.insert(int(m_b.triangles.size()), CGAL::centroid(m_b.points[std::size_t(a)], m_b.points[std::size_t(b)],
+                                                               m_b.points[std::size_t(c)]));
     m_b.triangles.push_back({a, b, c});
     m_b.triangle_patch.push_back(m_patch);
     m_b.triangle_alive.push_back(1);
@@ -619,8 +640,90 @@ private:
       }
     }
     relink(false);
+    m_removed += removed.size();
     ++m_stats.retreats;
     m_stats.retreat_triangles += removed.size();
+  }
+
+  /// Fills the front loop through side e0 by CGAL::Polygon_mesh_processing::triangulate_hole_polyline
+  /// when it is small (at most 40 sides, within 4 sizes across, no repeated point), every new
+  /// triangle is new (no directed side used twice), agrees with the loop's mean normal and
+  /// intersects no other triangle of the patch (exact 3D test). Returns whether it was filled.
+  bool fill_loop(int e0) {
+    std::vector<int> loop;
+    int e = e0;
+    do {
+      loop.push_back(e);
+      e = m_edges[std::size_t(e)].next;
+      if (e < 0 || loop.size() > 40) return false;
+    } while (e != e0);
+    const std::size_t n = loop.size();
+    if (n < 3) return false;
+    std::vector<int> vs;
+    std::vector<Point_3> pts;
+    Vector_3 mean_normal(0, 0, 0);
+    for (int x : loop) {
+      vs.push_back(m_edges[std::size_t(x)].a);
+      pts.push_back(m_b.points[std::size_t(vs.back())]);
+      mean_normal = mean_normal + m_normal[vs.back()];
+    }
+    {
+      std::vector<int> sorted = vs;
+      std::sort(sorted.begin(), sorted.end());
+      if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return false;
+    }
+    const Point_3 g = CGAL::centroid(pts.begin(), pts.end());
+    const double h = m_size(g);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = i + 1; j < n; ++j)
+        if (CGAL::squared_distance(pts[i], pts[j]) > 16 * h * h) return false;
+    std::vector<CGAL::Triple<int, int, int>> fill;
+    CGAL::Polygon_mesh_processing::triangulate_hole_polyline(pts, std::back_inserter(fill));
+    if (fill.size() != n - 2) return false;
+    // orientation: the side a->b of the loop must appear as a->b in its triangle
+    int direct = 0, reversed = 0;
+    for (const auto& t : fill) {
+      const int id[3] = {t.first, t.second, t.third};
+      for (int k = 0; k < 3; ++k) {
+        const int u = id[k], w = id[(k + 1) % 3];
+        if (w == int((std::size_t(u) + 1) % n)) ++direct;
+        if (u == int((std::size_t(w) + 1) % n)) ++reversed;
+      }
+    }
+    if (direct > 0 && reversed > 0) return false;
+    std::vector<std::array<int, 3>> tris;
+    for (const auto& t : fill) {
+      if (direct > 0) tris.push_back({vs[std::size_t(t.first)], vs[std::size_t(t.second)], vs[std::size_t(t.third)]});
+      else tris.push_back({vs[std::size_t(t.first)], vs[std::size_t(t.third)], vs[std::size_t(t.second)]});
+    }
+    std::unordered_set<std::uint64_t> mine;
+    for (const auto& t : tris) {
+      const Vector_3 tn = CGAL::cross_product(m_b.points[std::size_t(t[1])] - m_b.points[std::size_t(t[0])],
+                                              m_b.points[std::size_t(t[2])] - m_b.points[std::size_t(t[0])]);
+      if (!(tn * mean_normal > 0)) return false;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint64_t key = directed_key(t[k], t[(k + 1) % 3]);
+        if (m_b.directed_edges.count(key) || !mine.insert(key).second) return false;
+      }
+      const Kernel::Triangle_3 T(m_b.points[std::size_t(t[0])], m_b.points[std::size_t(t[1])], m_b.points[std::size_t(t[2])]);
+      bool bad = false;
+      m_tri_grid.query(CGAL::centroid(T.vertex(0), T.vertex(1), T.vertex(2)), 6 * h, [&](int u) {
+        if (bad || !m_b.triangle_alive[std::size_t(u)]) return;
+        const auto& o = m_b.triangles[std::size_t(u)];
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j)
+            if (o[i] == t[j]) return;
+        if (CGAL::do_intersect(T, Kernel::Triangle_3(m_b.points[std::size_t(o[0])], m_b.points[std::size_t(o[1])],
+                                                     m_b.points[std::size_t(o[2])])))
+          bad = true;
+      });
+      if (bad) return false;
+    }
+    for (int x : loop) kill(x);
+    for (const auto& t : tris) add_triangle(t[0], t[1], t[2]);
+    ++m_stats.loop_fills;
+    m_stats.loop_fill_triangles += tris.size();
+    return true;
   }
 
   struct Candidate {
@@ -805,7 +908,90 @@ private:
           CGAL::orientation(c2, a2, v2) != CGAL::RIGHT_TURN)
         return Candidate_outcome::contains_front_point;
     }
+    if (overlaps_mesh(a, b, c, C, tn, h, std::max(L_of(a, b), h)))
+      return Candidate_outcome::overlaps_mesh;
     return Candidate_outcome::accepted;
+  }
+
+  double L_of(int a, int b) const { return std::sqrt(CGAL::squared_distance(m_b.points[std::size_t(a)], m_b.points[std::size_t(b)])); }
+
+  /// The candidate triangle (a, b, C) (C = point of vertex c, or a new point when c < 0) against the
+  /// patch's existing triangles, not only the front: where the surface turns strongly within a few
+  /// elements, the side's tangent-plane projection folds, and the front tests (sectors from the
+  /// front's links at a vertex where the front touches itself, crossings of front sides, front
+  /// points inside) can pass a triangle that lies over triangles already made behind the front
+  /// (the front then runs over itself: measured on the VMTK aorta wall at 1 mm, doc/remesh.md).
+  /// Refused when it shares an edge with a triangle folded onto it (normals opposed), shares one
+  /// vertex with a triangle whose wedge at that vertex overlaps its own (in the vertex's tangent
+  /// plane), or, sharing no vertex, intersects a triangle (exact 3D test: any sheet, the opposite
+  /// wall of a thin vessel included) or overlaps it in the candidate's plane (same sheet: normals
+  /// within 60 degrees, heights within half the size).
+  bool overlaps_mesh(int a, int b, int c, const Point_3& C, const Vector_3& tn, double h, double scale) const {
+    const Point_3 &A = m_b.points[std::size_t(a)], &B = m_b.points[std::size_t(b)];
+    const Kernel::Triangle_3 T(A, B, C);
+    const Vector_3 n1 = normalized(tn);
+    const Point_3 g = CGAL::centroid(A, B, C);
+    const int ids[3] = {a, b, c};
+    const Point_3* cp[3] = {&A, &B, &C};
+    const Vector_3 t1 = normalized(B - A);
+    const Frame F{A, t1, CGAL::cross_product(n1, t1), n1};
+    auto shrunk2 = [&](const Point_3& p0, const Point_3& p1, const Point_3& p2) {
+      Point_2 q[3] = {F(p0), F(p1), F(p2)};
+      const Point_2 gc = CGAL::centroid(q[0], q[1], q[2]);
+      for (auto& x : q) x = gc + 0.98 * (x - gc);
+      return Kernel::Triangle_2(q[0], q[1], q[2]);
+    };
+    bool bad = false;
+    m_tri_grid.query(g, 2.5 * scale, [&](int u) {
+      if (bad || !m_b.triangle_alive[std::size_t(u)]) return;
+      const auto& o = m_b.triangles[std::size_t(u)];
+      const Point_3 *op[3] = {&m_b.points[std::size_t(o[0])], &m_b.points[std::size_t(o[1])], &m_b.points[std::size_t(o[2])]};
+      int shared = 0, mine = -1, theirs = -1;
+      for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+          if (ids[j] >= 0 && o[k] == ids[j]) {
+            ++shared;
+            mine = j;
+            theirs = k;
+          }
+      const Vector_3 n2 = CGAL::cross_product(*op[1] - *op[0], *op[2] - *op[0]);
+      if (shared >= 2) { // an edge in common: folded onto it?
+        if (shared == 3 || n2 * n1 <= 0) bad = true;
+        return;
+      }
+      if (shared == 1) { // a vertex in common: the two wedges at it must not overlap
+        const int v = ids[mine];
+        const auto nit = m_normal.find(v);
+        if (nit == m_normal.end()) return;
+        const Vector_3 nv = nit->second;
+        Vector_3 tv = std::abs(nv.x()) < 0.6 ? CGAL::cross_product(nv, Vector_3(1, 0, 0)) : CGAL::cross_product(nv, Vector_3(0, 1, 0));
+        tv = normalized(tv);
+        const Frame fv{*cp[mine], tv, CGAL::cross_product(nv, tv), nv};
+        const Point_2 o2 = fv(*cp[mine]);
+        const Point_2 s1 = fv(*cp[(mine + 1) % 3]), e1 = fv(*cp[(mine + 2) % 3]);
+        const Point_2 s2 = fv(*op[(theirs + 1) % 3]), e2 = fv(*op[(theirs + 2) % 3]);
+        const double w1 = ccw_angle(o2, s1, e1), w2 = ccw_angle(o2, s2, e2);
+        if (w1 > 0 && w1 < pi && w2 > 0 && w2 < pi) { // (a wedge flipped in this plane: no judgement)
+        const double d12 = ccw_angle(o2, s1, s2), d21 = ccw_angle(o2, s2, s1);
+        if (d12 < w1 - 1e-9 || d21 < w2 - 1e-9) {
+          bad = true;
+          return;
+        }
+        }
+      } else {
+        const Kernel::Triangle_3 U(*op[0], *op[1], *op[2]);
+        if (CGAL::do_intersect(T, U)) {
+          bad = true;
+          return;
+        }
+      }
+      const double l2 = length(n2);
+      if (l2 <= 0 || n2 * n1 < 0.3 * l2) return;
+      for (int k = 0; k < 3; ++k)
+        if (std::abs((*op[k] - A) * n1) > 0.5 * h) return;
+      if (CGAL::do_intersect(shrunk2(A, B, C), shrunk2(*op[0], *op[1], *op[2]))) bad = true;
+    });
+    return bad;
   }
 
   void link(int x, int y) {
@@ -888,8 +1074,10 @@ private:
   Remesh_statistics& m_stats;
   int m_patch;
   Point_grid m_grid;
+  Point_grid m_tri_grid; // centroids of the patch's triangles (overlaps_mesh)
   int m_retreats_left = 200;
   std::size_t m_triangle_budget = std::numeric_limits<std::size_t>::max();
+  std::size_t m_removed = 0; // triangles removed by retreats (not counted in the budget)
   std::vector<std::pair<int, int>> m_boundary;
   std::vector<Front_edge> m_edges;
   std::vector<std::vector<int>> m_out, m_in;
@@ -1075,6 +1263,7 @@ const char* to_string(Candidate_outcome o) {
   case Candidate_outcome::contains_front_point: return "contains_front_point";
   case Candidate_outcome::too_close: return "too_close";
   case Candidate_outcome::poor_quality: return "poor_quality";
+  case Candidate_outcome::overlaps_mesh: return "overlaps_mesh";
   default: return "?";
   }
 }
@@ -1096,7 +1285,8 @@ std::string to_string(const Remesh_statistics& s) {
     << s.line_points << "\n";
   o << "vertices " << s.vertices << ", faces " << s.faces << ", new points " << s.new_points
     << ", closures on existing points " << s.existing_point_closures << ", quality relaxations " << s.relaxations << ", retreats " << s.retreats << " (" << s.retreat_triangles
-    << " triangles), patch retries " << s.patch_retries << "\n";
+    << " triangles), loop fills " << s.loop_fills << " (" << s.loop_fill_triangles << " triangles), patch retries "
+    << s.patch_retries << "\n";
   o << "candidates:";
   for (std::size_t i = 0; i < s.refusals.size(); ++i) o << " " << to_string(Candidate_outcome(i)) << " " << s.refusals[i];
   o << "\nswaps:";

@@ -12,6 +12,7 @@
 #include <cgal_vasc/surface/check_surface.h>
 #include <cgal_vasc/volume/tetgen_mesher.h>
 
+#include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 
 #include <CGAL/boost/graph/Euler_operations.h>
@@ -301,6 +302,41 @@ TEST_CASE("remesh real data: intracranial PC-MRA (carotid.vtk) surface from vasc
   INFO(why);
   CHECK(ok);
   CHECK(label_set(r.surface.mesh) == label_set(s.mesh));
+}
+
+TEST_CASE("remesh real data: the wall of examples/vmtk-aorta.json's capped surface at 1.0 mm (the front ran over itself)",
+          "[remesh][real-data]") {
+  // Regression (issue 8/7): on the capped surface of `vasc run examples/vmtk-aorta.json` (genus 1,
+  // one end 0.26 mm across left closed by the cap stage) the wall's front ran over itself at 1 mm
+  // with every placement: where the wall turns by 60-70 degrees within one element the side's
+  // tangent-plane projection folds, so the front-only tests passed triangles lying over triangles
+  // already made; and the front around the thin closed end stalled, its retreats grew until the
+  // triangle budget ran out. Now candidates are also tested against the patch's triangles
+  // (overlaps_mesh) and small stalled loops are filled as polygons before any retreat.
+  test::Temp_dir dir("remesh_aorta_run");
+  const auto run = test::run_vasc("run \"" + test::source_file("examples/vmtk-aorta.json").string() + "\" -o \"" +
+                                  dir.path().string() + "\" --to cap --quiet");
+  INFO(run.output);
+  REQUIRE(run.exit_code == 0);
+  const auto s = io::read_surface(dir / "surface_capped.vtp");
+  REQUIRE(label_set(s.mesh).size() >= 4);
+  for (const Placement placement : {Placement::quadratic, Placement::linear}) {
+    Remesh_parameters p;
+    p.placement = placement;
+    const auto r = remesh_surface(s, label_features(s), uniform_size(1.0), p);
+    INFO((placement == Placement::quadratic ? "quadratic: " : "linear: ") << to_string(r.statistics));
+    std::string why;
+    const bool ok = valid_like_input(r.surface.mesh, s.mesh, &why);
+    INFO(why);
+    CHECK(ok);
+    CHECK(r.statistics.patch_retries == 0); // the first attempt holds (no fallback hides the failure)
+    CHECK(label_set(r.surface.mesh) == label_set(s.mesh));
+    CHECK(share_within(edge_size_ratios(r.surface.mesh, uniform_size(1.0)), 0.7, 1.4) >= 0.9);
+    // the number of triangles matches the area (no double coverage): area / (sqrt(3)/4 h^2) within 25 %
+    const double expected = CGAL::Polygon_mesh_processing::area(s.mesh) / (0.433 * 1.0 * 1.0);
+    CHECK(double(r.surface.mesh.number_of_faces()) < 1.25 * expected);
+    CHECK(double(r.surface.mesh.number_of_faces()) > 0.75 * expected);
+  }
 }
 
 TEST_CASE("vasc remesh: writes a valid labelled surface; bad options exit non-zero", "[remesh][tool]") {

@@ -102,6 +102,7 @@ enum class [[nodiscard]] Candidate_outcome {
   contains_front_point, ///< a front point lies inside the new triangle
   too_close,            ///< a new point too close to a front point or side
   poor_quality,         ///< minimum angle below the current quality level
+  overlaps_mesh,        ///< lies over a triangle already made (behind the front), or crosses one in 3D
   count
 };
 const char* to_string(Candidate_outcome outcome);
@@ -123,6 +124,8 @@ struct Remesh_statistics {
   std::size_t relaxations = 0;       ///< times the quality level was relaxed (front recovery)
   std::size_t retreats = 0;          ///< times triangles around a stalled side were removed (front recovery)
   std::size_t retreat_triangles = 0; ///< triangles removed by the retreats
+  std::size_t loop_fills = 0;          ///< small stalled front loops filled as polygons (front recovery, before retreats)
+  std::size_t loop_fill_triangles = 0; ///< triangles made by those fills
   std::size_t patch_retries = 0;     ///< patches rolled back and meshed again (other placement, then 0.85 x size)
   std::array<std::size_t, std::size_t(Candidate_outcome::count)> refusals{};
   std::array<std::size_t, std::size_t(Swap_outcome::count)> swaps{};
