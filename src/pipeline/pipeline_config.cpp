@@ -151,6 +151,11 @@ void describe(V& v, Pipeline_config& c) {
     s("enabled", p.enabled);
     s("size", p.size, 0.0, 1e6);
     s.choice("placement", p.placement, {"quadratic", "linear"});
+    s("ridge_angle", p.ridge_angle, 0.0, 180.0);
+    s("curvature", p.curvature, 0.0, 10.0);
+    s("across_diameter", p.across_diameter, 0.0, 1000.0);
+    s("gradation", p.gradation, 0.01, 10.0);
+    s("min_size_rel", p.min_size_rel, 0.001, 1.0);
   });
   v.section("volume", [&](auto& s) {
     auto& p = c.volume;

@@ -15,7 +15,9 @@
 #include <cgal_vasc/pipeline/html_report.h>
 #include <cgal_vasc/pipeline/render.h>
 #include <cgal_vasc/quality/quality.h>
+#include <cgal_vasc/features/features.h>
 #include <cgal_vasc/remesh/remesh_surface.h>
+#include <cgal_vasc/sizing/size_field.h>
 #include <cgal_vasc/segment/segment.h>
 #include <cgal_vasc/smooth/smooth_surface.h>
 #include <cgal_vasc/surface/check_surface.h>
@@ -443,22 +445,60 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
           s.names[l.id] = l.name;
       return s;
     };
+    // The remesh stage's size: remesh.size, or the mean edge length of the capped surface; and its
+    // graded size field (when remesh.curvature or remesh.across_diameter asks for one), which the
+    // volume mesher also gets (built again from the capped surface on --from volume).
+    auto remesh_size = [&]() {
+      double h = config.remesh.size;
+      if (!(h > 0)) {
+        double total = 0;
+        for (auto e : capped.mesh.edges())
+          total += std::sqrt(CGAL::squared_distance(capped.mesh.point(capped.mesh.vertex(e, 0)),
+                                                    capped.mesh.point(capped.mesh.vertex(e, 1))));
+        h = total / double(std::max<std::size_t>(1, capped.mesh.number_of_edges()));
+      }
+      return h;
+    };
+    const bool graded = config.remesh.enabled && (config.remesh.curvature > 0 || config.remesh.across_diameter > 0);
+    std::string field_text = "uniform";
+    auto build_field = [&](double h) {
+      const auto& rc = config.remesh;
+      sizing::Size_field_parameters sp;
+      sp.background_size_mm = h;
+      sp.curvature_fraction = rc.curvature;
+      sp.elements_across_diameter = rc.across_diameter;
+      sp.gradation = rc.gradation;
+      sp.min_size_rel = rc.min_size_rel;
+      const auto sf = sizing::build_size_field(capped, sp);
+      field_text = "size field " + fmt(sf.statistics.min_vertex_size) + ".." + fmt(sf.statistics.max_vertex_size) +
+                   " mm at the capped surface's vertices";
+      json["remesh"]["size_field"] = {{"background_mm", h},
+                                      {"min_vertex_mm", sf.statistics.min_vertex_size},
+                                      {"max_vertex_mm", sf.statistics.max_vertex_size},
+                                      {"mean_vertex_mm", sf.statistics.mean_vertex_size},
+                                      {"curvature_vertices", sf.statistics.curvature_vertices},
+                                      {"radius_vertices", sf.statistics.radius_vertices}};
+      return Size_field_function(sf.function());
+    };
+    Size_field_function volume_field;
     if (runs(Stage::remesh)) {
       Stage_scope scope(result.stages[5], logger, 5);
       try {
         std::string summary = "disabled (remesh.enabled = false): the volume mesher fills the capped surface";
         if (config.remesh.enabled) {
-          double h = config.remesh.size;
-          if (!(h > 0)) {
-            double total = 0;
-            for (auto e : capped.mesh.edges())
-              total += std::sqrt(CGAL::squared_distance(capped.mesh.point(capped.mesh.vertex(e, 0)),
-                                                        capped.mesh.point(capped.mesh.vertex(e, 1))));
-            h = total / double(std::max<std::size_t>(1, capped.mesh.number_of_edges()));
-          }
+          const double h = remesh_size();
           remesh::Remesh_parameters rp;
           rp.placement = config.remesh.placement == "linear" ? remesh::Placement::linear : remesh::Placement::quadratic;
-          auto r = remesh::remesh_surface(capped, remesh::label_features(capped), remesh::uniform_size(h), rp, logger);
+          const auto& rc = config.remesh;
+          features::Feature_parameters fp;
+          fp.ridge_angle_deg = rc.ridge_angle;
+          const auto fset = rc.ridge_angle >= 180.0 ? remesh::label_features(capped) : features::detect_features(capped, fp);
+          remesh::Size_function field = remesh::uniform_size(h);
+          if (graded) {
+            volume_field = build_field(h);
+            field = volume_field;
+          }
+          auto r = remesh::remesh_surface(capped, fset, field, rp, logger);
           remeshed = std::move(r.surface);
           remeshed.names = capped.names;
           surface::Surface_report rr;
@@ -468,7 +508,9 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
                                    path_of(Stage::remesh).filename().string());
           have_remeshed = true;
           summary = std::to_string(capped.mesh.number_of_faces()) + " -> " + std::to_string(remeshed.mesh.number_of_faces()) +
-                    " triangles at size " + fmt(h) + " mm (" + config.remesh.placement + " placement, label features)";
+                    " triangles at size " + fmt(h) + " mm (" + field_text + ", " + config.remesh.placement + " placement, " +
+                    std::to_string(fset.patch_count) + " patches, " + std::to_string(fset.lines.size()) +
+                    " lines at ridge angle " + fmt(rc.ridge_angle) + " deg)";
           json["remesh"]["statistics"] = remesh::to_string(r.statistics);
         }
         scope.done(summary);
@@ -495,7 +537,9 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
           size_mm = total / std::max<std::size_t>(1, volume_input().mesh.number_of_edges());
         }
         std::string summary;
-        mesh = options.mesher(volume_input(), config.volume, size_mm, summary, logger);
+        if (graded && !volume_field && have_capped)
+          volume_field = build_field(remesh_size());
+        mesh = options.mesher(volume_input(), config.volume, size_mm, volume_field, summary, logger);
         volume::Check_volume_parameters cp;
         const std::string& want = config.volume.conformity;
         cp.conformity = want == "identical"    ? volume::Conformity_requirement::identical

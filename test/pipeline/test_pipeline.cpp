@@ -254,7 +254,7 @@ void run_example(const std::string& name, std::size_t min_caps) {
 
 TEST_CASE("vasc run examples/intracranial-carotid.json: PC-MRA speed image to a valid labelled mesh",
           "[pipeline][real-data][tool]") {
-  run_example("intracranial-carotid", 4);
+  run_example("intracranial-carotid", 3); // seeded: the ICA inlet, the MCA and ACA outlets
 }
 
 TEST_CASE("vasc run examples/vmtk-aorta.json: MR angiography of the aorta to a valid labelled mesh",
@@ -305,18 +305,79 @@ TEST_CASE("config: seeds as points or objects, window, binarize and grow options
   CHECK(message(R"({"i_min": 1.5})").find("segment.i_min") != std::string::npos);
 }
 
+TEST_CASE("config: the remesh keys are read with their defaults, written back, and a bad value names the key",
+          "[pipeline][config][remesh][bad-input]") {
+  const pipeline::Pipeline_config d;
+  CHECK_FALSE(d.remesh.enabled);
+  CHECK(d.remesh.ridge_angle == 180.0); // label features: the tested path
+  CHECK(d.remesh.curvature == 0.0);
+  CHECK(d.remesh.across_diameter == 0.0);
+  CHECK(d.remesh.gradation == 0.3);
+  CHECK(d.remesh.min_size_rel == 0.25);
+  const auto c = pipeline::config_from_json(nlohmann::json::parse(R"({"remesh": {"enabled": true, "size": 0.8,
+      "placement": "linear", "ridge_angle": 40, "curvature": 0.5, "across_diameter": 8, "gradation": 0.2,
+      "min_size_rel": 0.3}})"), "/");
+  CHECK(c.remesh.enabled);
+  CHECK(c.remesh.size == 0.8);
+  CHECK(c.remesh.placement == "linear");
+  CHECK(c.remesh.ridge_angle == 40.0);
+  CHECK(c.remesh.curvature == 0.5);
+  CHECK(c.remesh.across_diameter == 8.0);
+  CHECK(c.remesh.gradation == 0.2);
+  CHECK(c.remesh.min_size_rel == 0.3);
+  const auto j = pipeline::config_to_json(c);
+  for (const char* key : {"enabled", "size", "placement", "ridge_angle", "curvature", "across_diameter", "gradation",
+                          "min_size_rel"})
+    CHECK(j["remesh"].contains(key));
+  CHECK(pipeline::config_from_json(j, "/").remesh.across_diameter == 8.0);
+  auto message = [](const std::string& remesh) {
+    try {
+      (void)pipeline::config_from_json(nlohmann::json::parse(R"({"remesh": )" + remesh + "}"), "/");
+    } catch (const Invalid_input& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK(message(R"({"ridge_angle": 200})").find("remesh.ridge_angle") != std::string::npos);
+  CHECK(message(R"({"curvature": -1})").find("remesh.curvature") != std::string::npos);
+  CHECK(message(R"({"across_diameter": "8"})").find("remesh.across_diameter") != std::string::npos);
+  CHECK(message(R"({"gradation": 0})").find("remesh.gradation") != std::string::npos);
+  CHECK(message(R"({"min_size_rel": 2})").find("remesh.min_size_rel") != std::string::npos);
+  CHECK(message(R"({"size": -1})").find("remesh.size") != std::string::npos);
+  CHECK(message(R"({"placement": "cubic"})").find("remesh.placement") != std::string::npos);
+  CHECK(message(R"({"ridge": 30})").find("remesh.ridge") != std::string::npos);
+}
+
 TEST_CASE("vasc run with remesh.enabled: section 4 re-triangulation between capping and the volume mesh",
           "[pipeline][tool][remesh][slow]") {
   test::Temp_dir dir("runremesh");
   const auto out = dir / "out";
   {
     std::ofstream(dir / "r.json") << R"({"input": ")" << test::source_file("data/phantom_carotid.nii.gz").string()
-                                  << R"(", "remesh": {"enabled": true}})";
+                                  << R"(", "remesh": {"enabled": true, "curvature": 0.5, "gradation": 0.3}})";
   }
   const auto r = test::run_vasc("run \"" + (dir / "r.json").string() + "\" --quiet --out \"" + out.string() + "\"");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   REQUIRE(file_exists(out / "surface_remeshed.vtp"));
+  {
+    // the keys are honoured: the graded field was built, and the volume mesher was given it
+    const auto json = nlohmann::json::parse(read_file_bytes(out / "report.json"));
+    INFO(json.dump().substr(0, 4000));
+    REQUIRE(json.contains("remesh"));
+    REQUIRE(json["remesh"].contains("size_field"));
+    CHECK(json["remesh"]["size_field"]["min_vertex_mm"].get<double>() <=
+          json["remesh"]["size_field"]["max_vertex_mm"].get<double>());
+    bool remesh_row = false, graded_volume = false;
+    for (const auto& s : json["stages"]) {
+      if (s["stage"] == "remesh")
+        remesh_row = s["summary"].get<std::string>().find("size field") != std::string::npos;
+      if (s["stage"] == "volume")
+        graded_volume = s["summary"].get<std::string>().find("graded") != std::string::npos;
+    }
+    CHECK(remesh_row);
+    CHECK(graded_volume);
+  }
   const auto remeshed = io::read_surface(out / "surface_remeshed.vtp");
   const auto capped = io::read_surface(out / "surface_capped.vtp");
   CHECK(surface::check_surface(remeshed.mesh, {}).valid());

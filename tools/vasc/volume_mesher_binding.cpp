@@ -25,7 +25,8 @@ std::string mm(double x) {
 
 pipeline::Volume_mesher make_volume_mesher() {
   return [](const Labelled_surface<Surface_mesh>& surface, const pipeline::Pipeline_config::Volume& p, double size_mm,
-            std::string& summary, Logger& logger) -> volume::Volume_mesh {
+            const pipeline::Size_field_function& size_field, std::string& summary, Logger& logger) -> volume::Volume_mesh {
+    const std::string field_text = size_field ? " (graded: the remesh stage's size field)" : "";
 #ifdef CGAL_VASC_HAVE_TETGEN
     if (p.mesher == "tetgen") {
       volume::Tetgen_parameters tp;
@@ -33,11 +34,12 @@ pipeline::Volume_mesher make_volume_mesher() {
       tp.max_radius_edge_ratio = p.max_radius_edge_ratio;
       tp.min_dihedral_angle = p.min_dihedral_angle;
       tp.target_edge_length = size_mm;
+      tp.size_function = size_field;
       tp.time_limit = p.time_limit;
       volume::Tetgen_statistics st;
       auto mesh = volume::tetgen_mesh(surface, tp, &st, logger);
       summary = "TetGen" + std::string(st.surface_kept ? " -Y (surface kept)" : " (surface may be split)") + ", " +
-                std::to_string(st.steiner_points) + " Steiner points, target edge " + mm(size_mm);
+                std::to_string(st.steiner_points) + " Steiner points, target edge " + mm(size_mm) + field_text;
       return mesh;
     }
 #endif
@@ -52,22 +54,23 @@ pipeline::Volume_mesher make_volume_mesher() {
       auto mesh = volume::mesh3_from_surface(surface, mp, &st, logger);
       summary = std::string("CGAL Mesh_3 surface form (") + (st.parallel ? "parallel" : "serial") + ", " +
                 std::to_string(st.protected_polylines) + " protected rims, perturb+exude), target edge " +
-                mm(size_mm) + ", boundary approximates the surface";
+                mm(size_mm) + " (uniform: Mesh_3 is given no size field here)" + ", boundary approximates the surface";
       return mesh;
     }
     if (p.mesher == "aft") {
       // Our advancing front: the boundary is the capped surface triangle for triangle.
       aft::Aft_parameters ap;
       ap.size_mm = size_mm;
+      ap.size_field = size_field;
       aft::Aft_statistics st;
       auto mesh = aft::advancing_front_mesh(surface.mesh, ap, &st, logger);
       if (mesh.label_names.empty())
         mesh.label_names = surface.names;
       summary = "advancing front (surface kept), " + std::to_string(st.interior_points) + " interior points, " +
-                std::to_string(st.retreats) + " retreats, target edge " + mm(size_mm);
+                std::to_string(st.retreats) + " retreats, target edge " + mm(size_mm) + field_text;
       return mesh;
     }
-    (void)surface, (void)size_mm, (void)summary, (void)logger;
+    (void)surface, (void)size_mm, (void)size_field, (void)summary, (void)logger;
     throw Invalid_input("volume.mesher '" + p.mesher + "' is not available in this build (available: " +
 #ifdef CGAL_VASC_HAVE_TETGEN
                         "tetgen, "

@@ -100,6 +100,23 @@ struct Pipeline_config {
     bool enabled = false;           ///< section 4 re-triangulation of the capped surface (remesh/remesh_surface.h)
     double size = 0.0;              ///< target edge length, mm; 0: the mean edge length of the capped surface
     std::string placement = "quadratic"; ///< quadratic (the paper's local parabolic element) | linear
+    /// degrees: features::detect_features' ridge angle (an edge is a ridge line when its face normals
+    /// differ by more; label boundaries are always lines), 0..180. Default 180 = label boundaries
+    /// only (remesh::label_features: one patch per label, the cap rims as lines), the path tested
+    /// on every real example; below 180 the angle criterion adds ridge lines (doc/features.md: 30
+    /// for image-based vessels; the paper's 10 gives hundreds of patches on marching-cubes surfaces).
+    double ridge_angle = 180.0;
+    /// Size field (sizing/size_field.h, doc/sizing.md) with `size` as the background, used when
+    /// curvature > 0 or across_diameter > 0 (else the size is uniform). The same field is passed
+    /// to the volume mesher (TetGen and aft take a size field; mesh3 stays uniform at volume.size).
+    /// size = curvature x radius of curvature where smaller (dimensionless, radians per element;
+    /// 0 = off, 0..10; paper 4 curvature adaptation) ...
+    double curvature = 0.0;
+    /// ... and local diameter / across_diameter (elements across the vessel, 0 = off, 0..1000;
+    /// issue 8: CFD sizes by elements across the diameter) ...
+    double across_diameter = 0.0;
+    double gradation = 0.3;        ///< ... growing by at most this many mm per mm (0.01..10; MMG's hgrad 1.3) ...
+    double min_size_rel = 0.25;    ///< ... and never below this fraction of `size` (0.001..1; noisy curvature)
   } remesh;
 
   struct Volume {
@@ -132,8 +149,12 @@ Pipeline_config config_from_json(const nlohmann::json& j, const std::filesystem:
 /// \brief A volume mesher bound by the caller: the library never links the AGPL TetGen adapter
 /// itself; `vasc run` (and the tests) pass make_volume_mesher() from
 /// tools/vasc/volume_mesher_binding.cpp. Returns the mesh and sets `summary` to one line.
+/// `size_field` (mm at a point) is empty unless the remesh stage built a graded size field; a
+/// mesher that takes a size field uses it instead of the uniform `size_mm`.
+using Size_field_function = std::function<double(const Point_3&)>;
 using Volume_mesher = std::function<volume::Volume_mesh(const Labelled_surface<Surface_mesh>& surface,
                                                         const Pipeline_config::Volume& parameters, double size_mm,
+                                                        const Size_field_function& size_field,
                                                         std::string& summary, Logger& logger)>;
 
 struct Run_options {
