@@ -42,3 +42,21 @@ target_link_options(cgal_vasc_fuzz_io PUBLIC -fsanitize=address,undefined)
 add_executable(fuzz_reader fuzz_reader.cpp)
 target_link_libraries(fuzz_reader PRIVATE cgal_vasc_fuzz_io)
 target_link_options(fuzz_reader PRIVATE -fsanitize=fuzzer)
+
+# The reader part of the sanitizer suite (doc/robustness.md, "Sanitizer suite"): the unit tests of
+# core and of every reader, and the replay of the fuzz seeds and regression files, linked with the
+# same ASan + UBSan instrumented I/O library (so it costs only its test units). Run by .ci/fuzz.
+find_package(Catch2 2 QUIET)
+if(Catch2_FOUND)
+  add_executable(reader_tests ${root}/test/test_main.cpp ${root}/test/core/test_core.cpp
+    ${root}/test/io/test_compression.cpp ${root}/test/io/test_image_io.cpp ${root}/test/io/test_mesh_io.cpp
+    ${root}/test/robustness/test_regressions.cpp
+    ${root}/src/io/png.cpp ${root}/src/io/mip.cpp ${root}/src/io/image_summary.cpp)
+  target_include_directories(reader_tests PRIVATE ${root}/test)
+  get_filename_component(_shared "${root}/../shared/data" ABSOLUTE)
+  get_filename_component(_source "${root}" ABSOLUTE)
+  # No vasc in this build: the tests that run the tool are in the main suite (test_io_tools.cpp).
+  target_compile_definitions(reader_tests PRIVATE CGAL_VASC_SHARED_DATA="${_shared}"
+    CGAL_VASC_SOURCE_DIR="${_source}" CGAL_VASC_TOOL="/nonexistent/vasc")
+  target_link_libraries(reader_tests PRIVATE cgal_vasc_fuzz_io Catch2::Catch2)
+endif()

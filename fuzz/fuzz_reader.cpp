@@ -34,7 +34,11 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   format = f;
   const std::filesystem::path dir = std::filesystem::exists("/dev/shm") ? std::filesystem::path("/dev/shm")
                                                                         : std::filesystem::temp_directory_path();
-  scratch = dir / ("cgal_vasc_fuzz_" + std::to_string(::getpid()) + cgal_vasc::fuzz::extension(format));
+  // The pid at a fixed width: every path (and so every message that names it) has the same length
+  // on every machine and run, one condition of a deterministic run (.ci/fuzz, doc/robustness.md).
+  char pid[16];
+  std::snprintf(pid, sizeof pid, "%010d", int(::getpid()));
+  scratch = dir / ("cgal_vasc_fuzz_" + std::string(pid) + cgal_vasc::fuzz::extension(format));
   return 0;
 }
 

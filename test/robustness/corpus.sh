@@ -4,7 +4,7 @@
 # surfaces of ../shared/data. For each input: check (--allow-open), smooth, improve, cap, volume
 # (TetGen through `vasc run --from volume`), each output checked with `vasc check`; prints one
 # markdown row per input: what each stage did (ok / the one-line error), and its time.
-#   test/robustness/corpus.sh VASC [MESH_LIMIT_KB] > corpus.md
+#   test/robustness/corpus.sh VASC [MESH_LIMIT_KB] > corpus.md   (CORPUS_ONLY=FILE: a subset)
 set -uo pipefail
 vasc=${1:?usage: corpus.sh VASC [max input kB]}
 limit_kb=${2:-100000}
@@ -49,8 +49,11 @@ have_volume=0
 
 echo "| input | triangles | check | smooth | improve | cap | volume (TetGen) |"
 echo "|---|---|---|---|---|---|---|"
+# CORPUS_ONLY=FILE: only the inputs named in FILE (one name a line, as in the table's first column).
+only=${CORPUS_ONLY:-}
 for f in "${inputs[@]}"; do
   name=${f#"$work"/data/meshes/}; name=${name#"$shared"/}
+  if [ -n "$only" ] && ! grep -qxF "$name" "$only"; then continue; fi
   o=$work/o; rm -rf "$o"; mkdir -p "$o"
   ext=${f##*.}
   cp "$f" "$o/in.$ext"

@@ -1,7 +1,8 @@
-// Bad-input table rows of the pipeline configuration (`vasc run CONFIG`), in their own unit: the
-// sanitizer subset build (CGAL_VASC_SANITIZE_SUBSET) has no pipeline and leaves this file out.
+// Bad-input table rows of the pipeline configuration (`vasc run CONFIG`), in their own unit.
 #include "bad_input_files.h"
 #include "test_support.h"
+
+#include <cgal_vasc/core/atomic_file.h>
 
 #include <filesystem>
 #include <string>
@@ -32,4 +33,9 @@ TEST_CASE("B76 config: unknown key", "[robustness][bad-input]") {
 }
 TEST_CASE("B77 config: wrong type", "[robustness][bad-input]") {
   config_refuses("{\"segment\": {\"alpha\": \"abc\"}}", "segment.alpha: expected a number, got \"abc\"");
+}
+TEST_CASE("B82 config: a number that overflows a double (fuzz finding of a CI run)", "[robustness][bad-input]") {
+  // nlohmann throws out_of_range (not parse_error) for it: it escaped the reader and terminated vasc.
+  config_refuses(cgal_vasc::read_file_bytes(source_file("test/robustness/regressions/config/number-overflow-out-of-range.json")),
+                 "number overflow");
 }

@@ -581,17 +581,25 @@ TEST_CASE("B62 quadrilateral face", "[robustness][bad-input]") {
 
 // ---- surface and volume mesh readers (io::read_triangle_soup, io::read_volume_mesh) -----------------------
 namespace {
+// The reader throws a typed error naming the file, and `vasc check` (which reads surfaces and
+// volume meshes) exits 1 with one error line naming the file and the problem.
+void tool_check_refuses(const fs::path& file, std::vector<std::string> needles) {
+  needles.push_back(file.string());
+  expect_refusal(run_vasc("check " + q(file)), needles);
+}
 void soup_refuses(const std::string& name, const std::string& bytes, const std::vector<std::string>& needles) {
   Temp_dir dir("bad");
   write_bytes(dir / name, bytes);
   reader_refuses<cgal_vasc::Error>(dir / name, [](const fs::path& p) { (void)cgal_vasc::io::read_triangle_soup(p); },
                                    needles);
+  tool_check_refuses(dir / name, needles);
 }
 void volume_refuses(const std::string& name, const std::string& bytes, const std::vector<std::string>& needles) {
   Temp_dir dir("bad");
   write_bytes(dir / name, bytes);
   reader_refuses<cgal_vasc::Error>(dir / name, [](const fs::path& p) { (void)cgal_vasc::io::read_volume_mesh(p); },
                                    needles);
+  tool_check_refuses(dir / name, needles);
 }
 } // namespace
 
@@ -690,4 +698,28 @@ TEST_CASE("B81 MetaImage: a gzipped .mha (was an internal error: a 2^64-byte str
   REQUIRE(run_shell("gzip -c " + q(dir / "b.mha") + " > " + q(dir / "a.mha")).exit_code == 0);
   expect_refusal(run_vasc("convert " + q(dir / "a.mha") + " " + q(dir / "out.nii")),
                  {q(dir / "a.mha"), "not a MetaImage file (wrong magic: gzip data"}, dir / "out.nii");
+}
+TEST_CASE("B83 PLY: a face label outside int (fuzz finding of a CI run)", "[robustness][bad-input]") {
+  // The reader converted the label property (a double) to int: undefined behaviour (UBSan).
+  Temp_dir dir("bad");
+  const fs::path in = dir / "a.ply";
+  write_bytes(in, cgal_vasc::read_file_bytes(source_file("test/robustness/regressions/ply/label-out-of-int-range.ply")));
+  expect_refusal(run_vasc("check " + q(in)), {q(in), "label 888888888888885.000000 is not an int"});
+}
+
+// ---- the table itself ------------------------------------------------------------------------------------
+TEST_CASE("bad-input table: at least 40 rows, each with its TEST_CASE", "[robustness][bad-input]") {
+  // Every row "| Bnn | ..." of doc/robustness.md names a TEST_CASE("Bnn ...") of this folder.
+  const std::string doc = cgal_vasc::read_file_bytes(source_file("doc/robustness.md"));
+  std::string tests;
+  for (const char* f : {"test/robustness/test_bad_input.cpp", "test/robustness/test_bad_config.cpp"})
+    tests += cgal_vasc::read_file_bytes(source_file(f));
+  std::size_t rows = 0;
+  for (std::size_t at = 0; (at = doc.find("\n| B", at)) != std::string::npos; ++at) {
+    const std::string id = doc.substr(at + 3, doc.find(' ', at + 3) - (at + 3));
+    INFO("row " << id);
+    CHECK(tests.find("TEST_CASE(\"" + id + " ") != std::string::npos);
+    ++rows;
+  }
+  CHECK(rows >= 40);
 }
