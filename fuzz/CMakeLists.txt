@@ -50,7 +50,7 @@ find_package(Catch2 2 QUIET)
 if(Catch2_FOUND)
   add_executable(reader_tests ${root}/test/test_main.cpp ${root}/test/core/test_core.cpp
     ${root}/test/io/test_compression.cpp ${root}/test/io/test_image_io.cpp ${root}/test/io/test_mesh_io.cpp
-    ${root}/test/robustness/test_regressions.cpp
+    ${root}/test/robustness/test_regressions.cpp ${root}/test/fixtures/kuhn_grid.cpp
     ${root}/src/io/png.cpp ${root}/src/io/mip.cpp ${root}/src/io/image_summary.cpp)
   target_include_directories(reader_tests PRIVATE ${root}/test)
   get_filename_component(_shared "${root}/../shared/data" ABSOLUTE)
