@@ -4,7 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
+#include <ctime>
+#include <utility>
 
 namespace cgal_vasc::smooth {
 
@@ -28,179 +31,401 @@ void check_parameters(const Smoothing_parameters& p) {
 
 namespace {
 
-struct Sphere_lists {
-  // Candidates of vertex i: items[first[i] .. last[i]) (lists are written in cell order, not i order).
-  std::vector<std::uint32_t> first, last;
-  std::vector<std::uint32_t> items;
-  std::vector<double> reference_xyz; // positions at the last build
-  double skin = 0;
-};
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
 
-// Points sorted by grid cell, with their vertex id: the candidate scan reads them contiguously.
+// Points sorted by grid cell, with their vertex id: a scan reads them contiguously.
 struct Sorted_point {
   double x, y, z;
   std::uint32_t id;
 };
 
-// Buffers kept across rebuilds (no allocation after the first build) and the static exclusion
-// lists (the `rings`-ring of each vertex, computed once: the connectivity does not change).
-struct Sphere_workspace {
-  std::vector<std::uint32_t> exclude_offsets, exclude;
-  std::vector<double> radius;
-  std::vector<std::uint32_t> cell_of, cell_start, fill, stamp;
+// Uniform grid over a set of positions: the points counting-sorted by cell into one array, so that
+// each row of a query box is one contiguous run of it.
+struct Point_grid {
+  double lo[3] = {0, 0, 0};
+  double inv_h = 1;
+  std::size_t dims[3] = {1, 1, 1};
+  std::vector<std::uint32_t> cell_start, cell_of, fill;
   std::vector<Sorted_point> sorted;
-};
+  bool prune = true; // false when a dimension was capped (cells then hold points beyond their box)
 
-// The `rings`-ring of every vertex that feels the sphere term (BFS over the 1-ring CSR), once.
-void build_exclusion_lists(const Smoothing_arrays& a, int rings, Sphere_workspace& w) {
-  const std::size_t n = a.size();
-  w.exclude_offsets.assign(n + 1, 0);
-  w.exclude.clear();
-  std::vector<std::uint32_t> stamp(n, 0), bfs;
-  std::uint32_t generation = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (a.mode[i] == 0 || a.mode[i] == 2) {
-      ++generation;
-      bfs.clear();
-      bfs.push_back(static_cast<std::uint32_t>(i));
-      stamp[i] = generation;
-      std::size_t begin = 0;
-      for (int r = 0; r < rings; ++r) {
-        const std::size_t end = bfs.size();
-        for (std::size_t b = begin; b < end; ++b) {
-          const auto v = bfs[b];
-          for (auto k = a.ring_offsets[v]; k < a.ring_offsets[v + 1]; ++k) {
-            const auto j = a.ring[k];
-            if (stamp[j] != generation) {
-              stamp[j] = generation;
-              bfs.push_back(j);
-            }
-          }
-        }
-        begin = end;
-      }
-      w.exclude.insert(w.exclude.end(), bfs.begin(), bfs.end()); // i itself included
-    }
-    w.exclude_offsets[i + 1] = static_cast<std::uint32_t>(w.exclude.size());
-  }
-}
-
-// Builds, for every moving vertex i, the list of vertices j not within `rings` rings of i with
-// |x_j - x_i| < r_i + skin, r_i = longest 1-ring edge at i. Uniform grid (counting sort of the
-// points by cell into a contiguous array), vertices visited in cell order so that the cells they
-// scan are still in cache; one contiguous run of points per grid row of the query box.
-void build_sphere_lists(const Smoothing_arrays& a, double skin, Sphere_lists& out, Sphere_workspace& w) {
-  const std::size_t n = a.size();
-  const double* x = a.xyz.data();
-  w.radius.resize(n);
-  double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
-                  std::numeric_limits<double>::max()};
-  double hi[3] = {-lo[0], -lo[0], -lo[0]};
-  double sum_r = 0;
-  std::size_t n_r = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    double m = 0;
-    for (auto k = a.ring_offsets[i]; k < a.ring_offsets[i + 1]; ++k) {
-      const std::size_t j = a.ring[k];
-      const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1], dz = x[3 * j + 2] - x[3 * i + 2];
-      m = std::max(m, dx * dx + dy * dy + dz * dz);
-    }
-    w.radius[i] = std::sqrt(m) + skin;
-    if (a.mode[i] == 0 || a.mode[i] == 2) {
-      sum_r += w.radius[i];
-      ++n_r;
-    }
-    for (int d = 0; d < 3; ++d) {
-      lo[d] = std::min(lo[d], x[3 * i + d]);
-      hi[d] = std::max(hi[d], x[3 * i + d]);
-    }
-  }
-  out.first.assign(n, 0);
-  out.last.assign(n, 0);
-  out.items.clear();
-  out.reference_xyz = a.xyz;
-  out.skin = skin;
-  if (n == 0 || n_r == 0)
-    return;
-  // Cell size: the mean search radius, enlarged so that the grid has at most ~16 cells per vertex.
-  double extent[3];
-  for (int d = 0; d < 3; ++d)
-    extent[d] = std::max(hi[d] - lo[d], 1e-300);
-  double h = sum_r / double(n_r);
-  const double volume_per_cell = extent[0] * extent[1] * extent[2] / (16.0 * double(n));
-  h = std::max({h, std::cbrt(volume_per_cell), 1e-300});
-  const double inv_h = 1.0 / h;
-  std::size_t dims[3];
-  for (int d = 0; d < 3; ++d)
-    dims[d] = std::min<std::size_t>(std::size_t(extent[d] * inv_h) + 1, 1u << 20);
-  const std::size_t cells = dims[0] * dims[1] * dims[2];
-  auto cell_coord = [&](double v, int d) {
+  std::size_t coord(double v, int d) const {
     const double c = (v - lo[d]) * inv_h;
     return std::min<std::size_t>(c <= 0 ? 0 : std::size_t(c), dims[d] - 1);
-  };
-  w.cell_of.resize(n);
-  w.cell_start.assign(cells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t c = (cell_coord(x[3 * i + 2], 2) * dims[1] + cell_coord(x[3 * i + 1], 1)) * dims[0] +
-                          cell_coord(x[3 * i], 0);
-    w.cell_of[i] = static_cast<std::uint32_t>(c);
-    ++w.cell_start[c + 1];
   }
-  for (std::size_t c = 0; c < cells; ++c)
-    w.cell_start[c + 1] += w.cell_start[c];
-  w.sorted.resize(n);
-  w.fill.assign(w.cell_start.begin(), w.cell_start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i)
-    w.sorted[w.fill[w.cell_of[i]]++] = {x[3 * i], x[3 * i + 1], x[3 * i + 2], static_cast<std::uint32_t>(i)};
-  if (w.stamp.size() != n)
-    w.stamp.assign(n, 0);
-  std::uint32_t generation = 0;
-  const Sorted_point* sp = w.sorted.data();
-  std::uint32_t* stamp = w.stamp.data();
-  for (std::size_t s = 0; s < n; ++s) {
-    const std::size_t i = sp[s].id;
-    if (a.mode[i] != 0 && a.mode[i] != 2)
-      continue; // fixed and rim vertices do not feel the sphere term
-    if (++generation == 0) {
-      std::fill(w.stamp.begin(), w.stamp.end(), 0);
-      generation = 1;
+  // h: the wanted cell size; enlarged so that the grid has at most ~16 cells per point.
+  void build(const double* x, std::size_t n, double h) {
+    double hi[3];
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::numeric_limits<double>::max();
+      hi[d] = -std::numeric_limits<double>::max();
     }
-    for (auto k = w.exclude_offsets[i]; k < w.exclude_offsets[i + 1]; ++k)
-      stamp[w.exclude[k]] = generation;
-    out.first[i] = static_cast<std::uint32_t>(out.items.size());
-    const double R = w.radius[i], R2 = R * R;
-    const double xi = sp[s].x, yi = sp[s].y, zi = sp[s].z;
-    const std::size_t c0 = cell_coord(xi - R, 0), c1 = cell_coord(xi + R, 0);
-    const std::size_t d0 = cell_coord(yi - R, 1), d1 = cell_coord(yi + R, 1);
-    const std::size_t e0 = cell_coord(zi - R, 2), e1 = cell_coord(zi + R, 2);
-    for (std::size_t e = e0; e <= e1; ++e)
-      for (std::size_t d = d0; d <= d1; ++d) {
-        const std::size_t row = (e * dims[1] + d) * dims[0];
-        const std::uint32_t kb = w.cell_start[row + c0], ke = w.cell_start[row + c1 + 1];
-        for (std::uint32_t k = kb; k < ke; ++k) {
-          const double dx = sp[k].x - xi, dy = sp[k].y - yi, dz = sp[k].z - zi;
-          if (dx * dx + dy * dy + dz * dz < R2 && stamp[sp[k].id] != generation)
-            out.items.push_back(sp[k].id);
-        }
+    for (std::size_t i = 0; i < n; ++i)
+      for (int d = 0; d < 3; ++d) {
+        lo[d] = std::min(lo[d], x[3 * i + d]);
+        hi[d] = std::max(hi[d], x[3 * i + d]);
       }
-    out.last[i] = static_cast<std::uint32_t>(out.items.size());
+    double extent[3];
+    for (int d = 0; d < 3; ++d)
+      extent[d] = std::max(hi[d] - lo[d], 1e-300);
+    const double volume_per_cell = extent[0] * extent[1] * extent[2] / (16.0 * double(std::max<std::size_t>(n, 1)));
+    h = std::max({h, std::cbrt(volume_per_cell), 1e-300});
+    inv_h = 1.0 / h;
+    prune = true;
+    for (int d = 0; d < 3; ++d) {
+      dims[d] = std::min<std::size_t>(std::size_t(extent[d] * inv_h) + 1, 1u << 20);
+      prune &= dims[d] < (1u << 20);
+    }
+    const std::size_t cells = dims[0] * dims[1] * dims[2];
+    cell_of.resize(n);
+    cell_start.assign(cells + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t c = (coord(x[3 * i + 2], 2) * dims[1] + coord(x[3 * i + 1], 1)) * dims[0] + coord(x[3 * i], 0);
+      cell_of[i] = static_cast<std::uint32_t>(c);
+      ++cell_start[c + 1];
+    }
+    for (std::size_t c = 0; c < cells; ++c)
+      cell_start[c + 1] += cell_start[c];
+    sorted.resize(n);
+    fill.assign(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      sorted[fill[cell_of[i]]++] = {x[3 * i], x[3 * i + 1], x[3 * i + 2], static_cast<std::uint32_t>(i)};
   }
+  // Calls f(point) for every grid point whose (grid) position may be within R of (px, py, pz): the
+  // rows of cells (along x) whose y-z slab is further than R are skipped and each row is cut to
+  // the chord of the sphere, with a slack of 1e-7 cell for the rounding of the cell coordinates.
+  // The caller tests the distance.
+  template <class F>
+  void scan(double px, double py, double pz, double R, F&& f) const {
+    const std::size_t d0 = coord(py - R, 1), d1 = coord(py + R, 1);
+    const std::size_t e0 = coord(pz - R, 2), e1 = coord(pz + R, 2);
+    const Sorted_point* sp = sorted.data();
+    const double h = 1.0 / inv_h, slack = 1e-7 * h, R2 = R * R * (1 + 1e-12);
+    for (std::size_t e = e0; e <= e1; ++e) {
+      const double gz = prune ? std::max(0.0, std::abs(pz - (lo[2] + (double(e) + 0.5) * h)) - 0.5 * h - slack) : 0.0;
+      for (std::size_t d = d0; d <= d1; ++d) {
+        const double gy = prune ? std::max(0.0, std::abs(py - (lo[1] + (double(d) + 0.5) * h)) - 0.5 * h - slack) : 0.0;
+        const double g2 = gy * gy + gz * gz;
+        if (g2 > R2)
+          continue;
+        const double c = std::sqrt(R2 - g2) + slack;
+        const std::size_t row = (e * dims[1] + d) * dims[0];
+        const std::uint32_t kb = cell_start[row + coord(px - c, 0)], ke = cell_start[row + coord(px + c, 0) + 1];
+        for (std::uint32_t k = kb; k < ke; ++k)
+          f(sp[k]);
+      }
+    }
+  }
+};
+
+inline double dist2(const double* x, std::size_t i, std::size_t j) {
+  const double dx = x[3 * i] - x[3 * j], dy = x[3 * i + 1] - x[3 * j + 1], dz = x[3 * i + 2] - x[3 * j + 2];
+  return dx * dx + dy * dy + dz * dz;
 }
 
-// One Jacobi step: out = x + c dx(x) (+ |c| s R(x)), with constraints. Returns the max squared
-// displacement from the sphere lists' reference positions (0 when there are no lists).
+// The sphere-neighbour search: for a step at positions x, gather(i) returns exactly the vertices j
+// not within `rings` rings of i with 0 < |x_i - x_j| < r_i(x), r_i = longest stencil edge at i,
+// sorted by index (so the sum of the term does not depend on how they were found).
+//
+// Verlet lists with a skin s, built at positions x^b on a uniform grid: L_i = {j : |x^b_i - x^b_j|
+// < r^b_i + s}. With drifts delta_v = |x_v - x^b_v| and tau = s/4, a vertex j is *fast* when
+// delta_j > tau. For a slow j, |x_i - x_j| < r_i implies |x^b_i - x^b_j| < r_i + delta_i + tau, so L_i
+// holds every slow j as long as r_i - r^b_i + delta_i + tau <= s. Fast j (few: slivers of an
+// iso-surface that the 1/d weights move far) are added per step by a reverse query around each of
+// them; a vertex that breaks the condition (or is fast) is searched afresh on the grid (radius
+// r_i + tau: slow points are within tau of their grid position) plus the fast set. The lists are
+// rebuilt only when the fast set or the fresh searches exceed a fraction of the vertices.
+class Sphere_finder {
+public:
+  Sphere_finder(const Smoothing_arrays& a, int rings, double skin, bool brute_force)
+      : m_a(a), m_n(a.size()), m_skin(skin), m_tau(0.25 * skin), m_brute(brute_force) {
+    build_exclusion_lists(rings);
+    m_stamp.assign(m_n, 0);
+    m_fast_flag.assign(m_n, 0);
+  }
+  bool feels(std::size_t i) const { return m_a.mode[i] == 0 || m_a.mode[i] == 2; }
+
+  // Before a step at positions x (the previous step's output, whose drifts end_vertex() saw).
+  void begin_step(const double* x) {
+    if (m_brute)
+      return;
+    if (!m_built || m_rebuild) {
+      build(x);
+      return;
+    }
+    for (auto j : m_fast)
+      m_fast_flag[j] = 0;
+    m_fast.swap(m_fast_next);
+    m_fast_next.clear();
+    for (auto j : m_fast)
+      m_fast_flag[j] = 1;
+    m_fast_max = std::max(m_fast_max, m_fast.size());
+    // Reverse queries: slow, conforming i with a fast j within r^b_i + s (a superset of r_i).
+    m_extra.clear();
+    const double R = m_rb_max + m_skin + m_tau;
+    for (auto j : m_fast) {
+      const double xj = x[3 * j], yj = x[3 * j + 1], zj = x[3 * j + 2];
+      m_grid.scan(xj, yj, zj, R, [&](const Sorted_point& p) {
+        const std::uint32_t i = p.id;
+        if (i == j || m_fast_flag[i] || !feels(i))
+          return;
+        const double q = m_rb[i] + m_skin;
+        if (dist2(x, i, j) < q * q && !excluded(i, j))
+          m_extra.emplace_back(i, j);
+      });
+    }
+    std::sort(m_extra.begin(), m_extra.end());
+    m_extra_cursor = 0;
+    m_requeries_step = 0;
+  }
+
+  // The active neighbours of i at positions x (max_l2: squared longest stencil edge at x), sorted.
+  // The common case (a conforming slow vertex: its list and the fast vertices near it) inline.
+  void gather(std::size_t i, const double* x, double max_l2, std::vector<std::uint32_t>& out) {
+    out.clear();
+    if (m_brute || m_fast_flag[i] || (max_l2 > m_lim2[i] && breaks_condition(i, x, max_l2))) {
+      gather_fresh(i, x, max_l2, out);
+      return;
+    }
+    const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+    for (auto k = m_first[i]; k < m_last[i]; ++k) {
+      const std::uint32_t j = m_items[k];
+      const double dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (d2 < max_l2 && d2 != 0)
+        out.push_back(j);
+    }
+    if (has_extra(i))
+      for (auto k = m_extra_cursor; k < m_extra.size() && m_extra[k].first == i; ++k) {
+        const std::uint32_t j = m_extra[k].second;
+        const double d2 = dist2(x, i, j);
+        if (d2 < max_l2 && d2 != 0)
+          out.push_back(j);
+      }
+    if (out.size() > 1) {
+      std::sort(out.begin(), out.end());
+      out.erase(std::unique(out.begin(), out.end()), out.end());
+    }
+  }
+  // The exact list condition r_i - r^b_i + delta_i + tau <= s fails.
+  bool breaks_condition(std::size_t i, const double* x, double max_l2) const {
+    const double r = std::sqrt(max_l2), delta = std::sqrt(dist2_ref(x, i));
+    return r - m_rb[i] + delta + m_tau > m_skin * (1 - 1e-9);
+  }
+  // All pairs (brute force), or a fresh grid search plus the fast set.
+  __attribute__((noinline)) void gather_fresh(std::size_t i, const double* x, double max_l2,
+                                              std::vector<std::uint32_t>& out) {
+    auto take = [&](std::uint32_t j) {
+      const double d2 = dist2(x, i, j);
+      if (d2 < max_l2 && d2 != 0)
+        out.push_back(j);
+    };
+    stamp_exclusions(i);
+    if (m_brute) {
+      for (std::uint32_t j = 0; j < m_n; ++j)
+        if (m_stamp[j] != m_generation)
+          take(j);
+      return; // already sorted
+    }
+    ++m_requeries;
+    ++m_requeries_step;
+    const double r = std::sqrt(max_l2);
+    m_grid.scan(x[3 * i], x[3 * i + 1], x[3 * i + 2], r + m_tau * (1 + 1e-9) + 1e-300, [&](const Sorted_point& p) {
+      if (m_stamp[p.id] != m_generation)
+        take(p.id);
+    });
+    for (auto j : m_fast)
+      if (m_stamp[j] != m_generation)
+        take(j);
+    if (out.size() > 1) {
+      std::sort(out.begin(), out.end());
+      out.erase(std::unique(out.begin(), out.end()), out.end());
+    }
+  }
+  // True when gather(i) cannot return anything without looking (no candidate, conforming, slow).
+  bool surely_empty(std::size_t i, double max_l2) {
+    if (m_brute)
+      return false;
+    return m_first[i] == m_last[i] && !m_fast_flag[i] && max_l2 <= m_lim2[i] && !has_extra(i);
+  }
+  // After vertex i moved to out (its position for the next step).
+  void end_vertex(std::size_t i, const double* out) {
+    if (m_brute)
+      return;
+    const double* r = m_ref.data() + 3 * i;
+    const double dx = out[3 * i] - r[0], dy = out[3 * i + 1] - r[1], dz = out[3 * i + 2] - r[2];
+    if (dx * dx + dy * dy + dz * dz > m_tau2)
+      m_fast_next.push_back(static_cast<std::uint32_t>(i));
+  }
+  void end_step() {
+    if (m_brute)
+      return;
+    const std::size_t limit = std::max<std::size_t>(64, m_n / 32);
+    m_rebuild = m_fast_next.size() > limit || m_requeries_step > std::max<std::size_t>(64, m_n / 16);
+  }
+  std::size_t builds() const { return m_builds; }
+  std::size_t candidates() const { return m_items.size(); }
+  std::size_t requeries() const { return m_requeries; }
+  std::size_t fast_max() const { return m_fast_max; }
+  double build_seconds() const { return m_build_seconds; }
+
+private:
+  bool has_extra(std::size_t i) {
+    // m_extra is sorted by i and the vertices are visited in increasing i.
+    while (m_extra_cursor < m_extra.size() && m_extra[m_extra_cursor].first < i)
+      ++m_extra_cursor;
+    return m_extra_cursor < m_extra.size() && m_extra[m_extra_cursor].first == i;
+  }
+  double dist2_ref(const double* x, std::size_t i) const {
+    const double* r = m_ref.data() + 3 * i;
+    const double dx = x[3 * i] - r[0], dy = x[3 * i + 1] - r[1], dz = x[3 * i + 2] - r[2];
+    return dx * dx + dy * dy + dz * dz;
+  }
+  void stamp_exclusions(std::size_t i) {
+    if (++m_generation == 0) {
+      std::fill(m_stamp.begin(), m_stamp.end(), 0);
+      m_generation = 1;
+    }
+    for (auto k = m_ex_offsets[i]; k < m_ex_offsets[i + 1]; ++k)
+      m_stamp[m_ex[k]] = m_generation;
+  }
+  bool excluded(std::size_t i, std::uint32_t j) const {
+    return std::binary_search(m_ex.begin() + m_ex_offsets[i], m_ex.begin() + m_ex_offsets[i + 1], j);
+  }
+  // The `rings`-ring of every vertex that feels the term (BFS over the 1-ring CSR), sorted, once.
+  void build_exclusion_lists(int rings) {
+    const auto& a = m_a;
+    m_ex_offsets.assign(m_n + 1, 0);
+    m_ex.clear();
+    std::vector<std::uint32_t> stamp(m_n, 0), bfs;
+    std::uint32_t generation = 0;
+    for (std::size_t i = 0; i < m_n; ++i) {
+      if (feels(i)) {
+        ++generation;
+        bfs.clear();
+        bfs.push_back(static_cast<std::uint32_t>(i));
+        stamp[i] = generation;
+        std::size_t begin = 0;
+        for (int r = 0; r < rings; ++r) {
+          const std::size_t end = bfs.size();
+          for (std::size_t b = begin; b < end; ++b) {
+            const auto v = bfs[b];
+            for (auto k = a.ring_offsets[v]; k < a.ring_offsets[v + 1]; ++k) {
+              const auto j = a.ring[k];
+              if (stamp[j] != generation) {
+                stamp[j] = generation;
+                bfs.push_back(j);
+              }
+            }
+          }
+          begin = end;
+        }
+        std::sort(bfs.begin(), bfs.end());
+        m_ex.insert(m_ex.end(), bfs.begin(), bfs.end()); // i itself included
+      }
+      m_ex_offsets[i + 1] = static_cast<std::uint32_t>(m_ex.size());
+    }
+  }
+  // Full build at positions x: r^b_i, the grid, the lists (vertices visited in cell order, so that
+  // the cells they scan are still in cache), the fast set emptied.
+  void build(const double* x) {
+    const double t0 = thread_cpu_seconds();
+    const auto& a = m_a;
+    m_rb.resize(m_n);
+    m_lim2.resize(m_n);
+    m_rb_max = 0;
+    double sum_q = 0;
+    std::size_t n_q = 0;
+    for (std::size_t i = 0; i < m_n; ++i) {
+      double m = 0;
+      for (auto k = a.stencil_offsets[i]; k < a.stencil_offsets[i + 1]; ++k)
+        m = std::max(m, dist2(x, i, a.stencil[k]));
+      m_rb[i] = std::sqrt(m);
+      // Cheap sufficient test of the list condition for a slow vertex (delta_i <= tau):
+      // r_i <= r^b_i + s - 2 tau, with a relative margin for rounding.
+      const double lim = std::max(0.0, m_rb[i] + m_skin - 2 * m_tau) * (1 - 1e-9);
+      m_lim2[i] = lim * lim;
+      if (feels(i)) {
+        m_rb_max = std::max(m_rb_max, m_rb[i]);
+        sum_q += m_rb[i] + m_skin;
+        ++n_q;
+      }
+    }
+    m_ref.assign(x, x + 3 * m_n);
+    m_tau2 = m_tau * m_tau;
+    m_first.assign(m_n, 0);
+    m_last.assign(m_n, 0);
+    m_items.clear();
+    for (auto j : m_fast)
+      m_fast_flag[j] = 0;
+    m_fast.clear();
+    m_fast_next.clear();
+    m_extra.clear();
+    m_extra_cursor = 0;
+    m_requeries_step = 0;
+    m_rebuild = false;
+    m_built = true;
+    ++m_builds;
+    if (n_q > 0) {
+      m_grid.build(x, m_n, sum_q / double(n_q)); // cells of the mean search radius
+      const Sorted_point* sp = m_grid.sorted.data();
+      for (std::size_t s = 0; s < m_n; ++s) {
+        const std::size_t i = sp[s].id;
+        if (!feels(i))
+          continue; // fixed and rim vertices do not feel the sphere term
+        stamp_exclusions(i);
+        m_first[i] = static_cast<std::uint32_t>(m_items.size());
+        const double R = m_rb[i] + m_skin, R2 = R * R;
+        const double xi = sp[s].x, yi = sp[s].y, zi = sp[s].z;
+        m_grid.scan(xi, yi, zi, R, [&](const Sorted_point& p) {
+          const double dx = p.x - xi, dy = p.y - yi, dz = p.z - zi;
+          if (dx * dx + dy * dy + dz * dz < R2 && m_stamp[p.id] != m_generation)
+            m_items.push_back(p.id);
+        });
+        m_last[i] = static_cast<std::uint32_t>(m_items.size());
+      }
+    }
+    m_build_seconds += thread_cpu_seconds() - t0;
+  }
+
+  const Smoothing_arrays& m_a;
+  std::size_t m_n;
+  double m_skin, m_tau, m_tau2 = 0;
+  bool m_brute;
+  bool m_built = false, m_rebuild = false;
+  std::vector<std::uint32_t> m_ex_offsets, m_ex, m_stamp;
+  std::uint32_t m_generation = 0;
+  Point_grid m_grid;
+  std::vector<double> m_rb, m_lim2, m_ref;
+  double m_rb_max = 0;
+  std::vector<std::uint32_t> m_first, m_last, m_items;
+  std::vector<std::uint32_t> m_fast, m_fast_next;
+  std::vector<std::uint8_t> m_fast_flag;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> m_extra;
+  std::size_t m_extra_cursor = 0;
+  std::size_t m_builds = 0, m_requeries = 0, m_requeries_step = 0, m_fast_max = 0;
+  double m_build_seconds = 0;
+};
+
+// One Jacobi step: out = x + c dx(x) (+ |c| s R(x)), with constraints.
 struct Step_result {
-  double max_drift2 = 0;
   std::size_t interactions = 0;
   std::size_t vertices_with_interactions = 0;
 };
 
 template <bool inverse_distance, int sphere_mode>
-Step_result step(const Smoothing_arrays& a, const double* x, double* out, double c, double s,
-                 const Sphere_lists* lists) {
+Step_result step(const Smoothing_arrays& a, const double* x, double* out, double c, double s, Sphere_finder* finder,
+                 std::vector<std::uint32_t>& active) {
   const std::size_t n = a.size();
   Step_result result;
   const double abs_c = std::abs(c);
+  const bool sphere = sphere_mode != 0 && finder && s > 0;
+  if (sphere)
+    finder->begin_step(x);
   for (std::size_t i = 0; i < n; ++i) {
     const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
     const auto mode = a.mode[i];
@@ -208,6 +433,8 @@ Step_result step(const Smoothing_arrays& a, const double* x, double* out, double
       out[3 * i] = xi;
       out[3 * i + 1] = yi;
       out[3 * i + 2] = zi;
+      if (sphere)
+        finder->end_vertex(i, out);
       continue;
     }
     double ax = 0, ay = 0, az = 0, sw = 0, max_l2 = 0;
@@ -236,33 +463,28 @@ Step_result step(const Smoothing_arrays& a, const double* x, double* out, double
       mz = c * az / sw;
     }
     if constexpr (sphere_mode != 0) {
-      if (lists && s > 0 && lists->first[i] != lists->last[i]) {
-        const double r = std::sqrt(max_l2);
-        double rx = 0, ry = 0, rz = 0, rw = 0;
-        std::size_t active = 0;
-        for (auto k = lists->first[i]; k < lists->last[i]; ++k) {
-          const std::size_t j = lists->items[k];
-          const double dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2];
-          const double d2 = dx * dx + dy * dy + dz * dz;
-          if (d2 >= max_l2 || d2 == 0)
-            continue;
-          const double d = std::sqrt(d2);
-          const double w = 1.0 / d;
-          ++active;
-          rw += w;
-          if constexpr (sphere_mode == 1) { // repulsion: (r - d) along (x_i - x_j)/d
-            const double f = w * (r - d) / d;
-            rx += f * dx;
-            ry += f * dy;
-            rz += f * dz;
-          } else { // attraction: the extra points averaged into dx (literal reading)
-            rx -= w * dx;
-            ry -= w * dy;
-            rz -= w * dz;
+      if (sphere && finder->feels(i) && !finder->surely_empty(i, max_l2)) {
+        finder->gather(i, x, max_l2, active);
+        if (!active.empty()) {
+          const double r = std::sqrt(max_l2);
+          double rx = 0, ry = 0, rz = 0, rw = 0;
+          for (const std::size_t j : active) { // sorted by j: the sum does not depend on the search
+            const double dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2];
+            const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+            const double w = 1.0 / d;
+            rw += w;
+            if constexpr (sphere_mode == 1) { // repulsion: (r - d) along (x_i - x_j)/d
+              const double f = w * (r - d) / d;
+              rx += f * dx;
+              ry += f * dy;
+              rz += f * dz;
+            } else { // attraction: the extra points averaged into dx (literal reading)
+              rx -= w * dx;
+              ry -= w * dy;
+              rz -= w * dz;
+            }
           }
-        }
-        if (active > 0) {
-          result.interactions += active;
+          result.interactions += active.size();
           ++result.vertices_with_interactions;
           const double f = (sphere_mode == 1 ? abs_c : c) * s / rw;
           mx += f * rx;
@@ -297,25 +519,24 @@ Step_result step(const Smoothing_arrays& a, const double* x, double* out, double
     out[3 * i] = xi + mx;
     out[3 * i + 1] = yi + my;
     out[3 * i + 2] = zi + mz;
-    if (lists) {
-      const double* r = lists->reference_xyz.data() + 3 * i;
-      const double dx = out[3 * i] - r[0], dy = out[3 * i + 1] - r[1], dz = out[3 * i + 2] - r[2];
-      result.max_drift2 = std::max(result.max_drift2, dx * dx + dy * dy + dz * dz);
-    }
+    if (sphere)
+      finder->end_vertex(i, out);
   }
+  if (sphere)
+    finder->end_step();
   return result;
 }
 
 Step_result dispatch_step(const Smoothing_arrays& a, const double* x, double* out, double c, double s,
-                          const Smoothing_parameters& p, const Sphere_lists* lists) {
+                          const Smoothing_parameters& p, Sphere_finder* finder, std::vector<std::uint32_t>& active) {
   const bool inv = p.weights == Edge_weights::inverse_distance;
   switch (p.sphere) {
   case Sphere_term::off:
-    return inv ? step<true, 0>(a, x, out, c, 0, nullptr) : step<false, 0>(a, x, out, c, 0, nullptr);
+    return inv ? step<true, 0>(a, x, out, c, 0, nullptr, active) : step<false, 0>(a, x, out, c, 0, nullptr, active);
   case Sphere_term::repulsion:
-    return inv ? step<true, 1>(a, x, out, c, s, lists) : step<false, 1>(a, x, out, c, s, lists);
+    return inv ? step<true, 1>(a, x, out, c, s, finder, active) : step<false, 1>(a, x, out, c, s, finder, active);
   case Sphere_term::attraction:
-    return inv ? step<true, 2>(a, x, out, c, s, lists) : step<false, 2>(a, x, out, c, s, lists);
+    return inv ? step<true, 2>(a, x, out, c, s, finder, active) : step<false, 2>(a, x, out, c, s, finder, active);
   }
   return {};
 }
@@ -333,8 +554,6 @@ void smooth_arrays(Smoothing_arrays& a, const Smoothing_parameters& p, Smoothing
   std::vector<double> buffer(a.xyz.size());
   const bool sphere = p.sphere != Sphere_term::off &&
                       (p.sphere_scale_lambda > 0 || (p.scheme == Smoothing_scheme::taubin && p.sphere_scale_mu > 0));
-  Sphere_lists lists;
-  Sphere_workspace workspace;
   double skin = 0;
   if (sphere) {
     double sum = 0;
@@ -349,39 +568,36 @@ void smooth_arrays(Smoothing_arrays& a, const Smoothing_parameters& p, Smoothing
       }
     skin = p.sphere_skin_rel * (count ? sum / double(count) : 1.0);
   }
-  auto rebuild = [&]() {
-    Stopwatch sw;
-    build_sphere_lists(a, skin, lists, workspace);
-    ++st.sphere_rebuilds;
-    st.sphere_candidates = lists.items.size();
-    st.sphere_seconds += sw.seconds();
-  };
-  if (sphere && skin > 0) {
-    Stopwatch sw;
-    build_exclusion_lists(a, p.sphere_exclude_rings, workspace);
-    st.sphere_seconds += sw.seconds();
-    rebuild();
+  std::unique_ptr<Sphere_finder> finder;
+  if (sphere && (skin > 0 || p.sphere_search == Sphere_search::brute_force)) {
+    const double t0 = thread_cpu_seconds();
+    finder = std::make_unique<Sphere_finder>(a, p.sphere_exclude_rings, skin > 0 ? skin : 1.0,
+                                             p.sphere_search == Sphere_search::brute_force);
+    st.sphere_seconds += thread_cpu_seconds() - t0;
   }
-  const Sphere_lists* lp = (sphere && skin > 0) ? &lists : nullptr;
+  std::vector<std::uint32_t> active;
   const int steps_per_iteration = p.scheme == Smoothing_scheme::taubin ? 2 : 1;
   for (int it = 0; it < p.iterations; ++it) {
     for (int s = 0; s < steps_per_iteration; ++s) {
       const double c = s == 0 ? p.lambda : p.mu;
       const double scale = s == 0 ? p.sphere_scale_lambda : p.sphere_scale_mu;
-      const auto r = dispatch_step(a, a.xyz.data(), buffer.data(), c, scale, p, lp);
+      const auto r = dispatch_step(a, a.xyz.data(), buffer.data(), c, scale, p, finder.get(), active);
       a.xyz.swap(buffer);
       ++st.steps;
       st.sphere_interactions += r.interactions;
       st.sphere_vertices_last = r.vertices_with_interactions;
-      // Verlet criterion: lists stay exact while every vertex moved less than skin/4 since the
-      // build (a pair's distance and the radius r_i each change by at most twice that).
-      if (lp && 4.0 * std::sqrt(r.max_drift2) > skin)
-        rebuild();
     }
     ++st.iterations;
     logger.progress("smoothing", std::uint64_t(it + 1), std::uint64_t(p.iterations));
   }
   logger.progress_end();
+  if (finder) {
+    st.sphere_rebuilds = finder->builds();
+    st.sphere_candidates = finder->candidates();
+    st.sphere_requeries = finder->requeries();
+    st.sphere_fast_max = finder->fast_max();
+    st.sphere_seconds += finder->build_seconds();
+  }
   double sum = 0, mx = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = a.xyz[3 * i] - initial[3 * i], dy = a.xyz[3 * i + 1] - initial[3 * i + 1],
@@ -427,7 +643,8 @@ std::string to_string(const Smoothing_statistics& s) {
   o << "smoothing: " << s.vertices << " vertices (free " << s.free << ", cap plane " << s.cap_interior
     << ", rim sliding " << s.rim_sliding << ", rim fixed " << s.rim_fixed << ", junction " << s.junction
     << ", border " << s.border << "), " << s.iterations << " iterations, " << s.steps << " steps; sphere term: "
-    << s.sphere_rebuilds << " list builds, " << s.sphere_candidates << " candidate pairs, " << s.sphere_interactions
+    << s.sphere_rebuilds << " list builds, " << s.sphere_requeries << " single-vertex searches (fast set up to "
+    << s.sphere_fast_max << "), " << s.sphere_candidates << " candidate pairs, " << s.sphere_interactions
     << " active pair-steps, " << s.sphere_vertices_last << " vertices active in the last step; displacement max "
     << s.max_displacement << " mean " << s.mean_displacement << "; " << s.seconds << " s (sphere lists "
     << s.sphere_seconds << " s)";

@@ -503,3 +503,63 @@ TEST_CASE("smooth: the guard leaves the input's own defects alone and adds none"
   CHECK(r.output.find("self-intersecting") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "out.off"));
 }
+
+TEST_CASE("smooth: the grid sphere search gives the brute-force result bit for bit on random meshes",
+          "[smooth][random]") {
+  // Two tubes 1 voxel apart (many sphere interactions) and the capped cylinder (plane and rim
+  // vertices), jittered at random; 3 % of the vertices get a large kick, so that the fast set, the
+  // single-vertex searches and the rebuilds all run. The grid's lists, whatever the skin, must find
+  // exactly the pairs that all-pairs finds: the active neighbours are summed in index order, so the
+  // positions must agree to the last bit.
+  const phantom::Straight_tube t1({0.5, 0.5, -8}, {0.5, 0.5, 8}, 2.0);
+  const phantom::Straight_tube t2({5.5, 0.5, -8}, {5.5, 0.5, 8}, 2.0);
+  image::Image_geometry g;
+  g.dims = {16, 12, 20};
+  g.origin = {-4, -5, -9.5};
+  Surface_mesh tubes = tessellate(phantom::rasterize_labels(t1, g));
+  tubes += tessellate(phantom::rasterize_labels(t2, g));
+  const Surface_mesh capped = capped_cylinder().mesh;
+  std::size_t total_requeries = 0, total_rebuilds = 0, total_fast = 0;
+  for (int seed = 1; seed <= 4; ++seed) {
+    const Surface_mesh& base = seed % 2 ? tubes : capped;
+    CGAL::Random rng(static_cast<unsigned>(seed));
+    smooth::Smoothing_parameters p;
+    p.iterations = 12;
+    p.weights = seed <= 2 ? smooth::Edge_weights::inverse_distance : smooth::Edge_weights::uniform;
+    p.sphere = seed == 4 ? smooth::Sphere_term::attraction : smooth::Sphere_term::repulsion;
+    p.sphere_exclude_rings = seed == 4 ? 1 : 2;
+    const auto classification = smooth::classify_vertices(base);
+    auto arrays = smooth::make_smoothing_arrays(base, classification, p);
+    for (std::size_t i = 0; i < arrays.size(); ++i) {
+      const double a = rng.get_double() < 0.03 ? 1.5 : 0.2;
+      for (int d = 0; d < 3; ++d)
+        arrays.xyz[3 * i + d] += rng.get_double(-a, a);
+    }
+    auto brute = arrays;
+    smooth::Smoothing_statistics sb;
+    p.sphere_search = smooth::Sphere_search::brute_force;
+    smooth::smooth_arrays(brute, p, sb);
+    REQUIRE(sb.sphere_interactions > 0);
+    p.sphere_search = smooth::Sphere_search::grid;
+    for (const double skin : {0.02, 0.5, 3.0}) {
+      auto grid = arrays;
+      smooth::Smoothing_statistics sg;
+      p.sphere_skin_rel = skin;
+      smooth::smooth_arrays(grid, p, sg);
+      INFO("seed " << seed << " skin " << skin << ": " << sg.sphere_rebuilds << " builds, " << sg.sphere_requeries
+                   << " single-vertex searches, fast set up to " << sg.sphere_fast_max);
+      CHECK(sg.sphere_interactions == sb.sphere_interactions);
+      std::size_t differ = 0;
+      for (std::size_t k = 0; k < grid.xyz.size(); ++k)
+        differ += grid.xyz[k] != brute.xyz[k];
+      CHECK(differ == 0);
+      total_requeries += sg.sphere_requeries;
+      total_rebuilds += sg.sphere_rebuilds;
+      total_fast += sg.sphere_fast_max;
+    }
+  }
+  // The paths beyond the plain lists ran.
+  CHECK(total_requeries > 0);
+  CHECK(total_fast > 0);
+  CHECK(total_rebuilds > 12);
+}

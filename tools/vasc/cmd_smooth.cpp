@@ -21,6 +21,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -163,7 +164,14 @@ struct Bench_options {
   int repeat = 3;
   long phantom_triangles = 1000000;
   bool improve = true;
+  double skin = smooth::Smoothing_parameters{}.sphere_skin_rel;
 };
+
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
 
 void bench_one(const std::string& name, const Surface_mesh& input, const Bench_options& o) {
   std::cout << "== " << name << ": " << num_vertices(input) << " vertices, " << num_faces(input) << " triangles, "
@@ -174,26 +182,30 @@ void bench_one(const std::string& name, const Surface_mesh& input, const Bench_o
   const auto base = smooth::make_smoothing_arrays(input, classification, defaults);
   const double build_s = clock.seconds();
   const double updates = double(base.size()) * 2.0 * o.iterations;
-  auto best_of = [&](auto&& run) {
+  // Best of `repeat` runs in thread CPU time (the machine is shared: time spent descheduled is not
+  // the kernel's); the copies of the input are made outside the timed part, for both.
+  auto best_of = [&](auto&& prepare, auto&& run) {
     double best = 1e300;
     for (int r = 0; r < o.repeat; ++r) {
-      Stopwatch c;
+      prepare();
+      const double c0 = thread_cpu_seconds();
       run();
-      best = std::min(best, c.seconds());
+      best = std::min(best, thread_cpu_seconds() - c0);
     }
     return best;
   };
-  const double t_ref = best_of([&] {
-    auto x = base.xyz;
+  std::vector<double> x;
+  const double t_ref = best_of([&] { x = base.xyz; }, [&] {
     smooth::reference_taubin_uniform(x, base.ring_offsets, base.ring, defaults.lambda, defaults.mu, o.iterations);
   });
+  smooth::Smoothing_arrays a;
   auto ours = [&](smooth::Edge_weights w, smooth::Sphere_term sph, smooth::Smoothing_statistics* keep) {
     smooth::Smoothing_parameters p;
     p.weights = w;
     p.sphere = sph;
     p.iterations = o.iterations;
-    return best_of([&] {
-      auto a = base;
+    p.sphere_skin_rel = o.skin;
+    return best_of([&] { a = base; }, [&] {
       smooth::Smoothing_statistics st;
       smooth::smooth_arrays(a, p, st);
       if (keep)
@@ -206,7 +218,7 @@ void bench_one(const std::string& name, const Surface_mesh& input, const Bench_o
   const double t_full = ours(smooth::Edge_weights::inverse_distance, smooth::Sphere_term::repulsion, &sphere_stats);
   auto line = [&](const char* what, double t) {
     std::cout << "  " << std::left << std::setw(46) << what << std::right << std::scientific << std::setprecision(3)
-              << updates / t << " vertex updates/s  " << std::fixed << std::setprecision(3) << t << " s  ratio "
+              << updates / t << " vertex updates/s  " << std::fixed << std::setprecision(3) << t << " CPU s  ratio "
               << t_ref / t << "\n";
   };
   std::cout << "  adjacency (CSR) + constraints built once in " << std::fixed << std::setprecision(3) << build_s << " s\n";
@@ -217,6 +229,8 @@ void bench_one(const std::string& name, const Surface_mesh& input, const Bench_o
   std::cout << "  sphere term cost: " << std::setprecision(3) << t_full - t_inv << " s (" << std::setprecision(1)
             << 100.0 * (t_full - t_inv) / t_inv << " % of the 1/d run), " << sphere_stats.sphere_rebuilds
             << " list builds taking " << std::setprecision(3) << sphere_stats.sphere_seconds << " s, "
+            << sphere_stats.sphere_requeries << " single-vertex searches (fast set up to " << sphere_stats.sphere_fast_max
+            << "), "
             << sphere_stats.sphere_candidates << " candidate pairs, " << sphere_stats.sphere_interactions
             << " active pair-steps\n";
   std::cout << "  (vertices x iterations per second: ours " << std::scientific << std::setprecision(3)
@@ -250,6 +264,10 @@ void setup_bench_smooth(CLI::App& app) {
                  "about this many triangles in the synthetic phantom (a voxelised ball, direct tessellation; 0: none)")
       ->capture_default_str();
   app.add_flag("!--no-improve", o->improve, "skip the improvement timing");
+  app.add_option("--sphere-skin", o->skin,
+                 "Verlet skin of the sphere search, relative to the mean edge length (performance only)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.callback([o]() {
     std::vector<std::string> files = o->surfaces;
     if (files.empty())

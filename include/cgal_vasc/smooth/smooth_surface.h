@@ -16,8 +16,10 @@
 /// the step coefficient (|lambda| s_lambda R_i, |mu| s_mu R_i), so it pushes apart in both steps,
 /// whereas a term inside dx would attract in the lambda step. The literal reading (extra points
 /// averaged into dx, i.e. attraction) is available as Sphere_term::attraction for comparison.
-/// The search uses a uniform grid and Verlet lists (radius r_i + skin, rebuilt when a vertex has
-/// moved by more than a quarter of the skin, which keeps the lists exact).
+/// The search uses a uniform grid and Verlet lists (radius r_i + skin) with a fast set of the few
+/// vertices that moved more than a quarter of the skin (searched per step), which keeps it exact
+/// (doc/smooth.md); the active neighbours are summed in index order, so the result does not depend
+/// on the search (Sphere_search::brute_force gives the same bits).
 ///
 /// Constraints (vertex_constraints.h): border, junction and (with Rim_motion::fixed) rim vertices
 /// do not move; rim vertices with Rim_motion::slide are smoothed along the rim polyline only (a 1-D
@@ -47,6 +49,9 @@ enum class Smoothing_scheme : std::uint8_t { taubin, laplacian };
 enum class Edge_weights : std::uint8_t { inverse_distance, uniform };
 /// \brief The sphere-neighbour term of section 3.2 (see the file comment).
 enum class Sphere_term : std::uint8_t { repulsion, attraction, off };
+/// \brief How the sphere-neighbour candidates are found: a uniform grid with Verlet lists (exact,
+/// doc/smooth.md) or all pairs (O(n^2) per step: the reference the tests compare the grid with).
+enum class Sphere_search : std::uint8_t { grid, brute_force };
 /// \brief What rim vertices (where two labels meet) do.
 enum class Rim_motion : std::uint8_t { fixed, slide };
 
@@ -70,8 +75,12 @@ struct Smoothing_parameters {
   /// smooth surface lies inside the sphere and would push i outward). Project choice, doc/smooth.md.
   int sphere_exclude_rings = 2;
   /// Verlet skin of the sphere search, relative to the mean edge length (performance only; the
-  /// lists are exact for any value > 0).
-  double sphere_skin_rel = 0.5;
+  /// search is exact for any value > 0). 1.0: the fastest of 0.25, 0.5, 1, 2 on VMTK's aorta and a
+  /// 200 K-triangle voxel ball (doc/smooth.md).
+  double sphere_skin_rel = 1.0;
+  /// How the candidates are found (performance only: both give the same result, bit for bit,
+  /// because the active neighbours are summed in index order).
+  Sphere_search sphere_search = Sphere_search::grid;
   Rim_motion rim = Rim_motion::slide; ///< rim vertices slide along the rim (project choice)
   /// Validity guard (beyond the paper, untangle.h): smooth_surface() never adds a self-intersecting
   /// pair or a degenerate face; vertices near one are moved back toward the input (project choice:
@@ -87,13 +96,15 @@ struct Smoothing_statistics {
   int iterations = 0;
   std::size_t steps = 0;
   std::size_t sphere_rebuilds = 0;          ///< Verlet list rebuilds
+  std::size_t sphere_requeries = 0;         ///< single-vertex searches (a vertex broke its list's condition)
+  std::size_t sphere_fast_max = 0;          ///< most vertices in the fast set (drift > skin/4) in one step
   std::size_t sphere_candidates = 0;        ///< candidate pairs at the last rebuild
   std::size_t sphere_interactions = 0;      ///< active (inside the sphere) pairs, summed over steps
   std::size_t sphere_vertices_last = 0;     ///< vertices with at least one active pair in the last step
   double max_displacement = 0;              ///< max |x_final - x_initial| (mesh units)
   double mean_displacement = 0;             ///< mean |x_final - x_initial| (mesh units)
   double seconds = 0;                       ///< wall time of the iterations
-  double sphere_seconds = 0;                ///< part of it spent building the sphere lists
+  double sphere_seconds = 0;                ///< thread CPU time spent building the sphere lists
   bool guarded = false;                     ///< the validity guard ran (keep_valid)
   Untangle_statistics guard;                ///< what the validity guard did (displacements above are before it)
 };
