@@ -591,6 +591,40 @@ TEST_CASE("tools: bad arguments give a one-line error and exit 1", "[cut][tool][
   CHECK_FALSE(std::filesystem::exists(out));
 }
 
+TEST_CASE("tools: vasc cap refuses to close a sheet into an invalid shell, and a defective input", "[cut][tool][bad-input]") {
+  // The corpus run found `vasc cap` writing zero-volume / inward "closed" surfaces from open sheets
+  // (CGAL's plane.off, quad.off, triangle.off): the output is now checked with exact predicates.
+  test::Temp_dir dir("cut_tool_sheet");
+  const std::string out = (dir / "c.vtp").string();
+  for (const auto& [name, text] :
+       {std::pair<std::string, std::string>{"triangle.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"},
+        {"quad.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n"}}) {
+    INFO(name);
+    std::ofstream(dir / name) << text;
+    const auto r = test::run_vasc("cap \"" + (dir / name).string() + "\" \"" + out + "\"");
+    INFO(r.output);
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.output, Catch::Contains(name) && Catch::Contains("invalid closed surface"));
+    CHECK_FALSE(std::filesystem::exists(out));
+  }
+  // an open tube crossing itself: refused before capping, naming the input
+  Labelled_surface<Surface_mesh> s;
+  s.mesh = test::open_tube(1.0, 0, 10, 24, 20);
+  Labelled_surface<Surface_mesh> t;
+  t.mesh = test::open_tube(1.0, 0, 10, 24, 20);
+  for (auto v : t.mesh.vertices()) {
+    const auto& p = t.mesh.point(v);
+    t.mesh.point(v) = Point_3(p.z() - 5, p.y(), p.x() + 5); // the same tube turned across the first
+  }
+  s.mesh.join(t.mesh);
+  io::write_surface(dir / "crossing.off", s);
+  const auto r = test::run_vasc("cap \"" + (dir / "crossing.off").string() + "\" \"" + out + "\"");
+  INFO(r.output);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Catch::Contains("self-intersecting"));
+  CHECK_FALSE(std::filesystem::exists(out));
+}
+
 TEST_CASE("tools: SimVascular demo.vtp keeps its five face ids through vasc read, write and read", "[cut][tool][real-data]") {
   test::Temp_dir dir("cut_tool");
   const auto demo = test::shared_data("simvascular-demo/demo.vtp").string();

@@ -10,6 +10,7 @@
 #include <cgal_vasc/cut/geodesic_distance.h>
 #include <cgal_vasc/cut/labels.h>
 #include <cgal_vasc/io/surface_io.h>
+#include <cgal_vasc/surface/check_surface.h>
 
 #include <algorithm>
 #include <cmath>
@@ -177,7 +178,25 @@ void setup_cap(CLI::App& app) {
   vasc::add_orient_option(app, o->orient);
   app.callback([o] {
     auto s = load(o->in, o->orient);
+    // Pre-condition: a self-intersecting or degenerate input would stay so under its caps.
+    vasc::require_no_defects(s.mesh, o->in, "cap");
     const auto st = cut::cap_holes(s, o->params, o->allow_refusals, vasc::logger());
+    // Post-condition (exact predicates): a cap may cross the wall or close a sheet into a
+    // zero-volume or inward shell (a plane, a quad, a single triangle: CGAL's corpus); such a
+    // "closed surface" is refused, never written.
+    if (st.capped == st.loops.size()) {
+      const auto r = surface::check_surface(s.mesh, surface::Check_parameters{true, false, 1});
+      if (!r.valid()) {
+        std::string why = r.problems.empty() ? std::string("not a valid closed surface") : r.problems.front();
+        if (r.inward_components)
+          why = std::to_string(r.inward_components) + " component(s) facing inward (the caps close the sheet "
+                "the wrong way or around no volume)" + (r.problems.empty() ? "" : "; " + r.problems.front());
+        throw Algorithm_failure("cap of '" + o->in + "' gives an invalid closed surface: " + why +
+                                " (nothing written; vasc check lists the defects of the input)");
+      }
+    } else {
+      vasc::require_no_defects(s.mesh, o->in, "cap", true);
+    }
     cut::Label_order_params lp;
     if (o->inlet != "largest") {
       try {
