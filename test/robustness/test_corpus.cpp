@@ -58,7 +58,8 @@ TEST_CASE("corpus subset: CGAL meshes the stages must refuse clearly", "[robustn
   Temp_dir dir("corpus");
   const auto holes = extract(dir, "elephant-with-holes.off");
   refused("check " + q(holes), "open boundary: border edge");
-  refused("cap " + q(holes) + " " + q(dir / "c.ply"), "boundary loops not capped");
+  // the elephant with holes also self-intersects (173 pairs): cap refuses it before capping
+  refused("cap " + q(holes) + " " + q(dir / "c.ply"), "self-intersecting face pairs");
   CHECK_FALSE(fs::exists(dir / "c.ply"));
   const auto quads = extract(dir, "cube_quad.off");
   {

@@ -189,8 +189,9 @@ void setup_cap(CLI::App& app) {
       if (!r.valid()) {
         std::string why = r.problems.empty() ? std::string("not a valid closed surface") : r.problems.front();
         if (r.inward_components)
-          why = std::to_string(r.inward_components) + " component(s) facing inward (the caps close the sheet "
-                "the wrong way or around no volume)" + (r.problems.empty() ? "" : "; " + r.problems.front());
+          why = std::to_string(r.inward_components) + " component(s) facing inward (an inward-oriented input: "
+                "try --orient outward; or caps closing a sheet around no volume)" +
+                (r.problems.empty() ? "" : "; " + r.problems.front());
         throw Algorithm_failure("cap of '" + o->in + "' gives an invalid closed surface: " + why +
                                 " (nothing written; vasc check lists the defects of the input)");
       }
