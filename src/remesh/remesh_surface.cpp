@@ -354,6 +354,16 @@ public:
       if (m_edges[i].alive) queue.push({edge_length(int(i)), int(i)});
     std::vector<int> stalled;
     bool progress = false;
+    // after a loop fill or a retreat: every live side back in the queue at the first quality level
+    auto restart_front = [&] {
+      for (std::size_t i = 0; i < m_edges.size(); ++i)
+        if (m_edges[i].alive) {
+          m_edges[i].level = 0;
+          queue.push({edge_length(int(i)), int(i)});
+        }
+      stalled.clear();
+      progress = false;
+    };
     const int max_level = int(m_p.quality_levels_deg.size()) - 1;
     std::size_t iterations = 0;
     while (true) {
@@ -376,13 +386,7 @@ public:
             for (int e0 : stalled)
               if (m_edges[e0].alive && fill_loop(e0)) filled = true;
             if (filled) {
-              for (std::size_t i = 0; i < m_edges.size(); ++i)
-                if (m_edges[i].alive) {
-                  m_edges[i].level = 0;
-                  queue.push({edge_length(int(i)), int(i)});
-                }
-              stalled.clear();
-              progress = false;
+              restart_front();
               continue;
             }
           }
@@ -404,13 +408,7 @@ public:
                         << hc * (1.2 + 0.6 * nearby) << " stalled " << stalled.size() << " front " << alive
                         << " triangles " << m_b.triangles.size() << "\n";
             }
-            for (std::size_t i = 0; i < m_edges.size(); ++i)
-              if (m_edges[i].alive) {
-                m_edges[i].level = 0;
-                queue.push({edge_length(int(i)), int(i)});
-              }
-            stalled.clear();
-            progress = false;
+            restart_front();
             continue;
           }
           if (!any) {
