@@ -138,7 +138,8 @@ inline double dist2(const double* x, std::size_t i, std::size_t j) {
 // iso-surface that the 1/d weights move far) are added per step by a reverse query around each of
 // them; a vertex that breaks the condition (or is fast) is searched afresh on the grid (radius
 // r_i + tau: slow points are within tau of their grid position) plus the fast set. The lists are
-// rebuilt only when the fast set or the fresh searches exceed a fraction of the vertices.
+// rebuilt only when the fast set or the fresh searches exceed a fraction of the vertices. A list is
+// not read at all while r_i <= g_i - 2 tau (g_i: the distance to its nearest member at the build).
 class Sphere_finder {
 public:
   Sphere_finder(const Smoothing_arrays& a, int rings, double skin, bool brute_force)
@@ -157,6 +158,8 @@ public:
       build(x);
       return;
     }
+    m_drift = std::sqrt(m_drift2_next) * (1 + 1e-9);
+    m_drift2_next = 0;
     for (auto j : m_fast)
       m_fast_flag[j] = 0;
     m_fast.swap(m_fast_next);
@@ -192,7 +195,9 @@ public:
       return;
     }
     const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-    for (auto k = m_first[i]; k < m_last[i]; ++k) {
+    // The gap bound: no slow list member can be inside the sphere (see m_gap2).
+    const std::uint32_t last = gap_holds(i, max_l2) ? m_first[i] : m_last[i];
+    for (auto k = m_first[i]; k < last; ++k) {
       const std::uint32_t j = m_items[k];
       const double dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2];
       const double d2 = dx * dx + dy * dy + dz * dz;
@@ -214,7 +219,7 @@ public:
   // The exact list condition r_i - r^b_i + delta_i + tau <= s fails.
   bool breaks_condition(std::size_t i, const double* x, double max_l2) const {
     const double r = std::sqrt(max_l2), delta = std::sqrt(dist2_ref(x, i));
-    return r - m_rb[i] + delta + m_tau > m_skin * (1 - 1e-9);
+    return r - m_rb[i] + delta + m_drift > m_skin * (1 - 1e-9);
   }
   // All pairs (brute force), or a fresh grid search plus the fast set.
   __attribute__((noinline)) void gather_fresh(std::size_t i, const double* x, double max_l2,
@@ -234,7 +239,7 @@ public:
     ++m_requeries;
     ++m_requeries_step;
     const double r = std::sqrt(max_l2);
-    m_grid.scan(x[3 * i], x[3 * i + 1], x[3 * i + 2], r + m_tau * (1 + 1e-9) + 1e-300, [&](const Sorted_point& p) {
+    m_grid.scan(x[3 * i], x[3 * i + 1], x[3 * i + 2], r + m_drift + 1e-300, [&](const Sorted_point& p) {
       if (m_stamp[p.id] != m_generation)
         take(p.id);
     });
@@ -250,7 +255,8 @@ public:
   bool surely_empty(std::size_t i, double max_l2) {
     if (m_brute)
       return false;
-    return m_first[i] == m_last[i] && !m_fast_flag[i] && max_l2 <= m_lim2[i] && !has_extra(i);
+    return !m_fast_flag[i] && max_l2 <= m_lim2[i] && (m_first[i] == m_last[i] || gap_holds(i, max_l2)) &&
+           !has_extra(i);
   }
   // After vertex i moved to out (its position for the next step).
   void end_vertex(std::size_t i, const double* out) {
@@ -258,8 +264,11 @@ public:
       return;
     const double* r = m_ref.data() + 3 * i;
     const double dx = out[3 * i] - r[0], dy = out[3 * i + 1] - r[1], dz = out[3 * i + 2] - r[2];
-    if (dx * dx + dy * dy + dz * dz > m_tau2)
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    if (d2 > m_tau2)
       m_fast_next.push_back(static_cast<std::uint32_t>(i));
+    else
+      m_drift2_next = std::max(m_drift2_next, d2);
   }
   void end_step() {
     if (m_brute)
@@ -274,6 +283,10 @@ public:
   double build_seconds() const { return m_build_seconds; }
 
 private:
+  bool gap_holds(std::size_t i, double max_l2) const {
+    const double h = m_gap[i] - 2 * m_drift;
+    return h > 0 && max_l2 <= h * h * (1 - 1e-9);
+  }
   bool has_extra(std::size_t i) {
     // m_extra is sorted by i and the vertices are visited in increasing i.
     while (m_extra_cursor < m_extra.size() && m_extra[m_extra_cursor].first < i)
@@ -359,6 +372,9 @@ private:
     m_tau2 = m_tau * m_tau;
     m_first.assign(m_n, 0);
     m_last.assign(m_n, 0);
+    m_gap.assign(m_n, std::numeric_limits<double>::infinity());
+    m_drift = 0;
+    m_drift2_next = 0;
     m_items.clear();
     for (auto j : m_fast)
       m_fast_flag[j] = 0;
@@ -381,12 +397,17 @@ private:
         m_first[i] = static_cast<std::uint32_t>(m_items.size());
         const double R = m_rb[i] + m_skin, R2 = R * R;
         const double xi = sp[s].x, yi = sp[s].y, zi = sp[s].z;
+        double g2 = std::numeric_limits<double>::infinity();
         m_grid.scan(xi, yi, zi, R, [&](const Sorted_point& p) {
           const double dx = p.x - xi, dy = p.y - yi, dz = p.z - zi;
-          if (dx * dx + dy * dy + dz * dz < R2 && m_stamp[p.id] != m_generation)
+          const double d2 = dx * dx + dy * dy + dz * dz;
+          if (d2 < R2 && m_stamp[p.id] != m_generation) {
             m_items.push_back(p.id);
+            g2 = std::min(g2, d2);
+          }
         });
         m_last[i] = static_cast<std::uint32_t>(m_items.size());
+        m_gap[i] = std::sqrt(g2);
       }
     }
     m_build_seconds += thread_cpu_seconds() - t0;
@@ -403,6 +424,14 @@ private:
   std::vector<double> m_rb, m_lim2, m_ref;
   double m_rb_max = 0;
   std::vector<std::uint32_t> m_first, m_last, m_items;
+  // The gap bound (per vertex, set at a build): g_i = the distance from x^b_i to its nearest list
+  // member (+infinity for an empty list); for slow i and j, |x_i - x_j| >= g_i - delta_i - delta_j
+  // >= g_i - 2 D, so when r_i <= g_i - 2 D no slow member of L_i is inside the sphere and the list
+  // need not be read (fast members come through the reverse queries).
+  std::vector<double> m_gap;
+  // D: the largest drift |x_v - x^b_v| of a slow vertex at the current positions (rounded up),
+  // <= tau; the bounds use it instead of tau (they are then tighter early after a build).
+  double m_drift = 0, m_drift2_next = 0;
   std::vector<std::uint32_t> m_fast, m_fast_next;
   std::vector<std::uint8_t> m_fast_flag;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> m_extra;
