@@ -1418,26 +1418,22 @@ volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_
     movable.assign(mesher.pts.size(), 1);
     std::fill(movable.begin(), movable.begin() + mesher.n_boundary_points, 0);
   }
-  std::string problem = internal::verify_tiling(mesher.pts, tets, bfaces);
-  if (!problem.empty()) throw Algorithm_failure("advancing_front_mesh: the front closed into an invalid mesh: " + problem);
-  {
-    double mn = 180;
-    for (const Tet& t : tets) {
-      double a, b;
-      internal::dihedral_min_max(mesher.pts[t[0]], mesher.pts[t[1]], mesher.pts[t[2]], mesher.pts[t[3]], a, b);
-      mn = std::min(mn, a);
-    }
-    st.min_dihedral_before_improve_deg = mn;
-  }
-
+  // The post-condition runs once, on the final mesh (the improvement only makes exact-positive
+  // replacements of tetrahedra with the same outer faces; a failure names both steps).
   phase.restart();
   if (parameters.improve_passes > 0) {
-    internal::improve_tetrahedra(mesher.pts, tets, movable, parameters, st);
-    problem = internal::verify_tiling(mesher.pts, tets, bfaces);
-    if (!problem.empty())
-      throw Algorithm_failure("advancing_front_mesh: quality improvement produced an invalid mesh: " + problem);
+    st.min_dihedral_before_improve_deg = internal::improve_tetrahedra(mesher.pts, tets, movable, parameters, st);
+  } else {
+    double mn = 180;
+    for (const Tet& t : tets)
+      mn = std::min(mn, min_dihedral_deg(mesher.pts[t[0]], mesher.pts[t[1]], mesher.pts[t[2]], mesher.pts[t[3]]));
+    st.min_dihedral_before_improve_deg = mn;
   }
   st.seconds_improve = phase.seconds();
+  const std::string problem = internal::verify_tiling(mesher.pts, tets, bfaces);
+  if (!problem.empty())
+    throw Algorithm_failure("advancing_front_mesh: the front and the quality improvement produced an invalid mesh: " +
+                            problem);
 
   volume::Volume_mesh out;
   out.points.reserve(mesher.pts.size());

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace cgal_vasc::aft::internal {
 
@@ -34,7 +35,14 @@ public:
            const Aft_parameters& prm, Aft_statistics& st)
       : m_P(P), m_T(T), m_movable(std::move(movable)), m_prm(prm), m_st(st) {}
 
-  void run() {
+  // Returns the smallest min dihedral angle (degrees, atan2-accurate below 1) before improvement.
+  double run() {
+    // Per-tetrahedron quality, computed once and kept in step with m_T (every operation computes
+    // the qualities of the tetrahedra it creates, every accepted move those around the point).
+    m_q.resize(m_T.size());
+    double before = 180;
+    for (std::size_t t = 0; t < m_T.size(); ++t) before = std::min(before, m_q[t] = quality(m_T[t]));
+    m_vstamp.assign(m_P.size(), 1);
     for (int pass = 0; pass < m_prm.improve_passes; ++pass) {
       const std::size_t swaps = swap_pass();
       const std::size_t moves = smooth_pass();
@@ -58,6 +66,7 @@ public:
     m_movable.resize(next);
     for (Tet& t : m_T)
       for (u32& v : t) v = remap[v];
+    return before;
   }
 
 private:
@@ -69,6 +78,45 @@ private:
   Csr m_csr;
   std::vector<std::uint8_t> m_touched;
   std::vector<double> m_q, m_trial;
+  // Change clock (speed, same result): m_vstamp[v] is the clock of the last change around v (v or
+  // a point of a tetrahedron around it moved, a tetrahedron around it was created or removed). A
+  // pass re-examines a tetrahedron (swaps, insertion) or a point (smoothing) only when one of its
+  // points changed since the start of the previous pass of the same kind: otherwise every input
+  // of its evaluation (the tetrahedra around its points and their coordinates) is the same as
+  // then, so is the outcome (nothing to do), and skipping it gives the identical mesh.
+  std::vector<std::uint64_t> m_vstamp;
+  std::uint64_t m_clock = 1, m_swap_since = 0, m_smooth_since = 0, m_insert_since = 0;
+  // best_apex per oriented face, with the coordinates it was computed for (boundary faces of
+  // slivers come back every pass unchanged).
+  struct Apex_entry {
+    std::array<double, 9> xyz;
+    Point_3 apex;
+  };
+  std::map<std::array<u32, 3>, Apex_entry> m_apex_cache;
+
+  bool tet_dirty(const Tet& t, std::uint64_t since) const {
+    return m_vstamp[t[0]] > since || m_vstamp[t[1]] > since || m_vstamp[t[2]] > since || m_vstamp[t[3]] > since;
+  }
+  void stamp_tets(const std::vector<u32>& ts) {
+    const std::uint64_t now = ++m_clock;
+    for (u32 t : ts)
+      for (u32 v : m_T[t]) m_vstamp[v] = now;
+  }
+  void stamp_point_and(u32 v, const std::vector<u32>& nbrs) {
+    const std::uint64_t now = ++m_clock;
+    m_vstamp[v] = now;
+    for (u32 w : nbrs) m_vstamp[w] = now;
+  }
+  Point_3 cached_best_apex(u32 a, u32 b, u32 c) {
+    const std::array<double, 9> xyz{m_P[a].x(), m_P[a].y(), m_P[a].z(), m_P[b].x(), m_P[b].y(),
+                                    m_P[b].z(), m_P[c].x(), m_P[c].y(), m_P[c].z()};
+    auto it = m_apex_cache.find({a, b, c});
+    if (it != m_apex_cache.end() && it->second.xyz == xyz) return it->second.apex;
+    Point_3 p;
+    best_apex(m_P[a], m_P[b], m_P[c], &p);
+    m_apex_cache[{a, b, c}] = Apex_entry{xyz, p};
+    return p;
+  }
 
   double quality(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) const {
     // acos loses precision near 0 (1 - cos ~ eps at 1e-6 degrees): slivers are ranked by atan2.
@@ -201,12 +249,11 @@ private:
   std::size_t swap_pass() {
     m_csr.build(m_P.size(), m_T);
     m_touched.assign(m_T.size(), 0);
-    m_q.resize(m_T.size());
+    const std::uint64_t since = m_swap_since;
+    m_swap_since = m_clock;
     std::vector<std::pair<double, u32>> order;
-    for (u32 t = 0; t < m_T.size(); ++t) {
-      m_q[t] = quality(m_T[t]);
-      if (m_q[t] < m_prm.improve_target_dihedral_deg) order.push_back({m_q[t], t});
-    }
+    for (u32 t = 0; t < m_T.size(); ++t)
+      if (m_q[t] < m_prm.improve_target_dihedral_deg && tet_dirty(m_T[t], since)) order.push_back({m_q[t], t});
     std::sort(order.begin(), order.end());
     std::size_t done = 0;
     static constexpr int edges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
@@ -218,10 +265,11 @@ private:
       for (int i = 0; i < 4; ++i) try_face(t, i, best);
       if (best.kind == 0) continue;
       for (u32 o : best.old_tets) m_touched[o] = 1;
+      stamp_tets(best.old_tets); // the new tetrahedra have the same points
       for (const Tet& n : best.new_tets) {
         m_T.push_back(n);
         m_touched.push_back(1);
-        m_q.push_back(0);
+        m_q.push_back(quality(n));
       }
       switch (best.kind) {
       case 23: ++m_st.swaps_2_3; break;
@@ -237,9 +285,13 @@ private:
     const std::size_t first_new = m_csr.items.size() / 4;
     for (std::size_t t = 0; t < m_T.size(); ++t) {
       const bool replaced = t < first_new && m_touched[t];
-      if (!replaced) m_T[w++] = m_T[t];
+      if (!replaced) {
+        m_q[w] = m_q[t];
+        m_T[w++] = m_T[t];
+      }
     }
     m_T.resize(w);
+    m_q.resize(w);
     return done;
   }
 
@@ -255,12 +307,11 @@ private:
     m_csr.build(m_P.size(), m_T);
     const std::size_t n_old = m_T.size();
     m_touched.assign(n_old, 0);
-    m_q.resize(n_old);
+    const std::uint64_t since = m_insert_since;
+    m_insert_since = m_clock;
     std::vector<std::pair<double, u32>> order;
-    for (u32 t = 0; t < n_old; ++t) {
-      m_q[t] = quality(m_T[t]);
-      if (m_q[t] < m_prm.improve_insert_below_deg) order.push_back({m_q[t], t});
-    }
+    for (u32 t = 0; t < n_old; ++t)
+      if (m_q[t] < m_prm.improve_insert_below_deg && tet_dirty(m_T[t], since)) order.push_back({m_q[t], t});
     std::sort(order.begin(), order.end());
     static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
     std::vector<u32> cavity, best_cavity;
@@ -274,8 +325,7 @@ private:
       for (int f = 0; f < 4; ++f) {
         const Tet& T = m_T[t];
         const u32 a = T[inward[f][0]], b = T[inward[f][1]], c = T[inward[f][2]];
-        Point_3 p;
-        best_apex(m_P[a], m_P[b], m_P[c], &p);
+        const Point_3 p = cached_best_apex(a, b, c);
         for (int variant = 0; variant < 2; ++variant) {
           cavity.clear();
           if (variant == 0) {
@@ -341,32 +391,39 @@ private:
       const u32 np = static_cast<u32>(m_P.size());
       m_P.push_back(best_p);
       m_movable.push_back(1);
+      m_vstamp.push_back(0);
       for (u32 o : best_cavity) m_touched[o] = 1;
+      stamp_tets(best_cavity);
+      m_vstamp[np] = m_clock;
       for (const auto& fc : best_shell) {
-        m_T.push_back(Tet{fc[0], fc[1], fc[2], np});
+        const Tet n{fc[0], fc[1], fc[2], np};
+        m_T.push_back(n);
         m_touched.push_back(1);
-        m_q.push_back(0);
+        m_q.push_back(quality(n));
       }
       ++done;
     }
     std::size_t w = 0;
     for (std::size_t t = 0; t < m_T.size(); ++t)
-      if (!(t < n_old && m_touched[t])) m_T[w++] = m_T[t];
+      if (!(t < n_old && m_touched[t])) {
+        m_q[w] = m_q[t];
+        m_T[w++] = m_T[t];
+      }
     m_T.resize(w);
+    m_q.resize(w);
     m_st.inserted_points += done;
     return done;
   }
 
   std::size_t smooth_pass() {
     m_csr.build(m_P.size(), m_T);
-    // Per-tetrahedron minimum dihedral, computed once and updated after each accepted move.
-    m_q.resize(m_T.size());
-    for (std::size_t t = 0; t < m_T.size(); ++t) m_q[t] = quality(m_T[t]);
+    const std::uint64_t since = m_smooth_since;
+    m_smooth_since = m_clock;
     std::size_t moves = 0;
     std::vector<u32> nbrs;
     std::vector<double> trial_q;
     for (u32 v = 0; v < m_P.size(); ++v) {
-      if (!m_movable[v] || m_csr.begin(v) == m_csr.end(v)) continue;
+      if (!m_movable[v] || m_csr.begin(v) == m_csr.end(v) || m_vstamp[v] <= since) continue;
       double old_min = 180;
       for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) old_min = std::min(old_min, m_q[*it]);
       if (old_min >= m_prm.improve_target_dihedral_deg + 10) continue;
@@ -406,8 +463,14 @@ private:
         }
       }
       if (!moved) m_P[v] = old;
-      else ++moves;
-      if (optimise_vertex(v, nbrs)) ++moves;
+      else {
+        ++moves;
+        stamp_point_and(v, nbrs);
+      }
+      if (optimise_vertex(v, nbrs)) {
+        ++moves;
+        stamp_point_and(v, nbrs);
+      }
     }
     m_st.smoothing_moves += moves;
     return moves;
@@ -479,9 +542,9 @@ private:
 };
 } // namespace
 
-void improve_tetrahedra(std::vector<Point_3>& points, std::vector<Tet>& tets, const std::vector<std::uint8_t>& movable,
-                        const Aft_parameters& parameters, Aft_statistics& statistics) {
-  Improver(points, tets, movable, parameters, statistics).run();
+double improve_tetrahedra(std::vector<Point_3>& points, std::vector<Tet>& tets, const std::vector<std::uint8_t>& movable,
+                          const Aft_parameters& parameters, Aft_statistics& statistics) {
+  return Improver(points, tets, movable, parameters, statistics).run();
 }
 
 } // namespace cgal_vasc::aft::internal

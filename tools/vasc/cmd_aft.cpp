@@ -150,6 +150,18 @@ void run_bench(const Bench_options& o) {
   volume::Check_volume_parameters cp;
   cp.conformity = volume::Conformity_requirement::identical;
   const auto check = volume::check_volume_mesh(vm, surface, cp);
+  {
+    // FNV-1a over the bits of every point and the tetrahedra: equal fingerprints = the same mesh bit for bit.
+    std::uint64_t h = 1469598103934665603ull;
+    auto mix = [&](const void* data, std::size_t n) {
+      const auto* b = static_cast<const unsigned char*>(data);
+      for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+    };
+    for (const auto& p : vm.points) mix(p.data(), sizeof(double) * 3);
+    for (const auto& t : vm.tetrahedra) mix(t.data(), sizeof(std::uint32_t) * 4);
+    std::printf("aft mesh fingerprint %016llx (%zu points, %zu tetrahedra)\n", static_cast<unsigned long long>(h),
+                vm.points.size(), vm.tetrahedra.size());
+  }
   double load[1] = {0};
   if (getloadavg(load, 1) < 1) load[0] = -1;
   // The bound each input triangle puts on the tetrahedron built on it (needles and caps force small angles).

@@ -41,7 +41,8 @@ std::string verify_tiling(const std::vector<Point_3>& points, const std::vector<
 
 /// \brief Swaps (2-3, 3-2, 4-4, 5-6) and smoothing of points with `movable[p]`, each guarded by
 /// exact positivity; never changes a boundary face. Updates the statistics' swap/smoothing counts.
-void improve_tetrahedra(std::vector<Point_3>& points, std::vector<Tet>& tets, const std::vector<std::uint8_t>& movable,
+/// Returns the smallest min dihedral angle (degrees, atan2) of the input tetrahedra.
+double improve_tetrahedra(std::vector<Point_3>& points, std::vector<Tet>& tets, const std::vector<std::uint8_t>& movable,
                         const Aft_parameters& parameters, Aft_statistics& statistics);
 
 } // namespace cgal_vasc::aft::internal
