@@ -179,6 +179,12 @@ struct Face_entry {
     return !(hi[0] < qlo[0] || lo[0] > qhi[0] || hi[1] < qlo[1] || lo[1] > qhi[1] || hi[2] < qlo[2] ||
              lo[2] > qhi[2]);
   }
+  // Same test against a query box rounded outward to floats (no conversion per entry; a superset
+  // of the faces overlapping the double box, so a scan that tests every face it sees decides the same).
+  bool overlaps(const float* qlo, const float* qhi) const {
+    return !(hi[0] < qlo[0] || lo[0] > qhi[0] || hi[1] < qlo[1] || lo[1] > qhi[1] || hi[2] < qlo[2] ||
+             lo[2] > qhi[2]);
+  }
 };
 // An active front point as stored in the grid cells (a copy of its coordinates).
 struct Point_entry {
@@ -655,8 +661,10 @@ private:
     // search box of the face, and most faces take their first valid candidate.)
     next_stamp();
     Candidate_refusal refusal = Candidate_refusal::accepted;
+    float qlo[3], qhi[3];
+    for (int k = 0; k < 3; ++k) qlo[k] = float_down(flo[k]), qhi[k] = float_up(fhi[k]);
     m_face_grid.any(flo, fhi, [&](const Face_entry& F) {
-      if (!F.overlaps(flo, fhi) || m_face_stamp[F.id] == m_stamp) return false;
+      if (!F.overlaps(qlo, qhi) || m_face_stamp[F.id] == m_stamp) return false;
       m_face_stamp[F.id] = m_stamp;
       const u32 e = F.id;
       if (e == fid || e == closes[0] || e == closes[1] || e == closes[2]) return false;
