@@ -174,9 +174,11 @@ void run_bench(const Bench_options& o) {
     min_bound = std::min(min_bound, bound.back());
     if (bound.back() < 10) ++bound_below_10;
   }
-  std::printf("surface %s level %d: %zu boundary faces, size %.4g mm, cores %u, load average %.1f\n", o.surface.c_str(),
-              o.level, static_cast<std::size_t>(surface.number_of_faces()), st.mean_boundary_edge_mm,
-              std::thread::hardware_concurrency(), load[0]);
+  // Every mesher gets the same target size: --size, else the mean boundary edge.
+  const double target_size = o.size_mm > 0 ? o.size_mm : st.mean_boundary_edge_mm;
+  std::printf("surface %s level %d: %zu boundary faces, mean boundary edge %.4g mm, target size %.4g mm, cores %u, "
+              "load average %.1f\n", o.surface.c_str(), o.level, static_cast<std::size_t>(surface.number_of_faces()),
+              st.mean_boundary_edge_mm, target_size, std::thread::hardware_concurrency(), load[0]);
   std::printf("bound of the input triangles on their tetrahedron's min dihedral (best apex, pattern search): "
               "min %.3g deg, %zu faces with a bound below 10 deg\n", min_bound, bound_below_10);
   std::vector<Mesher_figures> rows;
@@ -230,7 +232,7 @@ void run_bench(const Bench_options& o) {
     tp.keep_surface = true;                    // -Y
     tp.max_radius_edge_ratio = 1.414;          // -q1.414
     tp.min_dihedral_angle = variant ? 10 : 0;  // -q1.414/10 (vasc volume's default) or TetGen's default angle
-    tp.target_edge_length = st.mean_boundary_edge_mm;
+    tp.target_edge_length = target_size; // -a: the regular tetrahedron of the same size as ours
     tp.isolate = false;
     volume::Tetgen_statistics ts;
     double tetgen_cpu = 1e300, tetgen_wall = 1e300;
@@ -253,7 +255,7 @@ void run_bench(const Bench_options& o) {
 #endif
   if (o.mesh3 && !o.only_aft) {
     volume::Mesh3_parameters mp;
-    mp.size = st.mean_boundary_edge_mm;
+    mp.size = target_size;
     mp.parallel = false; // one thread, like the others
     volume::Mesh3_statistics ms;
     try {
