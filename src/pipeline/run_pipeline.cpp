@@ -492,11 +492,19 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
           const auto& rc = config.remesh;
           features::Feature_parameters fp;
           fp.ridge_angle_deg = rc.ridge_angle;
-          const auto fset = rc.ridge_angle >= 180.0 ? remesh::label_features(capped) : features::detect_features(capped, fp);
           remesh::Size_function field = remesh::uniform_size(h);
           if (graded) {
             volume_field = build_field(h);
             field = volume_field;
+          }
+          // below 180 degrees: the ridges' small patches merged at this size, lines inside a patch dropped
+          features::Feature_set fset;
+          if (rc.ridge_angle >= 180.0) {
+            fset = remesh::label_features(capped);
+          } else {
+            auto simplified = remesh::simplify_features(capped, features::detect_features(capped, fp), field);
+            logger.info("remesh: " + remesh::to_string(simplified.statistics));
+            fset = std::move(simplified.features);
           }
           auto r = remesh::remesh_surface(capped, fset, field, rp, logger);
           remeshed = std::move(r.surface);
@@ -509,7 +517,7 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
           have_remeshed = true;
           summary = std::to_string(capped.mesh.number_of_faces()) + " -> " + std::to_string(remeshed.mesh.number_of_faces()) +
                     " triangles at size " + fmt(h) + " mm (" + field_text + ", " + config.remesh.placement + " placement, " +
-                    std::to_string(fset.patch_count) + " patches, " + std::to_string(fset.lines.size()) +
+                    std::to_string(r.statistics.patches) + " patches, " + std::to_string(r.statistics.lines) +
                     " lines at ridge angle " + fmt(rc.ridge_angle) + " deg)";
           json["remesh"]["statistics"] = remesh::to_string(r.statistics);
         }

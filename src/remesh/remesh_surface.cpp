@@ -1108,6 +1108,11 @@ void check_input(const Labelled_surface<Surface_mesh>& input, const features::Fe
   for (const auto& line : fs.lines) {
     const std::size_t n = line.vertices.size();
     if (n < 2) throw Invalid_input("remesh: a feature line has fewer than 2 vertices");
+    if (line.left_patch == line.right_patch)
+      throw Invalid_input("remesh: feature line " + std::to_string(&line - fs.lines.data()) + " lies inside patch " +
+                          std::to_string(line.left_patch) +
+                          " (same patch on both sides): the front cannot advance along a slit; call "
+                          "simplify_features() first (it drops such lines and merges small patches)");
     for (std::size_t i = 0; i + 1 < n + (line.closed ? 1 : 0); ++i) {
       const auto hh = CGAL::halfedge(line.vertices[i], line.vertices[(i + 1) % n], m);
       if (!hh.second) throw Invalid_input("remesh: a feature line follows a pair of vertices that is not an edge");
@@ -1284,7 +1289,7 @@ std::string to_string(const Remesh_statistics& s) {
   o << "vertices " << s.vertices << ", faces " << s.faces << ", new points " << s.new_points
     << ", closures on existing points " << s.existing_point_closures << ", quality relaxations " << s.relaxations << ", retreats " << s.retreats << " (" << s.retreat_triangles
     << " triangles), loop fills " << s.loop_fills << " (" << s.loop_fill_triangles << " triangles), patch retries "
-    << s.patch_retries << "\n";
+    << s.patch_retries << ", patch merges " << s.patch_merges << "\n";
   o << "candidates:";
   for (std::size_t i = 0; i < s.refusals.size(); ++i) o << " " << to_string(Candidate_outcome(i)) << " " << s.refusals[i];
   o << "\nswaps:";
@@ -1295,8 +1300,21 @@ std::string to_string(const Remesh_statistics& s) {
   return o.str();
 }
 
-Remesh_result remesh_surface(const Labelled_surface<Surface_mesh>& input, const features::Feature_set& fs,
-                             const Size_function& size, const Remesh_parameters& params, Logger& logger) {
+namespace detail {
+std::vector<std::pair<std::size_t, std::size_t>> intersecting_face_pairs(const Surface_mesh& mesh); // simplify_features.cpp
+}
+
+namespace {
+
+// A patch that could not be meshed after every retry (remesh_surface may merge it and start again).
+class Patch_failure : public Algorithm_failure {
+public:
+  Patch_failure(const std::string& what, std::size_t patch) : Algorithm_failure(what), patch(patch) {}
+  std::size_t patch;
+};
+
+Remesh_result remesh_once(const Labelled_surface<Surface_mesh>& input, const features::Feature_set& fs,
+                          const Size_function& size, const Remesh_parameters& params, Logger& logger) {
   Stopwatch total;
   check_input(input, fs, size);
   if (params.quality_levels_deg.empty()) throw Invalid_input("remesh: no quality level");
@@ -1453,10 +1471,11 @@ Remesh_result remesh_surface(const Labelled_surface<Surface_mesh>& input, const 
       }
     }
     if (!done)
-      throw Algorithm_failure("remesh: patch " + std::to_string(pi) + " (label " +
-                              std::to_string(fs.patch_label[pi]) + ") could not be meshed: " + failures +
+      throw Patch_failure("remesh: patch " + std::to_string(pi) + " (label " + std::to_string(fs.patch_label[pi]) +
+                              ") could not be meshed: " + failures +
                               ". Try another size, a larger ridge angle (fewer, larger patches), or smoothing the "
-                              "surface more before remeshing");
+                              "surface more before remeshing",
+                          pi);
   }
   st.seconds_front = sw.seconds();
   sw.restart();
@@ -1487,6 +1506,8 @@ Remesh_result remesh_surface(const Labelled_surface<Surface_mesh>& input, const 
   for (std::uint64_t k : B.line_edges)
     line_edges.insert(Cleanup::undirected(std::size_t(remap[std::size_t(k >> 32)]), std::size_t(remap[std::size_t(k & 0xffffffffu)])));
   auto labels = face_labels(out, wall_label);
+  std::vector<int> out_patch;                            // per new face: its patch (swaps never cross a line)
+  std::vector<std::size_t> patch_faces(fs.patch_count, 0); // per patch: its new faces
   for (std::size_t t = 0; t < B.triangles.size(); ++t) {
     if (!B.triangle_alive[t]) continue;
     const auto& tr = B.triangles[t];
@@ -1495,6 +1516,9 @@ Remesh_result remesh_surface(const Labelled_surface<Surface_mesh>& input, const 
       throw Algorithm_failure("remesh: the new triangles do not form a 2-manifold surface (triangle " +
                               std::to_string(t) + " of patch " + std::to_string(B.triangle_patch[t]) + ")");
     labels[f] = fs.patch_label[std::size_t(B.triangle_patch[t])];
+    if (out_patch.size() <= std::size_t(f)) out_patch.resize(std::size_t(f) + 1, -1);
+    out_patch[std::size_t(f)] = B.triangle_patch[t];
+    ++patch_faces[std::size_t(B.triangle_patch[t])];
   }
   Cleanup cleanup{out, fixed, vpatch, line_edges, surfaces, params, st};
   cleanup.swaps();
@@ -1515,11 +1539,56 @@ Remesh_result remesh_surface(const Labelled_surface<Surface_mesh>& input, const 
   st.faces = out.number_of_faces();
   if (params.check_result) {
     std::string why;
-    if (!valid_like_input(out, old, &why))
+    if (!valid_like_input(out, old, &why)) {
+      // Triangles that cross: of two patches (each front sees only its own patch's triangles, e.g.
+      // the two sides of a closed end thinner than the size), the smaller patch can be merged into
+      // a neighbour; within one patch (the front or the cleanup folded it), that patch.
+      for (const auto& [f, g] : detail::intersecting_face_pairs(out)) {
+        const int pf = out_patch[f], pg = out_patch[g];
+        const std::size_t worse = patch_faces[std::size_t(pf)] <= patch_faces[std::size_t(pg)] ? std::size_t(pf) : std::size_t(pg);
+        throw Patch_failure("remesh: the new surface is not valid (triangles of patches " + std::to_string(pf) + " and " +
+                                std::to_string(pg) + " cross): " + why,
+                            worse);
+      }
       throw Algorithm_failure("remesh: the new surface is not valid: " + why);
+    }
   }
   st.seconds_total = total.seconds();
   return result;
+}
+
+} // namespace
+
+Remesh_result remesh_surface(const Labelled_surface<Surface_mesh>& input, const features::Feature_set& fs,
+                             const Size_function& size, const Remesh_parameters& params, Logger& logger) {
+  Stopwatch total;
+  features::Feature_set merged;
+  const features::Feature_set* current = &fs;
+  std::size_t merges = 0, retries = 0;
+  while (true) {
+    try {
+      Remesh_result r = remesh_once(input, *current, size, params, logger);
+      r.statistics.patch_merges = merges;
+      r.statistics.patch_retries += retries;
+      r.statistics.seconds_total = total.seconds();
+      return r;
+    } catch (const Patch_failure& e) {
+      logger.progress_end();
+      if (int(merges) >= params.max_patch_merges) throw Algorithm_failure(e.what());
+      features::Feature_set next;
+      try {
+        next = merge_patch(input, *current, e.patch);
+      } catch (const Invalid_input&) {
+        throw Algorithm_failure(e.what()); // no neighbour of its label: nothing to merge into
+      }
+      ++merges;
+      retries += 3;
+      logger.info("remesh: patch " + std::to_string(e.patch) + " could not be meshed; merged into a neighbour (" +
+                  std::to_string(next.patch_count) + " patches), meshing again");
+      merged = std::move(next);
+      current = &merged;
+    }
+  }
 }
 
 bool valid_like_input(const Surface_mesh& out, const Surface_mesh& input, std::string* why) {

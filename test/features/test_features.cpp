@@ -5,6 +5,8 @@
 #include <cgal_vasc/features/features.h>
 #include <cgal_vasc/features/write_features.h>
 #include <cgal_vasc/io/surface_io.h>
+#include <cgal_vasc/remesh/remesh_surface.h>
+#include <cgal_vasc/surface/check_surface.h>
 #include <cgal_vasc/volume/test_surfaces.h>
 
 #include <algorithm>
@@ -316,6 +318,79 @@ TEST_CASE("features: a crease inside a patch is a line used twice", "[features]"
     if (l.left_patch == l.right_patch && l.left_patch == 0)
       ++inside;
   CHECK(inside >= 1);
+}
+
+TEST_CASE("features: simplify_features merges patches too small for the size, never across labels", "[features][remesh]") {
+  // Cube 1 x 1 x 1, 4 x 4 squares per side: at 30 degrees 6 patches, 12 lines, 8 corners.
+  const auto cube = make_cube(1.0, 4);
+  Feature_parameters p;
+  p.ridge_angle_deg = 30.0;
+  const Feature_set fs = detect_features(cube, p);
+  REQUIRE(fs.patch_count == 6);
+  REQUIRE(fs.lines.size() == 12);
+  // size 0.4: each side has area 1 > 4 h^2 = 0.64 and mean width 2 A / P = 0.5 > h: unchanged
+  const auto keep = remesh::simplify_features(cube, fs, remesh::uniform_size(0.4));
+  INFO(remesh::to_string(keep.statistics));
+  CHECK(keep.statistics.merged_patches == 0);
+  CHECK(keep.features.patch_count == 6);
+  CHECK(keep.features.lines.size() == 12);
+  CHECK(keep.features.face_patch == fs.face_patch);
+  // size 2: every side is small (area 1 < 16); they merge, smallest first, into one patch, no line
+  const auto one = remesh::simplify_features(cube, fs, remesh::uniform_size(2.0));
+  INFO(remesh::to_string(one.statistics));
+  check_invariants(cube, one.features);
+  CHECK(one.statistics.merged_patches == 5);
+  CHECK(one.features.patch_count == 1);
+  CHECK(one.features.lines.empty());
+  // size 0.6 (area 1 < 1.44): merging stops once the merged patch is big enough, whatever is left
+  // is a valid feature set whose patches are unions of the old ones
+  const auto some = remesh::simplify_features(cube, fs, remesh::uniform_size(0.6));
+  check_invariants(cube, some.features);
+  CHECK(some.features.patch_count < 6);
+  for (F f : cube.mesh.faces())
+    for (F g : cube.mesh.faces())
+      if (fs.face_patch[std::size_t(f)] == fs.face_patch[std::size_t(g)])
+        REQUIRE(some.features.face_patch[std::size_t(f)] == some.features.face_patch[std::size_t(g)]);
+  // six labels: nothing merges across a label boundary (the small patches are counted, kept)
+  const auto labelled = make_cube(1.0, 4, true);
+  const auto six = remesh::simplify_features(labelled, detect_features(labelled, p), remesh::uniform_size(2.0));
+  check_invariants(labelled, six.features);
+  CHECK(six.features.patch_count == 6);
+  CHECK(six.statistics.merged_patches == 0);
+  CHECK(six.statistics.unmergeable_patches == 6);
+  // bad input
+  CHECK_THROWS_AS(remesh::simplify_features(cube, fs, remesh::uniform_size(-1.0)), Invalid_input);
+  CHECK_THROWS_AS(remesh::simplify_features(cube, fs, remesh::Size_function{}), Invalid_input);
+  CHECK_THROWS_AS(remesh::simplify_features(make_cube(1.0, 2), fs, remesh::uniform_size(1.0)), Invalid_input);
+  remesh::Simplify_parameters bad;
+  bad.min_patch_area_rel = std::nan("");
+  CHECK_THROWS_AS(remesh::simplify_features(cube, fs, remesh::uniform_size(1.0), bad), Invalid_input);
+}
+
+TEST_CASE("features: a line inside a patch is refused by remesh, dropped by simplify_features", "[features][remesh]") {
+  // The tent plate of the test above: at 25 degrees the tent's top is a line inside the one patch.
+  auto s = make_plate(8.0, 8);
+  for (V v : s.mesh.vertices()) {
+    const Point_3 q = s.mesh.point(v);
+    if (std::abs(q.x() - 4.0) < 1e-9 && q.y() > 1.5 && q.y() < 6.5)
+      s.mesh.point(v) = Point_3(q.x(), q.y(), 0.3);
+  }
+  Feature_parameters p;
+  p.ridge_angle_deg = 25.0;
+  const Feature_set fs = detect_features(s, p);
+  REQUIRE(fs.statistics.embedded_lines >= 1);
+  CHECK_THROWS_AS(remesh::remesh_surface(s, fs, remesh::uniform_size(1.0)), Invalid_input);
+  const auto simple = remesh::simplify_features(s, fs, remesh::uniform_size(1.0));
+  INFO(remesh::to_string(simple.statistics));
+  check_invariants(s, simple.features);
+  CHECK(simple.statistics.embedded_lines_before == fs.statistics.embedded_lines);
+  CHECK(simple.features.patch_count == 1);
+  for (const auto& l : simple.features.lines) CHECK(l.left_patch != l.right_patch);
+  const auto r = remesh::remesh_surface(s, simple.features, remesh::uniform_size(1.0));
+  INFO(remesh::to_string(r.statistics));
+  const auto rep = surface::check_surface(r.surface.mesh);
+  INFO(surface::to_text(rep, true));
+  CHECK(rep.valid(true));
 }
 
 TEST_CASE("features: bad input throws Invalid_input", "[features][bad-input]") {

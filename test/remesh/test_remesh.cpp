@@ -6,6 +6,7 @@
 #include <cgal_vasc/cut/cap_holes.h>
 #include <cgal_vasc/cut/cut_surface.h>
 #include <cgal_vasc/cut/labels.h>
+#include <cgal_vasc/features/features.h>
 #include <cgal_vasc/io/surface_io.h>
 #include <cgal_vasc/quality/quality.h>
 #include <cgal_vasc/remesh/remesh_surface.h>
@@ -111,6 +112,17 @@ TEST_CASE("remesh: capped cylinder, 3 patches, 2 rims kept within 1% of the size
   const auto fs = label_features(input);
   REQUIRE(fs.patch_count == 3);
   REQUIRE(fs.lines.size() == 2);
+  {
+    // issue 8: at 10 degrees detect_features gives the same 3 patches and 2 rims, and
+    // simplify_features leaves them as they are at this size
+    features::Feature_parameters fp;
+    fp.ridge_angle_deg = 10.0;
+    const auto f10 = simplify_features(input, features::detect_features(input, fp), uniform_size(h));
+    CHECK(f10.statistics.merged_patches == 0);
+    CHECK(f10.features.patch_count == 3);
+    CHECK(f10.features.lines.size() == 2);
+    CHECK(f10.features.face_patch == fs.face_patch);
+  }
   const auto r = remesh_surface(input, fs, uniform_size(h));
   INFO(to_string(r.statistics));
   require_valid(r.surface.mesh);
@@ -337,6 +349,24 @@ TEST_CASE("remesh real data: the wall of examples/vmtk-aorta.json's capped surfa
     CHECK(double(r.surface.mesh.number_of_faces()) < 1.25 * expected);
     CHECK(double(r.surface.mesh.number_of_faces()) > 0.75 * expected);
   }
+  // Below 180 degrees (issue 8): at 30 degrees detect_features finds tens of patches and hundreds
+  // of lines, most inside a patch or around patches a few elements across; simplify_features
+  // merges the small ones at the size and drops the lines inside a patch; the result remeshes.
+  features::Feature_parameters fp;
+  fp.ridge_angle_deg = 30.0;
+  const auto raw = features::detect_features(s, fp);
+  const auto simple = simplify_features(s, raw, uniform_size(1.0));
+  INFO(to_string(simple.statistics));
+  CHECK(simple.features.patch_count < raw.patch_count);
+  CHECK(simple.features.patch_count > label_features(s).patch_count); // some ridges are kept
+  const auto r = remesh_surface(s, simple.features, uniform_size(1.0));
+  INFO("ridge angle 30: " << to_string(r.statistics));
+  std::string why;
+  const bool ok = valid_like_input(r.surface.mesh, s.mesh, &why);
+  INFO(why);
+  CHECK(ok);
+  CHECK(label_set(r.surface.mesh) == label_set(s.mesh));
+  CHECK(share_within(edge_size_ratios(r.surface.mesh, uniform_size(1.0)), 0.7, 1.4) >= 0.9);
 }
 
 TEST_CASE("vasc remesh: writes a valid labelled surface; bad options exit non-zero", "[remesh][tool]") {
@@ -354,5 +384,17 @@ TEST_CASE("vasc remesh: writes a valid labelled surface; bad options exit non-ze
                        "\" --size -1").exit_code != 0);
   CHECK(test::run_vasc("remesh \"" + (dir / "in.vtp").string() + "\" \"" + (dir / "bad.vtp").string() +
                        "\" --size 0.5 --placement cubic").exit_code != 0);
+  CHECK(!std::filesystem::exists(dir / "bad.vtp"));
+  // --ridge-angle below 180: detect_features, then simplify_features at --size
+  const auto ridge = test::run_vasc("remesh \"" + (dir / "in.vtp").string() + "\" \"" + (dir / "r30.vtp").string() +
+                                    "\" --size 0.5 --ridge-angle 30 --report");
+  INFO(ridge.output);
+  REQUIRE(ridge.exit_code == 0);
+  CHECK(ridge.output.find("features: ") != std::string::npos);
+  const auto r30 = io::read_surface(dir / "r30.vtp");
+  require_valid(r30.mesh);
+  CHECK(label_set(r30.mesh) == std::set<int>{1, 2, 3});
+  CHECK(test::run_vasc("remesh \"" + (dir / "in.vtp").string() + "\" \"" + (dir / "bad.vtp").string() +
+                       "\" --size 0.5 --ridge-angle -3").exit_code != 0);
   CHECK(!std::filesystem::exists(dir / "bad.vtp"));
 }

@@ -31,11 +31,18 @@ Labelled_surface<Surface_mesh> load(const fs::path& path) {
   return s;
 }
 
-features::Feature_set features_of(const Labelled_surface<Surface_mesh>& s, double ridge_angle_deg) {
+// Below 180 degrees: detect_features, then small patches merged and lines inside a patch dropped
+// at the size the remesher will use (simplify_features).
+features::Feature_set features_of(const Labelled_surface<Surface_mesh>& s, double ridge_angle_deg, double size_mm,
+                                  bool report = false) {
   if (ridge_angle_deg >= 180.0) return remesh::label_features(s);
+  if (!(ridge_angle_deg >= 0) || !std::isfinite(ridge_angle_deg))
+    throw Invalid_input("--ridge-angle must be a number of degrees in [0, 180]");
   features::Feature_parameters fp;
   fp.ridge_angle_deg = ridge_angle_deg;
-  return features::detect_features(s, fp);
+  const auto simplified = remesh::simplify_features(s, features::detect_features(s, fp), remesh::uniform_size(size_mm));
+  if (report) std::cout << remesh::to_string(simplified.statistics);
+  return simplified.features;
 }
 
 struct Remesh_options {
@@ -70,11 +77,11 @@ void setup_remesh(CLI::App& app) {
     if (!(o->size > 0) || !std::isfinite(o->size)) throw Invalid_input("--size must be a positive number of mm");
     o->p.placement = parse_placement(o->placement);
     const auto input = load(o->in);
-    const auto fset = features_of(input, o->ridge_angle);
+    const auto fset = features_of(input, o->ridge_angle, o->size, o->report);
     const auto r = remesh::remesh_surface(input, fset, remesh::uniform_size(o->size), o->p, vasc::logger());
     io::write_surface(o->out, r.surface);
     cut::write_label_sidecar(cut::label_sidecar_path(o->out), r.surface, fs::path(o->out).filename().string());
-    std::cout << "remesh: " << fset.patch_count << " patches, " << fset.lines.size() << " lines, "
+    std::cout << "remesh: " << r.statistics.patches << " patches, " << r.statistics.lines << " lines, "
               << r.statistics.faces << " triangles, " << r.statistics.vertices << " vertices in "
               << r.statistics.seconds_total << " s\n";
     if (o->report) {
@@ -149,14 +156,14 @@ void setup_bench(CLI::App& app) {
       input = load(o->in);
     }
     if (o->sizes.empty()) o->sizes = {0.5, 0.25};
-    const auto fset = features_of(input, o->ridge_angle);
-    std::cout << "input: " << input.mesh.number_of_faces() << " triangles, " << fset.patch_count << " patches, "
-              << fset.lines.size() << " lines\n";
+    std::cout << "input: " << input.mesh.number_of_faces() << " triangles\n";
     std::cout << std::left << std::setw(26) << "method" << std::right << std::setw(8) << "size" << std::setw(10)
               << "triangles" << std::setw(9) << "seconds" << std::setw(11) << "tri/s" << std::setw(9) << "min ang"
               << std::setw(8) << ">30deg" << std::setw(9) << "in size" << std::setw(11) << "dist mean" << std::setw(11)
               << "Hausdorff" << std::setw(7) << "valid" << "\n";
     for (double h : o->sizes) {
+      const auto fset = features_of(input, o->ridge_angle, h);
+      std::cout << "size " << h << " mm: " << fset.patch_count << " patches, " << fset.lines.size() << " lines\n";
       std::vector<Row> rows;
       for (auto pl : {remesh::Placement::quadratic, remesh::Placement::linear}) {
         remesh::Remesh_parameters p;

@@ -91,6 +91,11 @@ struct Remesh_parameters {
   /// self-intersection, no degenerate face) and throw Algorithm_failure if it is not valid. The
   /// input's orientation is kept: an inward-oriented input (VMTK's surfaces) gives an inward result.
   bool check_result = true;
+  /// When a patch cannot be meshed after every retry, merge it into a neighbour of the same label
+  /// (merge_patch) and mesh the whole surface again, at most this many times (0: throw at once).
+  /// Small patches of detect_features() at a low ridge angle (a closed thin end, a patch a few
+  /// elements across); label_features() patches have no neighbour of their label (project value).
+  int max_patch_merges = 20;
 };
 
 /// [[nodiscard]] reason why a candidate triangle was refused (counted in the statistics).
@@ -127,6 +132,7 @@ struct Remesh_statistics {
   std::size_t loop_fills = 0;          ///< small stalled front loops filled as polygons (front recovery, before retreats)
   std::size_t loop_fill_triangles = 0; ///< triangles made by those fills
   std::size_t patch_retries = 0;     ///< patches rolled back and meshed again (other placement, then 0.85 x size)
+  std::size_t patch_merges = 0;      ///< patches merged into a neighbour after every retry failed (then meshed again)
   std::array<std::size_t, std::size_t(Candidate_outcome::count)> refusals{};
   std::array<std::size_t, std::size_t(Swap_outcome::count)> swaps{};
   std::size_t smoothing_moves = 0, smoothing_refused = 0;
@@ -163,6 +169,52 @@ Remesh_result remesh_surface(const Labelled_surface<Surface_mesh>& input, const 
 /// line ends. What detect_features gives with a 180 degree ridge angle.
 /// \throw Invalid_input if the mesh has removed elements or non-triangle faces.
 features::Feature_set label_features(const Labelled_surface<Surface_mesh>& input);
+
+/// \brief Parameters of simplify_features(): when a patch of detect_features() is too small for the
+/// size field to mesh it (a few elements or fewer across), it is merged into a neighbour.
+struct Simplify_parameters {
+  /// A patch whose area is below this many squared local sizes is merged (dimensionless; an
+  /// equilateral triangle of side h covers 0.433 h^2, so 4 h^2 is about 9 triangles; project value).
+  double min_patch_area_rel = 4.0;
+  /// A patch whose mean width, 2 area / perimeter (the radius of a disc, the width of a strip), is
+  /// below this fraction of the local size is merged (dimensionless; project value).
+  double min_patch_width_rel = 1.0;
+};
+
+/// \brief What simplify_features() did.
+struct Simplify_statistics {
+  std::size_t patches_before = 0, lines_before = 0, embedded_lines_before = 0;
+  std::size_t patches_after = 0, lines_after = 0;
+  std::size_t merged_patches = 0;     ///< patches merged into a neighbour
+  std::size_t unmergeable_patches = 0;///< small patches without a neighbour of the same label (kept)
+};
+std::string to_string(const Simplify_statistics& statistics);
+
+/// \brief Result of simplify_features().
+struct Simplified_features {
+  features::Feature_set features;
+  Simplify_statistics statistics;
+};
+
+/// \brief Makes a feature set from detect_features() meshable at the size `size` (paper 4: a larger
+/// tolerance "meshes over" the details; this does it per patch): small patches (area below
+/// min_patch_area_rel h^2, or mean width below min_patch_width_rel h, with h the area-weighted mean
+/// size over the patch) are merged, smallest first, into the neighbour of the same label with which
+/// they share the longest boundary; then the lines are rebuilt as the boundaries between the merged
+/// patches (and the label boundaries and borders, always kept): lines that lay inside one patch
+/// (used twice) are dropped, so the new surface does not keep those creases (the front cannot
+/// advance along a slit), corners are where three or more patch boundaries meet. Patches never
+/// merge across labels. A set without small patches and embedded lines is returned unchanged.
+/// \throw Invalid_input as remesh_surface() for features of another mesh or a bad size.
+Simplified_features simplify_features(const Labelled_surface<Surface_mesh>& input, const features::Feature_set& features,
+                                      const Size_function& size, const Simplify_parameters& parameters = {});
+
+/// \brief `features` with patch `patch` merged into the neighbour of the same label with which it
+/// shares the longest boundary, lines rebuilt as in simplify_features() (lines inside a patch
+/// dropped). remesh_surface() uses it when a patch cannot be meshed (merge_failed_patches).
+/// \throw Invalid_input if the patch does not exist or has no neighbour of its label.
+features::Feature_set merge_patch(const Labelled_surface<Surface_mesh>& input, const features::Feature_set& features,
+                                  std::size_t patch);
 
 /// \brief The result checks of remesh_surface(): `out` is closed (unless `input` is open), 2-manifold,
 /// consistently oriented with no more inward components than `input`, free of self-intersections
