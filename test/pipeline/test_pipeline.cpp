@@ -131,8 +131,8 @@ TEST_CASE("vasc run: the bundled phantom gives a valid labelled tetrahedral mesh
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   for (const char* f : {"labels.nii.gz", "surface_raw.vtp", "surface_smoothed.vtp", "surface_improved.vtp",
-                        "surface_capped.vtp", "surface_capped.vtp.labels.json", "mesh.vtu", "mesh.msh", "report.html",
-                        "report.json"})
+                        "surface_capped.vtp", "surface_capped.vtp.labels.json", "surface_remeshed.vtp",
+                        "surface_remeshed.vtp.labels.json", "mesh.vtu", "mesh.msh", "report.html", "report.json"})
     CHECK(file_exists(out / f));
   // The mesh is checked again here, independently of the pipeline's own check.
   const auto mesh = io::read_volume_mesh(out / "mesh.vtu");
@@ -233,12 +233,14 @@ void run_example(const std::string& name, std::size_t min_caps) {
     INFO(c.dump());
     CHECK(c["pass"].get<bool>());
   }
-  // The mesh read back from its file passes the volume check against the capped surface.
+  // The mesh read back from its file passes the volume check against the surface it filled: the
+  // remeshed one (remesh is on by default), else the capped one.
   const auto mesh = io::read_volume_mesh(out / "mesh.vtu");
-  const auto capped = io::read_surface(out / "surface_capped.vtp");
+  const auto filled = io::read_surface(out / (file_exists(out / "surface_remeshed.vtp") ? "surface_remeshed.vtp"
+                                                                                        : "surface_capped.vtp"));
   volume::Check_volume_parameters cp;
   cp.conformity = volume::Conformity_requirement::identical; // TetGen -Y, the examples' mesher
-  const auto report = volume::check_volume_mesh(mesh, capped.mesh, cp);
+  const auto report = volume::check_volume_mesh(mesh, filled.mesh, cp);
   INFO(volume::to_text(report));
   CHECK(report.passed());
   std::set<int> labels(mesh.boundary_labels.begin(), mesh.boundary_labels.end());
@@ -308,16 +310,16 @@ TEST_CASE("config: seeds as points or objects, window, binarize and grow options
 TEST_CASE("config: the remesh keys are read with their defaults, written back, and a bad value names the key",
           "[pipeline][config][remesh][bad-input]") {
   const pipeline::Pipeline_config d;
-  CHECK_FALSE(d.remesh.enabled);
+  CHECK(d.remesh.enabled); // on by default since every example runs with it (doc/pipeline.md)
   CHECK(d.remesh.ridge_angle == 180.0); // label features: the tested path
   CHECK(d.remesh.curvature == 0.0);
   CHECK(d.remesh.across_diameter == 0.0);
   CHECK(d.remesh.gradation == 0.3);
   CHECK(d.remesh.min_size_rel == 0.25);
-  const auto c = pipeline::config_from_json(nlohmann::json::parse(R"({"remesh": {"enabled": true, "size": 0.8,
+  const auto c = pipeline::config_from_json(nlohmann::json::parse(R"({"remesh": {"enabled": false, "size": 0.8,
       "placement": "linear", "ridge_angle": 40, "curvature": 0.5, "across_diameter": 8, "gradation": 0.2,
       "min_size_rel": 0.3}})"), "/");
-  CHECK(c.remesh.enabled);
+  CHECK_FALSE(c.remesh.enabled);
   CHECK(c.remesh.size == 0.8);
   CHECK(c.remesh.placement == "linear");
   CHECK(c.remesh.ridge_angle == 40.0);

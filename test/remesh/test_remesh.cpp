@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <sstream>
 
 using namespace cgal_vasc;
 using namespace cgal_vasc::remesh;
@@ -39,6 +40,20 @@ void require_valid(const Surface_mesh& m, bool allow_open = false) {
   const auto rep = surface::check_surface(m);
   INFO(surface::to_text(rep, allow_open));
   REQUIRE(rep.valid(allow_open));
+}
+
+// Histogram of edge length / size (issue 8: "report the histograms"), printed by the tests.
+std::string ratio_histogram(const std::vector<double>& r) {
+  const double edges[] = {0.0, 0.5, 0.7, 0.85, 1.0, 1.15, 1.4, 2.0, 1e300};
+  std::ostringstream o;
+  for (int b = 0; b + 1 < 9; ++b) {
+    std::size_t k = 0;
+    for (double x : r)
+      if (x >= edges[b] && x < edges[b + 1]) ++k;
+    o << "[" << edges[b] << ", " << (b + 2 < 9 ? std::to_string(edges[b + 1]).substr(0, 4) : std::string("inf")) << "): "
+      << k << (b + 2 < 9 ? "  " : "");
+  }
+  return o.str();
 }
 
 double share_within(const std::vector<double>& r, double lo, double hi) {
@@ -138,6 +153,8 @@ TEST_CASE("remesh: capped cylinder, 3 patches, 2 rims kept within 1% of the size
   }
   // every rim edge of the new mesh separates two labels: the rims are edges of the new mesh
   const auto ratios = edge_size_ratios(r.surface.mesh, uniform_size(h));
+  WARN("capped cylinder, uniform size " << h << ": edge / size histogram " << ratio_histogram(ratios)
+                                        << "; share in [0.7, 1.4] " << share_within(ratios, 0.7, 1.4));
   CHECK(share_within(ratios, 0.7, 1.4) >= 0.9);
   const auto qq = quality::measure_quality(r.surface.mesh);
   CHECK(qq.min_angle.min > 15.0);
@@ -157,6 +174,8 @@ TEST_CASE("remesh: a point-source size field is honoured", "[remesh]") {
   INFO(to_string(r.statistics));
   require_valid(r.surface.mesh);
   const auto ratios = edge_size_ratios(r.surface.mesh, field);
+  WARN("point source: edge / size histogram " << ratio_histogram(ratios) << "; share in [0.7, 1.4] "
+                                              << share_within(ratios, 0.7, 1.4));
   CHECK(share_within(ratios, 0.7, 1.4) >= 0.9);
 }
 

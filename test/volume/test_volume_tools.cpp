@@ -211,10 +211,11 @@ TEST_CASE("tools: vasc check fails a broken volume mesh and names the check", "[
 TEST_CASE("tools: vasc run --mesher mesh3 and --mesher aft on the bundled phantom", "[volume][tool][slow]") {
   test::Temp_dir dir("volume_run");
   const auto out = dir / "out";
-  auto r = test::run_vasc("run --quiet --out " + q(out) + " --to cap");
+  // up to the surface the volume mesher fills: the remeshed one (remesh is on by default)
+  auto r = test::run_vasc("run --quiet --out " + q(out) + " --to remesh");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  const auto capped = io::read_surface(out / "surface_capped.vtp");
+  const auto capped = io::read_surface(out / "surface_remeshed.vtp");
   for (const char* mesher : {"mesh3", "aft"}) {
     INFO(mesher);
     fs::remove(out / "mesh.vtu");

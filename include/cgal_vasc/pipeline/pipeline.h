@@ -97,8 +97,13 @@ struct Pipeline_config {
   } cap;
 
   struct Remesh {
-    bool enabled = false;           ///< section 4 re-triangulation of the capped surface (remesh/remesh_surface.h)
-    double size = 0.0;              ///< target edge length, mm; 0: the mean edge length of the capped surface
+    /// section 4 re-triangulation of the capped surface (remesh/remesh_surface.h); on by default
+    /// since Dec 15: every example config runs end to end with it and passes `vasc check` (doc/pipeline.md)
+    bool enabled = true;
+    /// target edge length, mm; 0: the mean edge length of the capped surface (the cap stage keeps
+    /// only ends at least cap.min_end_diameter_edges = 2 mean edges across, so every cap rim gets at
+    /// least about 2 pi = 6 sides at this size; doc/remesh.md "The pipeline's default size")
+    double size = 0.0;
     std::string placement = "quadratic"; ///< quadratic (the paper's local parabolic element) | linear
     /// degrees: features::detect_features' ridge angle (an edge is a ridge line when its face normals
     /// differ by more; label boundaries are always lines), 0..180. Default 180 = label boundaries
