@@ -95,6 +95,59 @@ TEST_CASE("improve: diagonal swap guards (Figures 7c, 8b, 8c)", "[improve]") {
   }
 }
 
+TEST_CASE("improve: triangles_meet, exact, with shared vertices and edges", "[improve]") {
+  using improve::Vec3d;
+  using T = std::array<Vec3d, 3>;
+  using I = std::array<std::size_t, 3>;
+  const T base{Vec3d{0, 0, 0}, Vec3d{1, 0, 0}, Vec3d{0, 1, 0}};
+  // No shared vertex: a triangle piercing the base, and one beside it.
+  CHECK(improve::triangles_meet(base, I{0, 1, 2}, T{Vec3d{0.2, 0.2, -1}, Vec3d{0.3, 0.2, 1}, Vec3d{0.2, 0.3, 1}}, I{3, 4, 5}));
+  CHECK_FALSE(improve::triangles_meet(base, I{0, 1, 2}, T{Vec3d{2, 2, -1}, Vec3d{3, 2, 1}, Vec3d{2, 3, 1}}, I{3, 4, 5}));
+  // One shared vertex (0): a fan neighbour meets only there; a coplanar overlapping wedge and a
+  // triangle folding through the base meet elsewhere.
+  CHECK_FALSE(improve::triangles_meet(base, I{0, 1, 2}, T{Vec3d{0, 0, 0}, Vec3d{-1, 0, 0}, Vec3d{0, -1, 0}}, I{0, 3, 4}));
+  CHECK(improve::triangles_meet(base, I{0, 1, 2}, T{Vec3d{0, 0, 0}, Vec3d{0.5, 0.1, 0}, Vec3d{0.1, 0.5, 0}}, I{0, 3, 4}));
+  CHECK(improve::triangles_meet(base, I{0, 1, 2}, T{Vec3d{0, 0, 0}, Vec3d{0.5, 0.5, 1}, Vec3d{0.5, 0.5, -1}}, I{0, 3, 4}));
+  // The same coordinates with different ids are not "shared": touching at (0, 0, 0) counts.
+  CHECK(improve::triangles_meet(base, I{0, 1, 2}, T{Vec3d{0, 0, 0}, Vec3d{-1, 0, 0}, Vec3d{0, -1, 0}}, I{5, 3, 4}));
+  // A shared edge (0-1): a dihedral neighbour does not meet, a coplanar fold does.
+  CHECK_FALSE(improve::triangles_meet(base, I{0, 1, 2}, T{Vec3d{1, 0, 0}, Vec3d{0, 0, 0}, Vec3d{0.5, -1, 0.3}}, I{1, 0, 3}));
+  CHECK_FALSE(improve::triangles_meet(base, I{0, 1, 2}, T{Vec3d{1, 0, 0}, Vec3d{0, 0, 0}, Vec3d{0.5, -1, 0}}, I{1, 0, 3}));
+  CHECK(improve::triangles_meet(base, I{0, 1, 2}, T{Vec3d{1, 0, 0}, Vec3d{0, 0, 0}, Vec3d{0.5, 0.2, 0}}, I{1, 0, 3}));
+  CHECK(improve::triangles_meet(base, I{0, 1, 2}, base, I{0, 1, 2}));
+}
+
+TEST_CASE("improve: a swap whose triangles would cross another sheet is refused (self-intersection guard)",
+          "[improve]") {
+  // A roof (ridge a-b at z = 0.1 over c, d at z = 0): swapping to c-d lowers the max angle from
+  // 126.6 to 63.4 degrees and turns the normals by 6.4 degrees only, so the local guards accept it;
+  // but it lowers the surface at the centre from 0.1 to 0, through a small triangle of another sheet
+  // (vertical, z from -0.02 to 0.05) that the roof does not touch.
+  auto build = [] {
+    Surface_mesh m = pair_of_triangles({-2, 0, 0.1}, {2, 0, 0.1}, {0, -1, 0}, {0, 1, 0});
+    auto p = m.add_vertex({0.1, 0.05, -0.02}), q = m.add_vertex({0.15, 0.05, -0.02}), r = m.add_vertex({0.1, 0.05, 0.05});
+    m.add_face(p, q, r);
+    return m;
+  };
+  quality::Quality_parameters qp;
+  qp.check_self_intersections = true;
+  Surface_mesh m = build();
+  REQUIRE_FALSE(quality::measure_quality(m, qp).self_intersecting);
+  improve::internal::Improve_state<Surface_mesh> guarded(m, 10.0, true);
+  CHECK(improve::swap_edge_guarded(guarded, edge_ab(m), 0.01) == Swap_result::self_intersection);
+  CHECK_FALSE(quality::measure_quality(m, qp).self_intersecting);
+  // Without the guard the swap is done and the surface self-intersects.
+  Surface_mesh raw = build();
+  improve::internal::Improve_state<Surface_mesh> unguarded(raw, 10.0, false);
+  CHECK(improve::swap_edge_guarded(unguarded, edge_ab(raw), 0.01) == Swap_result::swapped);
+  CHECK(quality::measure_quality(raw, qp).self_intersecting);
+  // improve_surface() with the defaults refuses it too (and counts it).
+  Surface_mesh whole = build();
+  const auto st = improve::improve_surface(whole);
+  CHECK(st.swap[std::size_t(Swap_result::self_intersection)] >= 1);
+  CHECK_FALSE(quality::measure_quality(whole, qp).self_intersecting);
+}
+
 TEST_CASE("improve: collapse guards (Figures 7a, 8a) and the link condition", "[improve]") {
   SECTION("link condition: an edge of a tetrahedron cannot collapse") {
     Surface_mesh m;
@@ -271,4 +324,48 @@ TEST_CASE("improve: bad parameters are refused; vasc improve --report", "[improv
   r = test::run_vasc("improve \"" + in.string() + "\" \"" + (dir / "x.ply").string() + "\" --max-normal-turn 0");
   CHECK(r.exit_code == 1);
   CHECK_FALSE(std::filesystem::exists(dir / "x.ply"));
+}
+
+TEST_CASE("improve: the smoothed AVM threshold tree stays free of self-intersections (guard against other sheets)",
+          "[improve][real-data]") {
+  // vasc bench chain's AVM recipe: AVM.nii.gz binarized at >= 150, direct tessellation, largest
+  // component, smoothed with the defaults. Thin vessels lie a voxel apart there: without the
+  // self-intersection guard, improvement's collapses and centroid moves (whose normal and inversion
+  // guards are local) made triangles cross another vessel's wall (doc/improve.md).
+  segment::Segment_parameters p;
+  p.operations = {segment::Operation::binarize};
+  p.binarize = segment::Binarize_parameters{150.0, 1e30};
+  const auto seg = segment::run_segmentation(io::read_image(test::shared_data("cta-brain-avm/AVM.nii.gz")), p);
+  auto soup = surface::tessellate_direct(seg.labels);
+  surface::Component_selection sel;
+  sel.keep_largest = 1;
+  surface::select_components(soup, sel);
+  Surface_mesh smoothed;
+  surface::to_mesh(soup, smoothed);
+  (void)smooth::smooth_surface(smoothed, smooth::Smoothing_parameters{});
+  quality::Quality_parameters qp;
+  qp.check_self_intersections = true;
+  REQUIRE_FALSE(quality::measure_quality(smoothed, qp).self_intersecting);
+
+  improve::Improve_parameters unguarded;
+  unguarded.no_self_intersection = false;
+  Surface_mesh raw = smoothed;
+  (void)improve::improve_surface(raw, unguarded);
+  const bool raw_intersects = quality::measure_quality(raw, qp).self_intersecting;
+  WARN("without the guard: " << (raw_intersects ? "self-intersecting" : "no self-intersection"));
+  CHECK(raw_intersects); // the defect this test guards against is real on this input
+
+  Surface_mesh m = smoothed;
+  const auto st = improve::improve_surface(m);
+  INFO(improve::to_string(st));
+  const auto q = quality::measure_quality(m, qp);
+  CHECK_FALSE(q.self_intersecting);
+  CHECK(q.closed);
+  CHECK(q.degenerate == 0);
+  CHECK(st.collapse[std::size_t(Collapse_result::self_intersection)] +
+            st.swap[std::size_t(Swap_result::self_intersection)] +
+            st.move[std::size_t(improve::Move_result::self_intersection)] >
+        0);
+  CHECK(st.collapses() > 0);
+  CHECK(st.swaps() > 0);
 }

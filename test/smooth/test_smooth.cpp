@@ -12,6 +12,8 @@
 #include <cgal_vasc/smooth/smooth_surface.h>
 #include <cgal_vasc/surface/tessellate_direct.h>
 #include <cgal_vasc/surface/check_surface.h>
+#include <cgal_vasc/surface/marching_tetrahedra.h>
+#include "fixtures/real_data.h"
 
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
@@ -562,4 +564,42 @@ TEST_CASE("smooth: the grid sphere search gives the brute-force result bit for b
   CHECK(total_requeries > 0);
   CHECK(total_fast > 0);
   CHECK(total_rebuilds > 12);
+}
+
+TEST_CASE("smooth: aorta.mha segmented: p95 distance to the iso-surface within half a voxel; where the max is",
+          "[smooth][real-data]") {
+  // The paper's claim (every point within half a voxel of the iso-surface) measured on real data:
+  // the segment stage's aorta (doc/image.md), direct tessellation, smoothed with the defaults,
+  // distances from the vertices to the marching-tetrahedra iso-surface of the labels at 0.5 (as
+  // vasc bench chain). The bound that holds is the 95th percentile within half the smallest
+  // spacing (0.879 mm in plane, 1.5 mm between slices); the maximum is reported with its vertex.
+  const auto seg = test::segment_vmtk_aorta();
+  const auto& labels = seg.labels;
+  image::Image_f f(labels.geometry(), 0.0f);
+  for (std::size_t n = 0; n < f.size(); ++n)
+    f[n] = labels[n] ? 1.0f : 0.0f;
+  Surface_mesh iso;
+  surface::to_mesh(surface::marching_tetrahedra(f), iso);
+  auto input = test::segmented_vmtk_aorta();
+  const Surface_mesh voxel_faces = input.mesh;
+  Surface_mesh m = input.mesh;
+  (void)smooth::smooth_surface(m, smooth::Smoothing_parameters{});
+  const std::vector<Point_3> before(voxel_faces.points().begin(), voxel_faces.points().end());
+  const std::vector<Point_3> after(m.points().begin(), m.points().end());
+  REQUIRE(before.size() == after.size());
+  const std::vector<double> d0 = quality::distances_to_mesh(before, iso), d1 = quality::distances_to_mesh(after, iso);
+  const std::vector<double> to_voxels = quality::distances_to_mesh(after, voxel_faces);
+  const std::size_t worst = std::size_t(std::max_element(d1.begin(), d1.end()) - d1.begin());
+  std::vector<double> sorted = d1;
+  const auto s1 = quality::summarize(sorted);
+  const double h = labels.geometry().min_spacing();
+  const auto& g = labels.geometry();
+  const double half_max_spacing = 0.5 * std::max({g.spacing[0], g.spacing[1], g.spacing[2]});
+  WARN("aorta.mha smoothed: to the iso-surface max " << s1.max << " mm, p95 " << s1.p95 << " mm, mean " << s1.mean
+       << " mm; half voxel " << 0.5 * h << " mm (in plane), " << half_max_spacing << " mm (slices); worst vertex "
+       << worst << " at " << after[worst] << " (voxel-face position " << before[worst] << ", moved "
+       << std::sqrt(CGAL::squared_distance(before[worst], after[worst])) << " mm; its voxel-face distance to the iso "
+       << d0[worst] << " mm; now " << to_voxels[worst] << " mm from the voxel faces)");
+  CHECK(s1.p95 <= 0.5 * h);
+  CHECK(s1.mean <= 0.25 * h);
 }

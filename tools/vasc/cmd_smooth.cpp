@@ -237,21 +237,32 @@ void bench_one(const std::string& name, const Surface_mesh& input, const Bench_o
             << double(base.size()) * o.iterations / t_full << ", reference "
             << double(base.size()) * o.iterations / t_ref << ")\n";
   if (o.improve) {
-    Surface_mesh m = input;
-    (void)smooth::smooth_surface(m, defaults);
-    Stopwatch c;
-    const auto st = improve::improve_surface(m, improve::Improve_parameters{});
-    const double t = c.seconds();
-    std::size_t tried = 0, done = st.collapses() + st.swaps() + st.moves();
-    for (auto n : st.collapse)
-      tried += n;
-    for (auto n : st.swap)
-      tried += n;
-    for (auto n : st.move)
-      tried += n;
-    std::cout << "  improvement after smoothing: " << std::fixed << std::setprecision(3) << t << " s, " << std::scientific
-              << double(tried) / t << " operations tried/s, " << double(done) / t << " done/s (" << st.collapses()
-              << " collapses, " << st.swaps() << " swaps, " << st.moves() << " centroid moves)\n";
+    Surface_mesh smoothed = input;
+    (void)smooth::smooth_surface(smoothed, defaults);
+    // Thread CPU time, with and without the self-intersection guard (same input, same run).
+    for (const bool guard : {false, true}) {
+      Surface_mesh m = smoothed;
+      improve::Improve_parameters ip;
+      ip.no_self_intersection = guard;
+      const double c0 = thread_cpu_seconds();
+      const auto st = improve::improve_surface(m, ip);
+      const double t = thread_cpu_seconds() - c0;
+      std::size_t tried = 0, done = st.collapses() + st.swaps() + st.moves();
+      for (auto n : st.collapse)
+        tried += n;
+      for (auto n : st.swap)
+        tried += n;
+      for (auto n : st.move)
+        tried += n;
+      const std::size_t refused = st.collapse[std::size_t(improve::Collapse_result::self_intersection)] +
+                                  st.swap[std::size_t(improve::Swap_result::self_intersection)] +
+                                  st.move[std::size_t(improve::Move_result::self_intersection)];
+      std::cout << "  improvement after smoothing, self-intersection guard " << (guard ? "on " : "off") << ": "
+                << std::fixed << std::setprecision(3) << t << " CPU s, " << std::scientific << double(tried) / t
+                << " operations tried/s, " << double(done) / t << " done/s (" << st.collapses() << " collapses, "
+                << st.swaps() << " swaps, " << st.moves() << " centroid moves, " << refused
+                << " refused as self-intersecting)\n";
+    }
   }
 }
 

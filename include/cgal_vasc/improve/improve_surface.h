@@ -31,6 +31,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace cgal_vasc::improve {
@@ -46,9 +47,10 @@ enum class Collapse_result : std::uint8_t {
   link_condition,  ///< the collapse would make the surface non-manifold
   degenerate,      ///< a would-be triangle is exactly degenerate
   would_invert,    ///< a would-be triangle is inverted (exact sign)
-  normal_turn      ///< a would-be normal turns more than the tolerance (Figure 8a)
+  normal_turn,     ///< a would-be normal turns more than the tolerance (Figure 8a)
+  self_intersection ///< a would-be triangle meets another triangle of the surface (exact)
 };
-inline constexpr int collapse_result_count = 10;
+inline constexpr int collapse_result_count = 11;
 /// \brief Why a swap was done or refused.
 enum class Swap_result : std::uint8_t {
   swapped,
@@ -58,12 +60,13 @@ enum class Swap_result : std::uint8_t {
   edge_exists,     ///< the other diagonal is already an edge (the swap would be non-manifold)
   degenerate,
   would_invert,    ///< Figure 8b
-  normal_turn      ///< Figure 8c
+  normal_turn,     ///< Figure 8c
+  self_intersection ///< a would-be triangle meets another triangle of the surface (exact)
 };
-inline constexpr int swap_result_count = 8;
+inline constexpr int swap_result_count = 9;
 /// \brief Why a centroid move was done or refused.
-enum class Move_result : std::uint8_t { moved, constrained, degenerate, would_invert, normal_turn };
-inline constexpr int move_result_count = 5;
+enum class Move_result : std::uint8_t { moved, constrained, degenerate, would_invert, normal_turn, self_intersection };
+inline constexpr int move_result_count = 6;
 
 const char* to_string(Collapse_result r);
 const char* to_string(Swap_result r);
@@ -93,6 +96,11 @@ struct Improve_parameters {
   /// the area-weighted vertex normal). The paper moves to the centroid itself (false), which
   /// shrinks convex parts; tangential is this project's default (doc/improve.md).
   bool centroid_tangential = true;
+  /// Refuse an operation whose would-be triangles meet any other triangle of the surface (exact
+  /// predicates; candidates from a uniform grid of face boxes). The normal and inversion guards are
+  /// local and do not see a triangle of another sheet: without this, improving the smoothed AVM
+  /// threshold tree made self-intersections (doc/improve.md). Project choice: on by default.
+  bool no_self_intersection = true;
   /// Leave removed elements as garbage (indices of the surviving faces unchanged, so that a caller
   /// can compare normals face by face); default false: collect_garbage() at the end.
   bool keep_garbage = false;
@@ -146,6 +154,64 @@ inline bool is_fixed(smooth::Vertex_kind k) {
   return k == smooth::Vertex_kind::border || k == smooth::Vertex_kind::rim || k == smooth::Vertex_kind::junction;
 }
 
+/// Uniform grid of face bounding boxes (cell = the mean edge length): every live face is registered
+/// in every cell its current box overlaps (faces are re-registered after they change; stale
+/// entries only cost time, the candidates are tested on the current geometry).
+class Face_grid {
+public:
+  void reset(double cell) {
+    m_inv = 1.0 / cell;
+    m_cells.clear();
+  }
+  void insert(std::uint32_t f, const std::array<Vec3d, 3>& t) {
+    for_cells(t, [&](std::uint64_t key) { m_cells[key].push_back(f); });
+  }
+  /// Calls visit(f) once for every face registered in a cell that the box of t overlaps.
+  template <class Visit>
+  void candidates(const std::array<Vec3d, 3>& t, std::vector<std::uint32_t>& stamp, std::uint32_t& generation,
+                  Visit&& visit) const {
+    if (++generation == 0) {
+      std::fill(stamp.begin(), stamp.end(), 0);
+      generation = 1;
+    }
+    for_cells(t, [&](std::uint64_t key) {
+      const auto it = m_cells.find(key);
+      if (it == m_cells.end())
+        return;
+      for (const std::uint32_t f : it->second)
+        if (f < stamp.size() && stamp[f] != generation) {
+          stamp[f] = generation;
+          visit(f);
+        }
+    });
+  }
+
+private:
+  template <class F>
+  void for_cells(const std::array<Vec3d, 3>& t, F&& f) const {
+    std::int64_t lo[3], hi[3];
+    for (int d = 0; d < 3; ++d) {
+      const double a = std::min({t[0][d], t[1][d], t[2][d]}), b = std::max({t[0][d], t[1][d], t[2][d]});
+      lo[d] = static_cast<std::int64_t>(std::floor(a * m_inv));
+      hi[d] = static_cast<std::int64_t>(std::floor(b * m_inv));
+      if (hi[d] - lo[d] > 64) // a huge face (or huge coordinates): one coarse key range is enough
+        hi[d] = lo[d] + 64;
+    }
+    for (auto z = lo[2]; z <= hi[2]; ++z)
+      for (auto y = lo[1]; y <= hi[1]; ++y)
+        for (auto x = lo[0]; x <= hi[0]; ++x)
+          f((std::uint64_t(x & 0x1FFFFF) << 42) | (std::uint64_t(y & 0x1FFFFF) << 21) | std::uint64_t(z & 0x1FFFFF));
+  }
+  double m_inv = 1;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> m_cells;
+};
+
+/// A would-be triangle: vertex ids and positions.
+struct New_triangle {
+  std::array<std::size_t, 3> id;
+  std::array<Vec3d, 3> p;
+};
+
 /// State shared by the operations of one improve_surface() call.
 template <class Mesh>
 struct Improve_state {
@@ -159,7 +225,11 @@ struct Improve_state {
   std::vector<Vec3d> reference;          // by face index
   std::map<int, smooth::Cap_plane> planes;
   double min_cosine;
-  explicit Improve_state(Mesh& m, double max_turn_degrees) : mesh(m) {
+  bool guard_intersections = false;
+  Face_grid grid;
+  mutable std::vector<std::uint32_t> stamp;
+  mutable std::uint32_t generation = 0;
+  explicit Improve_state(Mesh& m, double max_turn_degrees, bool no_self_intersection = false) : mesh(m) {
     const auto c = smooth::classify_vertices(m);
     kind = c.kind;
     cap_label = c.cap_label;
@@ -169,6 +239,92 @@ struct Improve_state {
     for (auto f : faces(m))
       reference[f.idx()] = face_normal(f);
     min_cosine = std::cos(max_turn_degrees * 3.14159265358979323846 / 180.0);
+    guard_intersections = no_self_intersection;
+    if (guard_intersections) {
+      double sum = 0;
+      std::size_t count = 0;
+      for (auto h : halfedges(m))
+        if (!is_border(h, m)) {
+          sum += length(point_of(m, source(h, m)), point_of(m, target(h, m)));
+          ++count;
+        }
+      grid.reset(count > 0 && sum > 0 ? sum / double(count) : 1.0);
+      stamp.assign(m.num_faces(), 0); // face indices, removed ones included
+      for (auto f : faces(m))
+        register_face(f);
+    }
+  }
+  void register_face(FD f) {
+    if (guard_intersections)
+      grid.insert(static_cast<std::uint32_t>(f.idx()), face_points(f));
+  }
+  void register_star(VD v) {
+    for (HD h : CGAL::halfedges_around_target(v, mesh))
+      if (!is_border(h, mesh))
+        register_face(face(h, mesh));
+  }
+  std::array<std::size_t, 3> face_ids(FD f) const {
+    const HD h = halfedge(f, mesh);
+    return {std::size_t(source(h, mesh).idx()), std::size_t(target(h, mesh).idx()),
+            std::size_t(target(next(h, mesh), mesh).idx())};
+  }
+  /// True when a would-be triangle meets a triangle of the surface other than those in `replaced`
+  /// (which the operation removes or replaces), or another would-be triangle (exact predicates).
+  bool would_self_intersect(const std::vector<New_triangle>& news, const std::vector<FD>& replaced) const {
+    if (!guard_intersections)
+      return false;
+    for (std::size_t a = 0; a < news.size(); ++a) {
+      const auto& t = news[a];
+      bool hit = false;
+      grid.candidates(t.p, stamp, generation, [&](std::uint32_t fi) {
+        if (hit)
+          return;
+        const FD f(static_cast<typename FD::size_type>(fi));
+        if (mesh.is_removed(f) || std::find(replaced.begin(), replaced.end(), f) != replaced.end())
+          return;
+        const auto q = face_points(f);
+        // Boxes first (exact: min/max of the same doubles).
+        for (int d = 0; d < 3; ++d)
+          if (std::max({q[0][d], q[1][d], q[2][d]}) < std::min({t.p[0][d], t.p[1][d], t.p[2][d]}) ||
+              std::min({q[0][d], q[1][d], q[2][d]}) > std::max({t.p[0][d], t.p[1][d], t.p[2][d]}))
+            return;
+        hit = triangles_meet(t.p, t.id, q, face_ids(f));
+      });
+      if (hit)
+        return true;
+      for (std::size_t b = a + 1; b < news.size(); ++b)
+        if (triangles_meet(t.p, t.id, news[b].p, news[b].id))
+          return true;
+    }
+    return false;
+  }
+  /// The faces incident to one of `moved` (except `removed`) with the vertices of `moved` placed at
+  /// `goal` and renamed to moved[0]; `star` receives every face incident to one of `moved`.
+  std::vector<New_triangle> new_star(const std::vector<VD>& moved, const Vec3d& goal, const std::vector<FD>& removed,
+                                     std::vector<FD>& star) const {
+    std::vector<New_triangle> out;
+    star.clear();
+    for (VD v : moved)
+      for (HD h : CGAL::halfedges_around_target(v, mesh)) {
+        if (is_border(h, mesh))
+          continue;
+        const FD f = face(h, mesh);
+        if (std::find(star.begin(), star.end(), f) != star.end())
+          continue;
+        star.push_back(f);
+        if (std::find(removed.begin(), removed.end(), f) != removed.end())
+          continue;
+        const HD fh = halfedge(f, mesh);
+        const std::array<VD, 3> vs{source(fh, mesh), target(fh, mesh), target(next(fh, mesh), mesh)};
+        New_triangle t;
+        for (int k = 0; k < 3; ++k) {
+          const bool m = std::find(moved.begin(), moved.end(), vs[k]) != moved.end();
+          t.id[k] = m ? std::size_t(moved[0].idx()) : std::size_t(vs[k].idx());
+          t.p[k] = m ? goal : point_of(mesh, vs[k]);
+        }
+        out.push_back(t);
+      }
+    return out;
   }
   std::array<Vec3d, 3> face_points(FD f) const {
     const HD h = halfedge(f, mesh);
@@ -262,6 +418,12 @@ template <class Mesh>
   const auto verdict = s.check_star(std::vector<VD>{u, v}, goal, std::vector<FD>{f1, f2});
   if (verdict != Triangle_verdict::ok)
     return internal::collapse_verdict(verdict);
+  if (s.guard_intersections) {
+    std::vector<FD> star;
+    const auto news = s.new_star(std::vector<VD>{u, v}, goal, std::vector<FD>{f1, f2}, star);
+    if (s.would_self_intersect(news, star))
+      return Collapse_result::self_intersection;
+  }
   // Do it: keep the constrained end (its kind and index), else v.
   const auto merged_kind = fu ? ku : kv;
   const HD e = halfedge(edge(h, m), m);
@@ -270,6 +432,7 @@ template <class Mesh>
   s.cap_label[kept.idx()] = fu ? s.cap_label[u.idx()] : s.cap_label[v.idx()];
   using Point = typename boost::property_traits<typename boost::property_map<Mesh, CGAL::vertex_point_t>::type>::value_type;
   put(get(CGAL::vertex_point, m), kept, Point(goal[0], goal[1], goal[2]));
+  s.register_star(kept);
   return Collapse_result::collapsed;
 }
 
@@ -307,7 +470,17 @@ template <class Mesh>
     if (cosine(n, s.reference[f1.idx()]) < s.min_cosine || cosine(n, s.reference[f2.idx()]) < s.min_cosine)
       return Swap_result::normal_turn;
   }
+  if (s.guard_intersections) {
+    using internal::New_triangle;
+    const std::vector<New_triangle> news{
+        New_triangle{{std::size_t(vc.idx()), std::size_t(va.idx()), std::size_t(vd.idx())}, {c, a, d}},
+        New_triangle{{std::size_t(vd.idx()), std::size_t(vb.idx()), std::size_t(vc.idx())}, {d, b, c}}};
+    if (s.would_self_intersect(news, {f1, f2}))
+      return Swap_result::self_intersection;
+  }
   CGAL::Euler::flip_edge(h, m);
+  s.register_face(f1);
+  s.register_face(f2);
   // Both faces keep their index and label; each must now satisfy both references, so keep the
   // references as they are (the test above checked each new face against both).
   return Swap_result::swapped;
@@ -364,8 +537,15 @@ template <class Mesh>
   case Triangle_verdict::normal_turn: return Move_result::normal_turn;
   default: break;
   }
+  if (s.guard_intersections) {
+    std::vector<FD> star;
+    const auto news = s.new_star(std::vector<VD>{v}, c, std::vector<FD>{}, star);
+    if (s.would_self_intersect(news, star))
+      return Move_result::self_intersection;
+  }
   using Point = typename boost::property_traits<typename boost::property_map<Mesh, CGAL::vertex_point_t>::type>::value_type;
   put(get(CGAL::vertex_point, m), v, Point(c[0], c[1], c[2]));
+  s.register_star(v);
   return Move_result::moved;
 }
 
@@ -389,7 +569,7 @@ Improve_statistics improve_surface(Mesh& mesh, const Improve_parameters& paramet
     mesh.collect_garbage();
   Improve_statistics st;
   st.faces_before = mesh.number_of_faces();
-  internal::Improve_state<Mesh> s(mesh, parameters.max_normal_turn_degrees);
+  internal::Improve_state<Mesh> s(mesh, parameters.max_normal_turn_degrees, parameters.no_self_intersection);
 
   Stopwatch clock;
   for (int pass = 0; pass < parameters.collapse_passes; ++pass) {
