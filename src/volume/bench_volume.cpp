@@ -10,7 +10,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <iomanip>
+#include <map>
 #include <ostream>
 #include <sstream>
 
@@ -28,18 +32,45 @@ std::string fixed(double x, int digits) {
   return s.str();
 }
 
-/// Runs the mesher in a child; the child returns a JSON summary (tetrahedra only when `measure`
-/// is false, everything when true).
+/// Resident set (VmRSS) or its peak (VmHWM) of this process from /proc/self/status, bytes; 0 when
+/// not available.
+std::uint64_t proc_status_bytes(const char* key) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  const std::size_t n = std::strlen(key);
+  while (std::getline(in, line))
+    if (line.compare(0, n, key) == 0 && line.size() > n && line[n] == ':')
+      return std::uint64_t(std::strtoull(line.c_str() + n + 1, nullptr, 10)) * 1024u;
+  return 0;
+}
+
+/// Resets VmHWM to the current resident set (Linux >= 4.0); false when not possible.
+bool reset_peak_rss() {
+  std::ofstream out("/proc/self/clear_refs");
+  if (!out)
+    return false;
+  out << "5";
+  out.flush();
+  return bool(out);
+}
+
+/// Runs the mesher in a child; the child returns a JSON summary (tetrahedra and memory only when
+/// `measure` is false, everything when true).
 nlohmann::json run_child(const Volume_bench_case& c, const Volume_bench_mesher& m, double size, bool measure,
                          double time_limit, Isolated_result& result) {
   result = run_isolated(
       [&]() {
+        nlohmann::json j;
+        const bool reset = reset_peak_rss();
+        const std::uint64_t rss0 = reset ? proc_status_bytes("VmRSS") : 0;
         const Stopwatch clock;
         const Volume_mesh mesh = m.mesh(c, size);
         const double seconds = clock.seconds();
-        nlohmann::json j;
+        const std::uint64_t hwm = reset ? proc_status_bytes("VmHWM") : 0;
         j["seconds"] = seconds;
         j["tetrahedra"] = mesh.tetrahedra.size();
+        j["rss_at_start"] = rss0;
+        j["peak_rss"] = hwm;
         if (measure) {
           j["points"] = mesh.points.size();
           j["boundary_faces"] = mesh.boundary_faces.size();
@@ -75,7 +106,41 @@ nlohmann::json run_child(const Volume_bench_case& c, const Volume_bench_mesher& 
     return nlohmann::json();
   return nlohmann::json::parse(result.payload);
 }
+
+std::string count_text(double n) {
+  std::string s = std::to_string(std::uint64_t(std::llround(n)));
+  for (int i = int(s.size()) - 3; i > 0; i -= 3)
+    s.insert(std::size_t(i), ",");
+  return s;
+}
 } // namespace
+
+double next_bench_size(const std::vector<Volume_bench_point>& points, double target, double max_shrink) {
+  if (points.empty())
+    throw Invalid_input("next_bench_size: no calibration point");
+  if (!(target > 0.0))
+    throw Invalid_input("next_bench_size: target must be > 0");
+  if (!(max_shrink > 0.0 && max_shrink < 1.0))
+    throw Invalid_input("next_bench_size: max_shrink must be in (0, 1)");
+  for (const auto& p : points)
+    if (!(p.size > 0.0) || !(p.tetrahedra > 0.0) || !std::isfinite(p.size) || !std::isfinite(p.tetrahedra))
+      throw Invalid_input("next_bench_size: a calibration point with size or count <= 0");
+  const Volume_bench_point& last = points.back();
+  double alpha = 3.0;
+  // The last earlier point with a different size (relative 1e-3).
+  for (std::size_t i = points.size() - 1; i-- > 0;) {
+    const double ls = std::log(points[i].size / last.size);
+    if (std::abs(ls) > 1e-3) {
+      alpha = -std::log(points[i].tetrahedra / last.tetrahedra) / ls;
+      break;
+    }
+  }
+  if (!std::isfinite(alpha))
+    alpha = 3.0;
+  alpha = std::clamp(alpha, 1.0, 4.0);
+  const double factor = std::pow(last.tetrahedra / target, 1.0 / alpha);
+  return last.size * std::clamp(factor, max_shrink, 8.0);
+}
 
 int register_volume_bench_mesher(const Volume_bench_mesher& mesher) {
   registry().push_back(mesher);
@@ -84,13 +149,19 @@ int register_volume_bench_mesher(const Volume_bench_mesher& mesher) {
 
 const std::vector<Volume_bench_mesher>& volume_bench_meshers() { return registry(); }
 
-std::vector<Volume_bench_case> standard_volume_bench_cases() {
+double bench_voxel_size(double volume, std::size_t largest_target, double coarsest) {
+  if (!(volume > 0.0) || largest_target == 0 || !(coarsest > 0.0))
+    throw Invalid_input("bench_voxel_size: volume, target and coarsest voxel must be > 0");
+  return std::min(coarsest, std::cbrt(volume / double(largest_target)));
+}
+
+std::vector<Volume_bench_case> standard_volume_bench_cases(std::size_t largest_target) {
   std::vector<Volume_bench_case> cases;
   {
     Volume_bench_case c;
     c.name = "capped cylinder r2 L20";
     c.surface = make_capped_cylinder(2.0, 20.0, 48);
-    c.labels = voxelize_surface(c.surface.mesh, 2.0 / 12.0);
+    c.labels = voxelize_surface(c.surface.mesh, bench_voxel_size(enclosed_volume(c.surface.mesh), largest_target, 2.0 / 12.0));
     c.nominal_size = 1.0;
     cases.push_back(std::move(c));
   }
@@ -100,7 +171,7 @@ std::vector<Volume_bench_case> standard_volume_bench_cases() {
     // every bulb orientation tried, at 64 it fails an assertion; 40 and 56 are clean (measured).
     c.name = "capped Y r2/1.6 L12 30deg";
     c.surface = make_capped_y_bifurcation(2.0, 1.6, 12.0, 30.0, 56);
-    c.labels = voxelize_surface(c.surface.mesh, 2.0 / 12.0);
+    c.labels = voxelize_surface(c.surface.mesh, bench_voxel_size(enclosed_volume(c.surface.mesh), largest_target, 2.0 / 12.0));
     c.nominal_size = 1.0;
     cases.push_back(std::move(c));
   }
@@ -110,95 +181,152 @@ std::vector<Volume_bench_case> standard_volume_bench_cases() {
 std::vector<Volume_bench_row> run_volume_bench(const std::vector<Volume_bench_case>& cases,
                                                const std::vector<Volume_bench_mesher>& meshers,
                                                const Volume_bench_options& options, Logger& logger) {
-  if (options.target_tetrahedra < 100)
-    throw Invalid_input("bench volume: target_tetrahedra must be >= 100");
+  if (options.targets.empty())
+    throw Invalid_input("bench volume: no target number of tetrahedra");
+  for (std::size_t t : options.targets)
+    if (t < 100)
+      throw Invalid_input("bench volume: every target must be >= 100 tetrahedra");
+  if (!(options.tolerance_low > 0.0 && options.tolerance_low <= 1.0 && options.tolerance_high >= 1.0))
+    throw Invalid_input("bench volume: tolerance must be low in (0, 1], high >= 1");
+  if (options.max_measured_runs < 1)
+    throw Invalid_input("bench volume: max_measured_runs must be >= 1");
+  if (!(options.pilot_fraction > 0.0 && options.pilot_fraction <= 1.0))
+    throw Invalid_input("bench volume: pilot_fraction must be in (0, 1]");
   std::vector<Volume_bench_row> rows;
-  for (const auto& c : cases) {
-    for (const auto& m : meshers) {
-      if (!options.only.empty() && std::find(options.only.begin(), options.only.end(), m.name) == options.only.end())
-        continue;
-      Volume_bench_row row;
-      row.case_name = c.name;
-      row.mesher = m.name;
-      // Calibration: tetrahedra ~ size^-3; two steps (nominal, then a quarter of the target).
-      double size = c.nominal_size;
-      bool failed = false;
-      for (double fraction : {0.25, 1.0}) {
-        Isolated_result res;
-        const auto j = run_child(c, m, size, false, options.time_limit, res);
-        if (j.is_null()) {
-          row.error = "calibration at " + fixed(size, 4) + " mm: " + res.message;
-          failed = true;
-          break;
+  // Calibration points per (case, mesher), kept across targets.
+  std::map<std::pair<std::string, std::string>, std::vector<Volume_bench_point>> history;
+  for (std::size_t target : options.targets) {
+    const double T = double(target);
+    if (options.before_target)
+      options.before_target(target);
+    for (const auto& c : cases) {
+      for (const auto& m : meshers) {
+        if (!options.only.empty() && std::find(options.only.begin(), options.only.end(), m.name) == options.only.end())
+          continue;
+        Volume_bench_row row;
+        row.case_name = c.name;
+        row.mesher = m.name;
+        row.target = target;
+        auto& points = history[{c.name, m.name}];
+        auto trail = [&](double size, double n, bool measured) {
+          row.calibration += (row.calibration.empty() ? "" : "; ") + fixed(size, 4) + " mm: " + count_text(n) +
+                             (measured ? " [m]" : "");
+        };
+        std::string error;
+        auto pilot = [&](double size) {
+          Isolated_result res;
+          const auto j = run_child(c, m, size, false, options.time_limit, res);
+          if (j.is_null() || !(j["tetrahedra"].get<double>() > 0)) {
+            error = "pilot at " + fixed(size, 4) + " mm: " + (j.is_null() ? res.message : "no tetrahedra");
+            return false;
+          }
+          const double n = j["tetrahedra"].get<double>();
+          points.push_back({size, n});
+          trail(size, n, false);
+          logger.verbose("bench volume: " + c.name + " / " + m.name + ": pilot " + fixed(size, 4) + " mm -> " +
+                         count_text(n) + " tetrahedra");
+          return true;
+        };
+        bool ok = true;
+        if (points.empty())
+          ok = pilot(c.nominal_size);
+        // A second pilot unless a point is already within a factor 1/2 of the pilot's aim.
+        double best = 0.0;
+        for (const auto& p : points)
+          best = std::max(best, p.tetrahedra);
+        if (ok && best < 0.5 * options.pilot_fraction * T)
+          ok = pilot(next_bench_size(points, options.pilot_fraction * T));
+        if (!ok) {
+          row.error = error;
+          rows.push_back(row);
+          continue;
         }
-        const double n = j["tetrahedra"].get<double>();
-        if (!(n > 0)) {
-          row.error = "calibration produced no tetrahedra";
-          failed = true;
-          break;
+        bool have = false;
+        for (int run = 0; run < options.max_measured_runs; ++run) {
+          const double size = next_bench_size(points, T);
+          logger.info("bench volume: " + c.name + " / " + m.name + ": target " + count_text(T) + ", run " +
+                      std::to_string(run + 1) + " at " + fixed(size, 4) + " mm");
+          Isolated_result res;
+          const auto j = run_child(c, m, size, true, options.time_limit, res);
+          if (j.is_null()) {
+            trail(size, 0, true);
+            row.calibration += " (" + res.message + ")";
+            if (!have) {
+              row.size = size;
+              row.error = res.message;
+            }
+            break;
+          }
+          const double n = j["tetrahedra"].get<double>();
+          points.push_back({size, n});
+          trail(size, n, true);
+          const bool within = n >= options.tolerance_low * T && n <= options.tolerance_high * T;
+          // Keep the measured run nearest to the target (in log count).
+          if (!have || std::abs(std::log(n / T)) < std::abs(std::log(double(row.tetrahedra) / T))) {
+            have = true;
+            row.ok = true;
+            row.error.clear();
+            row.within_tolerance = within;
+            row.size = size;
+            row.peak_rss_bytes = j["peak_rss"].get<std::uint64_t>() > 0 ? j["peak_rss"].get<std::uint64_t>()
+                                                                         : res.peak_rss_bytes;
+            row.rss_at_start_bytes = j["rss_at_start"];
+            row.seconds = j["seconds"];
+            row.tetrahedra = j["tetrahedra"];
+            row.points = j["points"];
+            row.boundary_faces = j["boundary_faces"];
+            row.tets_per_second = row.seconds > 0 ? double(row.tetrahedra) / row.seconds : 0.0;
+            row.min_dihedral = j["min_dihedral"];
+            row.max_dihedral = j["max_dihedral"];
+            row.mean_radius_ratio = j["mean_radius_ratio"];
+            row.slivers = j["slivers"];
+            row.slivers_at_wall = j["slivers_at_wall"];
+            row.check_passed = j["check_passed"];
+            row.conformity = j["conformity"];
+            row.failed_checks = j["failed_checks"];
+            row.volume_difference_rel = j["volume_difference_rel"];
+          }
+          if (within)
+            break;
         }
-        size *= std::cbrt(n / (fraction * double(options.target_tetrahedra)));
-        logger.verbose("bench volume: " + c.name + " / " + m.name + ": " + std::to_string(std::size_t(n)) +
-                       " tetrahedra, next size " + fixed(size, 4) + " mm");
+        rows.push_back(row);
       }
-      if (!failed) {
-        Isolated_result res;
-        logger.info("bench volume: " + c.name + " / " + m.name + " at " + fixed(size, 4) + " mm");
-        const auto j = run_child(c, m, size, true, options.time_limit, res);
-        row.size = size;
-        row.peak_rss_bytes = res.peak_rss_bytes;
-        if (j.is_null()) {
-          row.error = res.message;
-        } else {
-          row.ok = true;
-          row.seconds = j["seconds"];
-          row.tetrahedra = j["tetrahedra"];
-          row.points = j["points"];
-          row.boundary_faces = j["boundary_faces"];
-          row.tets_per_second = row.seconds > 0 ? double(row.tetrahedra) / row.seconds : 0.0;
-          row.min_dihedral = j["min_dihedral"];
-          row.max_dihedral = j["max_dihedral"];
-          row.mean_radius_ratio = j["mean_radius_ratio"];
-          row.slivers = j["slivers"];
-          row.slivers_at_wall = j["slivers_at_wall"];
-          row.check_passed = j["check_passed"];
-          row.conformity = j["conformity"];
-          row.failed_checks = j["failed_checks"];
-          row.volume_difference_rel = j["volume_difference_rel"];
-        }
-      }
-      rows.push_back(row);
     }
   }
   return rows;
 }
 
 void print_volume_bench(std::ostream& out, const std::vector<Volume_bench_row>& rows) {
-  out << "case | mesher | size mm | tets | time s | peak MiB | tets/s | min dih | max dih | mean rr | slivers "
-         "(wall) | check | conformity | vol diff | time / tetgen | tets/s / tetgen | slivers / tetgen\n";
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const auto& r = rows[i];
-    // Reference: the case's "tetgen" row, else its first row.
+  out << "target | case | mesher | size mm | tets | tets/target | time s | peak MiB (at start) | tets/s | min dih | "
+         "max dih | mean rr | slivers (wall) | check | conformity | vol diff | time / tetgen | tets/s / tetgen | "
+         "slivers / tetgen\n";
+  for (const auto& r : rows) {
+    // Reference: the case's "tetgen" row at the same target, else its first row.
     const Volume_bench_row* ref = nullptr;
     for (const auto& s : rows)
-      if (s.case_name == r.case_name && s.ok && (s.mesher == "tetgen" || !ref))
+      if (s.target == r.target && s.case_name == r.case_name && s.ok && (s.mesher == "tetgen" || !ref))
         ref = &s;
-    out << r.case_name << " | " << r.mesher << " | ";
+    out << r.target << " | " << r.case_name << " | " << r.mesher << " | ";
     if (!r.ok) {
-      out << "FAILED: " << r.error << "\n";
+      out << fixed(r.size, 4) << " | FAILED: " << r.error << "\n";
       continue;
     }
-    out << fixed(r.size, 4) << " | " << r.tetrahedra << " | " << fixed(r.seconds, 2) << " | "
-        << fixed(double(r.peak_rss_bytes) / 1048576.0, 0) << " | " << fixed(r.tets_per_second, 0) << " | "
-        << fixed(r.min_dihedral, 2) << " | " << fixed(r.max_dihedral, 1) << " | " << fixed(r.mean_radius_ratio, 3)
-        << " | " << r.slivers << " (" << r.slivers_at_wall << ") | "
-        << (r.check_passed ? "pass" : "FAIL " + r.failed_checks) << " | " << r.conformity << " | "
-        << std::scientific << std::setprecision(1) << r.volume_difference_rel << std::defaultfloat << " | ";
+    out << fixed(r.size, 4) << " | " << r.tetrahedra << " | " << fixed(double(r.tetrahedra) / double(r.target), 2)
+        << (r.within_tolerance ? "" : " (off target)") << " | " << fixed(r.seconds, 2) << " | "
+        << fixed(double(r.peak_rss_bytes) / 1048576.0, 0) << " (" << fixed(double(r.rss_at_start_bytes) / 1048576.0, 0)
+        << ") | " << fixed(r.tets_per_second, 0) << " | " << fixed(r.min_dihedral, 2) << " | "
+        << fixed(r.max_dihedral, 1) << " | " << fixed(r.mean_radius_ratio, 3) << " | " << r.slivers << " ("
+        << r.slivers_at_wall << ") | " << (r.check_passed ? "pass" : "FAIL " + r.failed_checks) << " | "
+        << r.conformity << " | " << std::scientific << std::setprecision(1) << r.volume_difference_rel
+        << std::defaultfloat << " | ";
     if (ref && ref->seconds > 0 && ref->tets_per_second > 0)
       out << fixed(r.seconds / ref->seconds, 2) << " | " << fixed(r.tets_per_second / ref->tets_per_second, 2) << " | "
           << (ref->slivers > 0 ? fixed(double(r.slivers) / double(ref->slivers), 2) : std::string(r.slivers ? "inf" : "-"));
     out << "\n";
   }
+  out << "calibration (size mm: tetrahedra; [m] = measured run, the row is the measured run nearest the target):\n";
+  for (const auto& r : rows)
+    out << "  " << r.target << " | " << r.case_name << " | " << r.mesher << " | " << r.calibration << "\n";
 }
 
 } // namespace cgal_vasc::volume

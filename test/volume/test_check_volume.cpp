@@ -4,8 +4,10 @@
 #include "fixtures/kuhn_grid.h"
 
 #include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/volume/bench_volume.h>
 #include <cgal_vasc/volume/boundary.h>
 #include <cgal_vasc/volume/check_volume_mesh.h>
+#include <cgal_vasc/volume/test_surfaces.h>
 #include <cgal_vasc/volume/volume_quality.h>
 
 #include <CGAL/Kernel/global_functions.h>
@@ -13,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <sstream>
 
 using namespace cgal_vasc;
 using namespace cgal_vasc::volume;
@@ -353,4 +356,85 @@ TEST_CASE("volume_quality: Kuhn tetrahedra, a sliver at the wall, JSON", "[volum
   Volume_mesh bad = box;
   bad.tetrahedra[0][0] = 12345;
   CHECK_THROWS_AS(volume_quality(bad), Invalid_input);
+}
+
+namespace {
+/// A fake mesher for the bench calibration: a Kuhn box with about count(size) tetrahedra.
+Volume_mesh box_with_about(double count) {
+  const int n = std::max(1, int(std::lround(std::cbrt(count / 6.0))));
+  return make_box(n, 10.0 / n);
+}
+std::size_t occurrences(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t i = s.find(what); i != std::string::npos; i = s.find(what, i + 1))
+    ++n;
+  return n;
+}
+} // namespace
+
+TEST_CASE("bench volume: next_bench_size fits the power law and bounds the step", "[volume]") {
+  // n = 1000 s^-3: one point suffices (alpha 3).
+  CHECK(next_bench_size({{1.0, 1000.0}}, 8000.0) == Approx(0.5));
+  // n = 1000 s^-2 through two points: the fitted alpha 2 gives the exact size.
+  CHECK(next_bench_size({{1.0, 1000.0}, {0.5, 4000.0}}, 16000.0) == Approx(0.25));
+  // A steep fit is clamped to alpha 4, a flat one (a count floor) to 1 and at most 8 x up.
+  CHECK(next_bench_size({{1.0, 1000.0}, {0.5, 1000.0}}, 100.0) == Approx(0.5 * 8.0));
+  // Downwards at most max_shrink per step.
+  CHECK(next_bench_size({{1.0, 1000.0}}, 1e9, 0.45) == Approx(0.45));
+  CHECK(next_bench_size({{1.0, 1000.0}}, 1e9) == Approx(0.3));
+  // Iterating on a law with a floor (TetGen-like: boundary triangles and -q fix a minimum)
+  // reaches 0.7-1.4 x the target in a few steps where the cube law alone does not.
+  auto law = [](double s) { return 20000.0 + 3000.0 / (s * s); };
+  std::vector<Volume_bench_point> pts{{1.0, law(1.0)}};
+  int steps = 0;
+  while (!(pts.back().tetrahedra >= 0.7e5 && pts.back().tetrahedra <= 1.4e5) && steps < 6) {
+    const double s = next_bench_size(pts, 1e5);
+    pts.push_back({s, law(s)});
+    ++steps;
+  }
+  CHECK(steps <= 2);
+  CHECK(pts.back().tetrahedra >= 0.7e5);
+  CHECK(pts.back().tetrahedra <= 1.4e5);
+  CHECK_THROWS_AS(next_bench_size({}, 10.0), Invalid_input);
+  CHECK_THROWS_AS(next_bench_size({{0.0, 10.0}}, 10.0), Invalid_input);
+  CHECK_THROWS_AS(next_bench_size({{1.0, 10.0}}, -1.0), Invalid_input);
+  CHECK(bench_voxel_size(1000.0, 1000000, 1.0) == Approx(0.1));
+  CHECK(bench_voxel_size(1000.0, 10, 1.0) == Approx(1.0));
+}
+
+TEST_CASE("bench volume: calibration reaches the target, carries over, reports a floor", "[volume]") {
+  Volume_bench_case c;
+  c.name = "box";
+  c.surface = make_capped_cylinder(2.0, 20.0, 16);
+  c.nominal_size = 1.0;
+  const Volume_bench_mesher floor_law{"floor law", [](const Volume_bench_case&, double s) {
+                                        return box_with_about(4000.0 + 600.0 / (s * s));
+                                      }};
+  const Volume_bench_mesher constant{"constant", [](const Volume_bench_case&, double) { return box_with_about(60000.0); }};
+  Volume_bench_options o;
+  o.targets = {15000, 60000};
+  const auto rows = run_volume_bench({c}, {floor_law, constant}, o);
+  REQUIRE(rows.size() == 4);
+  for (const auto& r : rows) {
+    INFO(r.target << " " << r.mesher << ": " << r.calibration << " " << r.error);
+    REQUIRE(r.ok);
+    CHECK(r.peak_rss_bytes > 0);
+    CHECK(occurrences(r.calibration, " [m]") >= 1);
+    CHECK(occurrences(r.calibration, " [m]") <= 3);
+  }
+  // floor law: both targets reached; the second target starts from the first's points (no pilot).
+  CHECK(rows[0].within_tolerance);
+  CHECK(rows[2].within_tolerance);
+  CHECK(occurrences(rows[2].calibration, ";") + 1 == occurrences(rows[2].calibration, " [m]"));
+  // constant: 60000 is 4 x 15000, never within; at 60000 it is.
+  CHECK_FALSE(rows[1].within_tolerance);
+  CHECK(occurrences(rows[1].calibration, " [m]") == 3);
+  CHECK(rows[3].within_tolerance);
+  CHECK(rows[3].mesher == "constant");
+  CHECK(rows[3].target == 60000);
+  std::ostringstream out;
+  print_volume_bench(out, rows);
+  CHECK(out.str().find("(off target)") != std::string::npos);
+  o.targets = {50};
+  CHECK_THROWS_AS(run_volume_bench({c}, {constant}, o), Invalid_input);
 }

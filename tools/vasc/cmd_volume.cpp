@@ -23,6 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -571,6 +572,29 @@ using namespace cgal_vasc;
 using namespace cgal_vasc::volume;
 
 // The meshers of the benchmark table (the advancing-front mesher registers itself elsewhere).
+// Which Mesh_3 optimisers the Mesh_3 rows run after refinement; set by the bench per target in the
+// parent before its children fork.
+struct Bench_optimisers {
+  bool perturb = true, exude = true;
+};
+Bench_optimisers bench_mesh3_optimisers;
+
+/// "none", "exude", "perturb", "perturb+exude" (Mesh_3's default).
+Bench_optimisers parse_bench_optimisers(const std::string& text, const char* option) {
+  if (text == "none")
+    return {false, false};
+  if (text == "exude")
+    return {false, true};
+  if (text == "perturb")
+    return {true, false};
+  if (text == "perturb+exude")
+    return {true, true};
+  throw Invalid_input(std::string("bench volume: ") + option + " must be none, exude, perturb or perturb+exude, not '" +
+                      text + "'");
+}
+std::string to_text(const Bench_optimisers& b) {
+  return b.perturb ? (b.exude ? "perturb+exude" : "perturb") : (b.exude ? "exude" : "none");
+}
 #ifdef CGAL_VASC_HAVE_TETGEN
 [[maybe_unused]] const int tetgen_registration = register_volume_bench_mesher(
     {"tetgen",
@@ -599,6 +623,8 @@ using namespace cgal_vasc::volume;
      [](const Volume_bench_case& c, double size) {
        Mesh3_parameters p;
        p.size = size;
+       p.perturb = bench_mesh3_optimisers.perturb;
+       p.exude = bench_mesh3_optimisers.exude;
        return mesh3_from_surface(c.surface, p);
      },
      false});
@@ -609,6 +635,8 @@ using namespace cgal_vasc::volume;
                                           Mesh3_parameters p;
                                           p.size = size;
                                           p.parallel = false;
+                                          p.perturb = bench_mesh3_optimisers.perturb;
+       p.exude = bench_mesh3_optimisers.exude;
                                           return mesh3_from_surface(c.surface, p);
                                         },
                                         false})
@@ -618,6 +646,8 @@ using namespace cgal_vasc::volume;
      [](const Volume_bench_case& c, double size) {
        Mesh3_parameters p;
        p.size = size;
+       p.perturb = bench_mesh3_optimisers.perturb;
+       p.exude = bench_mesh3_optimisers.exude;
        return mesh3_from_image(c.labels, p, &c.surface);
      },
      false});
@@ -643,31 +673,50 @@ void setup_bench_volume(CLI::App& app) {
     std::vector<std::string> surfaces;
     bool no_phantoms = false, reorient = false;
     double voxel = 0.0;
+    double tolerance_low = 0.7, tolerance_high = 1.4;
+    int max_runs = 3;
+    std::string optimise = "perturb+exude", large_optimise = "exude";
   };
   auto o = std::make_shared<Options>();
   app.add_option("--tets", o->tets, "Target number of tetrahedra of each measured run (count)");
   app.add_flag("--large", o->large, "Also run at --large-tets (the paper's carotid size; slow)");
   app.add_option("--large-tets", o->large_tets, "Target number of tetrahedra of the large runs (count)");
   app.add_option("--only", o->only, "Run only these meshers (names as printed)");
-  app.add_option("--time-limit", o->time_limit, "Wall-clock limit of each run, s");
+  app.add_option("--time-limit", o->time_limit, "Wall-clock limit of each run (pilots and measured runs), s");
+  app.add_option("--tolerance-low", o->tolerance_low, "Accepted tetrahedra / target, lower end (ratio)");
+  app.add_option("--tolerance-high", o->tolerance_high, "Accepted tetrahedra / target, upper end (ratio)");
+  app.add_option("--max-runs", o->max_runs, "Measured runs per mesher and target while off the tolerance (count)");
+  app.add_option("--optimise", o->optimise,
+                 "Mesh_3 optimisers after refinement at --tets: none, exude, perturb, perturb+exude (Mesh_3's default)");
+  app.add_option("--large-optimise", o->large_optimise,
+                 "Mesh_3 optimisers at --large-tets (perturb is the slow one at 1.5 M tetrahedra)");
   app.add_option("--surface", o->surfaces,
                  "Also a closed labelled surface file (e.g. the capped aorta; sidecar labels read), voxelised for the "
                  "image form; repeatable");
   app.add_flag("--no-phantoms", o->no_phantoms, "Leave out the capped cylinder and Y-bifurcation phantoms");
   app.add_flag("--reorient", o->reorient, "Reverse inward-oriented --surface files");
   app.add_option("--voxel", o->voxel,
-                 "Voxel size of the --surface voxelisations, mm (0: bounding-box diagonal / 400)");
+                 "Voxel size of the --surface voxelisations, mm (0: min(diagonal / 400, (enclosed volume / largest "
+                 "target)^(1/3)))");
   app.callback([o]() {
     auto& log = vasc::logger();
+    const Bench_optimisers small_optimisers = parse_bench_optimisers(o->optimise, "--optimise");
+    const Bench_optimisers large_optimisers = parse_bench_optimisers(o->large_optimise, "--large-optimise");
+    std::vector<std::size_t> targets{o->tets};
+    if (o->large)
+      targets.push_back(o->large_tets);
+    const std::size_t largest = *std::max_element(targets.begin(), targets.end());
     std::vector<Volume_bench_case> cases;
     if (!o->no_phantoms)
-      cases = standard_volume_bench_cases();
+      cases = standard_volume_bench_cases(largest);
     for (const auto& file : o->surfaces) {
       Volume_bench_case c;
       c.name = fs::path(file).filename().string();
       c.surface = read_labelled_surface(file);
       check_input_surface(c.surface, file, o->reorient, true, log);
-      const double voxel = o->voxel > 0 ? o->voxel : bbox_diagonal(c.surface.mesh) / 400.0;
+      const double voxel = o->voxel > 0 ? o->voxel
+                                        : bench_voxel_size(enclosed_volume(c.surface.mesh), largest,
+                                                           bbox_diagonal(c.surface.mesh) / 400.0);
       c.labels = voxelize_surface(c.surface.mesh, voxel);
       c.nominal_size = 2.0 * mean_edge_length(c.surface.mesh);
       log.info("bench volume: " + c.name + ": " + std::to_string(c.surface.mesh.number_of_faces()) + " triangles, " +
@@ -676,27 +725,39 @@ void setup_bench_volume(CLI::App& app) {
     }
     if (cases.empty())
       throw Invalid_input("bench volume: no case (--no-phantoms without --surface)");
-    std::vector<std::size_t> targets{o->tets};
+    std::cout << "vasc bench volume: meshers at a comparable number of tetrahedra; each run in a forked child\n"
+                 "(time = the mesher call; peak = the child's peak resident set during the mesher call, VmHWM reset\n"
+                 "just before it, the resident set at the reset in brackets; the parent holds "
+              << (peak_memory_bytes() / 1048576) << " MiB at peak). Mesh_3 parallel available: "
+              << (mesh3_parallel_available() ? "yes (TBB, CGAL::Parallel_tag)" : "no") << ".\n"
+              << "Sizes calibrated per mesher by iteration (pilots, then measured runs until tets / target is in ["
+              << fmt(o->tolerance_low) << ", " << fmt(o->tolerance_high) << "], at most " << o->max_runs
+              << "). Mesh_3 optimisers after refinement: " << to_text(small_optimisers) << " at " << o->tets;
     if (o->large)
-      targets.push_back(o->large_tets);
-    std::cout << "vasc bench volume: meshers at a comparable number of tetrahedra; each measured run in a forked\n"
-                 "child (time = the mesher call; peak = the child's ru_maxrss, which includes the parent's\n"
-                 "resident pages at fork, "
-              << (peak_memory_bytes() / 1048576) << " MiB now). Mesh_3 parallel available: "
-              << (mesh3_parallel_available() ? "yes (TBB)" : "no") << ".\n"
-              << "Sizes calibrated per mesher (tets ~ size^-3). Sliver: min dihedral < 10 degrees; (wall) = with a "
-                 "vertex on the wall. check = check_volume_mesh against the surface (conforming for TetGen, within "
-                 "size/2 for Mesh_3).\n";
-    for (std::size_t target : targets) {
-      Volume_bench_options options;
-      options.target_tetrahedra = target;
-      options.only = o->only;
-      options.time_limit = o->time_limit;
-      std::cout << "\n## target " << target << " tetrahedra (load average before: " << load_average() << ")\n";
-      const auto rows = run_volume_bench(cases, volume_bench_meshers(), options, log);
-      print_volume_bench(std::cout, rows);
-      std::cout << "load average after: " << load_average() << "\n";
-    }
+      std::cout << ", " << to_text(large_optimisers) << " at " << o->large_tets;
+    std::cout << ".\nImage form voxels:";
+    for (const auto& c : cases)
+      std::cout << " " << c.name << " " << fmt(c.labels.geometry().spacing[0]) << " mm ("
+                << c.labels.size() << ");";
+    std::cout << "\nSliver: min dihedral < 10 degrees; (wall) = with a vertex on the wall. check = check_volume_mesh "
+                 "against the surface (conforming for TetGen, within size/2 for Mesh_3).\n";
+    std::cout << "load average before: " << load_average() << "\n";
+    Volume_bench_options options;
+    options.targets = targets;
+    options.only = o->only;
+    options.time_limit = o->time_limit;
+    options.tolerance_low = o->tolerance_low;
+    options.tolerance_high = o->tolerance_high;
+    options.max_measured_runs = o->max_runs;
+    options.before_target = [o, small_optimisers, large_optimisers](std::size_t target) {
+      bench_mesh3_optimisers = target == o->tets ? small_optimisers : large_optimisers;
+      std::cout << "target " << target << ": start " << load_average() << ", Mesh_3 optimisers "
+                << to_text(bench_mesh3_optimisers) << "\n" << std::flush;
+    };
+    const auto rows = run_volume_bench(cases, volume_bench_meshers(), options, log);
+    std::cout << "\n";
+    print_volume_bench(std::cout, rows);
+    std::cout << "load average after: " << load_average() << "\n";
   });
 }
 

@@ -3,11 +3,16 @@
 /// comparable number of tetrahedra. A table over a list of mesher functions: any mesher (TetGen,
 /// the two Mesh_3 forms, our advancing front) joins with register_volume_bench_mesher().
 ///
-/// Per case and mesher: a calibration run at a coarse size, the size rescaled by
-/// (N_calibration / N_target)^(1/3) (tetrahedra ~ size^-3), then the measured run in a forked
-/// child process: wall time of the mesher call alone, the child's peak RSS (wait4 ru_maxrss; it
-/// includes the parent's resident pages at fork time, printed as the baseline), tetrahedra per
-/// second, min dihedral, slivers, check_volume_mesh verdict.
+/// Per case and mesher the size is calibrated by iteration (tetrahedra ~ size^-alpha with alpha
+/// fitted on the last two runs, 3 before there are two): a pilot at the case's nominal size, a
+/// pilot at a fraction of the target, then measured runs until the count is within
+/// [tolerance_low, tolerance_high] x target or max_measured_runs are spent (the row says whether
+/// it was reached and lists every (size, count) tried). Calibration points carry over from one
+/// target to the next (the 1.5 M runs start from the 100 K ones). Every run is a forked child:
+/// wall time of the mesher call alone; peak memory = the child's peak resident set during the
+/// mesher call (Linux: /proc/self/clear_refs "5" resets VmHWM to the resident set just before
+/// the call, VmHWM read just after; the resident set at the reset is printed beside it), else
+/// wait4's ru_maxrss; tetrahedra per second, min dihedral, slivers, check_volume_mesh verdict.
 #pragma once
 
 #include <cgal_vasc/core/logger.h>
@@ -39,20 +44,43 @@ struct Volume_bench_mesher {
   bool conforming = true;
 };
 
+/// \brief One (size, tetrahedra) point of a calibration.
+struct Volume_bench_point {
+  double size = 0.0;      ///< mm
+  double tetrahedra = 0.0;
+};
+
+/// \brief The next size to try for `target` tetrahedra from the points measured so far: the
+/// power law n = C size^-alpha through the last two points with different sizes (alpha clamped
+/// to [1, 4]; 3 with one point), and a step of at most `max_shrink` (< 1) downwards and 8 x
+/// upwards, so that a wrong fit cannot ask for a mesh many times the target.
+/// \throw Invalid_input: no point, a point with size or count <= 0, target <= 0.
+double next_bench_size(const std::vector<Volume_bench_point>& points, double target, double max_shrink = 0.3);
+
 /// \brief Adds a mesher to the global list (call from a static initialiser of a cmd_*.cpp).
 int register_volume_bench_mesher(const Volume_bench_mesher& mesher);
 /// \brief The registered meshers, in registration order.
 const std::vector<Volume_bench_mesher>& volume_bench_meshers();
 
 struct Volume_bench_options {
-  std::size_t target_tetrahedra = 100000;
-  double time_limit = 1800.0; ///< s per measured run
-  std::vector<std::string> only; ///< mesher names to run (empty: all)
+  std::vector<std::size_t> targets{100000}; ///< target numbers of tetrahedra, in this order (count)
+  double tolerance_low = 0.7, tolerance_high = 1.4; ///< accepted tetrahedra / target
+  int max_measured_runs = 3;       ///< measured runs at the target scale per (case, mesher, target)
+  double pilot_fraction = 0.125;   ///< the second pilot aims at this fraction of the target
+  double time_limit = 1800.0;      ///< s per run (pilots and measured runs)
+  std::vector<std::string> only;   ///< mesher names to run (empty: all)
+  /// Called in the parent before the runs of each target (e.g. to choose Mesh_3's optimisers:
+  /// the children inherit the parent's state at fork).
+  std::function<void(std::size_t target)> before_target;
 };
 
 struct Volume_bench_row {
   std::string case_name, mesher;
+  std::size_t target = 0;
   bool ok = false;
+  bool within_tolerance = false; ///< tetrahedra / target in [tolerance_low, tolerance_high]
+  std::string calibration;       ///< every (size mm: tetrahedra) tried, "[m]" marking measured runs
+  std::uint64_t rss_at_start_bytes = 0; ///< resident set when the peak was reset (0: not available)
   std::string error;
   double size = 0.0, seconds = 0.0;
   std::uint64_t peak_rss_bytes = 0;
@@ -65,15 +93,23 @@ struct Volume_bench_row {
 };
 
 /// \brief The standard cases: capped cylinder (radius 2 mm, 48 segments) and capped Y-bifurcation
-/// (radius 2 / 1.6 mm, 56 segments).
-std::vector<Volume_bench_case> standard_volume_bench_cases();
+/// (radius 2 / 1.6 mm, 56 segments), voxelised at min(1/6 mm, (V / largest_target)^(1/3)) with V
+/// the enclosed volume (about a third of the Mesh_3 size at that count, so that the image form
+/// resolves the surface at the largest target too).
+std::vector<Volume_bench_case> standard_volume_bench_cases(std::size_t largest_target = 100000);
 
-/// \brief Runs every (case, mesher) pair; prints progress to `logger`.
+/// \brief The voxel size used for a case of enclosed volume `volume` (mm^3): min(`coarsest`,
+/// (volume / largest_target)^(1/3)), mm.
+double bench_voxel_size(double volume, std::size_t largest_target, double coarsest);
+
+/// \brief Runs every (target, case, mesher); prints progress to `logger`. Rows are grouped by
+/// target, then case.
 std::vector<Volume_bench_row> run_volume_bench(const std::vector<Volume_bench_case>& cases,
                                                const std::vector<Volume_bench_mesher>& meshers,
                                                const Volume_bench_options& options, Logger& logger = null_logger());
 
-/// \brief The table: one line per (case, mesher) and ratios to the first mesher of each case.
+/// \brief The table: one line per (target, case, mesher), ratios to the case's tetgen row (else
+/// its first row) at the same target, then the calibration of every row.
 void print_volume_bench(std::ostream& out, const std::vector<Volume_bench_row>& rows);
 
 } // namespace cgal_vasc::volume
