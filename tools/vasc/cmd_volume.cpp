@@ -675,7 +675,7 @@ void setup_bench_volume(CLI::App& app) {
     double voxel = 0.0;
     double tolerance_low = 0.7, tolerance_high = 1.4;
     int max_runs = 3;
-    std::string optimise = "perturb+exude", large_optimise = "exude";
+    std::string optimise = "perturb+exude", large_optimise = "none";
   };
   auto o = std::make_shared<Options>();
   app.add_option("--tets", o->tets, "Target number of tetrahedra of each measured run (count)");
@@ -689,7 +689,7 @@ void setup_bench_volume(CLI::App& app) {
   app.add_option("--optimise", o->optimise,
                  "Mesh_3 optimisers after refinement at --tets: none, exude, perturb, perturb+exude (Mesh_3's default)");
   app.add_option("--large-optimise", o->large_optimise,
-                 "Mesh_3 optimisers at --large-tets (perturb is the slow one at 1.5 M tetrahedra)");
+                 "Mesh_3 optimisers at --large-tets (default none: exude and perturb without a sliver bound or time limit take longer than the refinement)");
   app.add_option("--surface", o->surfaces,
                  "Also a closed labelled surface file (e.g. the capped aorta; sidecar labels read), voxelised for the "
                  "image form; repeatable");
