@@ -1,10 +1,12 @@
 #include <cgal_vasc/core/logger.h>
+#include <cgal_vasc/core/cpu_time.h>
 
 #include <algorithm>
 #include <iomanip>
 #include <ostream>
 #include <sstream>
 #include <sys/resource.h>
+#include <time.h>
 
 namespace cgal_vasc {
 
@@ -62,6 +64,13 @@ void Stream_logger::progress_end() {
     m_out << "\r\033[K" << std::flush;
     m_bar_drawn = false;
   }
+}
+
+double thread_cpu_seconds() {
+  timespec t{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) != 0)
+    return 0.0;
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 std::uint64_t peak_memory_bytes() {

@@ -7,10 +7,15 @@
 #include <cgal_vasc/surface/internal/lattice_tables.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <set>
 #include <unordered_map>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace cgal_vasc::surface {
 
@@ -106,6 +111,22 @@ const Lattice_vertex_tables& lattice_vertex_tables() {
 
 namespace {
 
+/// Maps the reserved storage of `v` in one system call (Linux MADV_POPULATE_WRITE) instead of one page
+/// fault per 4 KiB page on first write: the faults cost about 70 % of the tessellation of a
+/// 256x256x128 image on the benchmark machine (doc/surface.md). A hint: ignored where unsupported.
+template <class Vector>
+void prefault(Vector& v) {
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+  const std::size_t page = 4096;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) / page * page;
+  const std::uintptr_t end = reinterpret_cast<std::uintptr_t>(v.data() + v.capacity()) / page * page;
+  if (end > begin + 16 * page)
+    (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
+#else
+  (void)v;
+#endif
+}
+
 class Direct_tessellator {
 public:
   Direct_tessellator(const image::Label_image& image, const Direct_tessellation_parameters& p)
@@ -118,6 +139,8 @@ public:
     m_lx = m_nx + 1;
     m_ly = m_ny + 1;
     for (auto& plane : m_planes) {
+      plane.base.reserve(std::size_t(m_lx * m_ly));
+      prefault(plane.base);
       plane.base.assign(std::size_t(m_lx * m_ly), -1);
       plane.config.assign(std::size_t(m_lx * m_ly), 0);
     }
@@ -130,6 +153,39 @@ public:
     const std::uint8_t* data = m_image.data();
     const std::uint8_t* zero = m_zero_row.data();
     const std::int64_t nx = m_nx;
+    // Rows of one value (most of an angiogram): when a row and its -j and -k neighbour rows are each
+    // of one value that is not inside, they have no face between them, so the row is skipped without
+    // a voxel loop. One min/max pass per row (vectorised by the compiler) finds them.
+    // The same pass counts the value changes along the rows: about a third of the boundary faces on a
+    // vessel image, so the output is reserved once instead of being grown (and copied) by doubling.
+    std::vector<std::int16_t> row_value(std::size_t(m_ny * m_nz));
+    std::size_t changes = 0;
+    for (std::size_t r = 0; r < row_value.size(); ++r) {
+      const std::uint8_t* row = data + std::size_t(nx) * r;
+      std::uint8_t lo = 255, hi = 0;
+      for (std::int64_t i = 0; i < nx; ++i) {
+        lo = std::min(lo, row[i]);
+        hi = std::max(hi, row[i]);
+      }
+      row_value[r] = lo == hi ? std::int16_t(lo) : std::int16_t(-1);
+      if (lo != hi) {
+        std::uint32_t n = 0;
+        for (std::int64_t i = 1; i < nx; ++i)
+          n += row[i] != row[i - 1] ? 1u : 0u;
+        changes += n + 2;
+      }
+    }
+    const std::size_t expected_faces = 3 * changes + 64;
+    m_out.triangles.reserve(2 * expected_faces + expected_faces / 8);
+    m_out.points.reserve(expected_faces + expected_faces / 8);
+    prefault(m_out.triangles);
+    prefault(m_out.points);
+    auto row_outside = [&](std::int64_t j, std::int64_t k) {
+      if (j < 0 || k < 0 || j >= m_ny || k >= m_nz)
+        return true; // outside the image: the zero row
+      const int v = row_value[std::size_t(j + m_ny * k)];
+      return v >= 0 && !inside(std::uint8_t(v));
+    };
     for (std::int64_t k = 0; k <= m_nz; ++k) {
       if (k >= 1)
         reset_plane(k + 1); // the buffer of plane k-1 becomes plane k+1
@@ -141,6 +197,8 @@ public:
         const bool do_z = j < m_ny;
         const std::uint8_t* py = (do_y && j > 0) ? data + std::size_t(nx) * std::size_t(j - 1 + m_ny * k) : zero;
         const std::uint8_t* pz = (do_z && k > 0 && j < m_ny) ? data + std::size_t(nx) * std::size_t(j + m_ny * (k - 1)) : zero;
+        if (row_outside(j, k) && (!do_y || row_outside(j - 1, k)) && (!do_z || row_outside(j, k - 1)))
+          continue; // no voxel of the row or of its -j / -k neighbour rows is inside: no face
         std::int64_t i = 0;
         while (i < nx) {
           if (i + 8 <= nx) {
@@ -189,6 +247,13 @@ public:
     }
     if (m_map.reverse_index_space_triangles(m_p.orientation == Orientation::toward_increasing_label))
       m_out.reverse_orientation();
+    // An estimate far above the result (rows with many changes along x, few across) is given back.
+    if (m_out.triangles.capacity() > 2 * m_out.triangles.size() + 1024) {
+      m_out.triangles.shrink_to_fit();
+      m_out.points.shrink_to_fit();
+    }
+    m_out.labels.reserve(m_out.triangles.size());
+    prefault(m_out.labels);
     m_out.labels.assign(m_out.triangles.size(), m_p.face_label);
     return std::move(m_out);
   }

@@ -1,6 +1,7 @@
 // vasc segment IMAGE LABELS: the section-2 operators in a chosen order; vasc bench image.
 #include "command.h"
 
+#include <cgal_vasc/core/cpu_time.h>
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/io/image_io.h>
 #include <cgal_vasc/segment/segment.h>
@@ -199,12 +200,6 @@ struct Bench_options {
   std::string sizes = "256x256x128,512x512x256";
   int repeats = 3;
 };
-
-double thread_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
 
 double last_wall_seconds = 0; // best wall-clock time of the last best_seconds call
 

@@ -2,6 +2,7 @@
 #include "command.h"
 #include "volume_check_command.h"
 
+#include <cgal_vasc/core/cpu_time.h>
 #include <cgal_vasc/core/atomic_file.h>
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/image/any_image.h>
@@ -227,7 +228,8 @@ image::Label_image bench_image(std::size_t nx, std::size_t ny, std::size_t nz) {
 }
 
 void bench(std::size_t repeats) {
-  std::cout << "vasc bench surface: direct tessellation (with welding) vs a plain memory scan of the image\n";
+  std::cout << "vasc bench surface: direct tessellation (with welding) vs a plain memory scan of the image\n"
+               "(best of the repeats, thread CPU time: page faults on the output included, time descheduled not)\n";
   for (const auto dims : {std::array<std::size_t, 3>{256, 256, 128}, std::array<std::size_t, 3>{512, 512, 256}}) {
     const auto im = bench_image(dims[0], dims[1], dims[2]);
     const double nvox = double(im.size());
@@ -235,7 +237,7 @@ void bench(std::size_t repeats) {
     std::uint64_t sum = 0;
     std::size_t triangles = 0, mt_triangles = 0;
     for (std::size_t r = 0; r < repeats; ++r) {
-      Stopwatch c;
+      Cpu_stopwatch c;
       const std::uint8_t* d = im.data();
       std::uint64_t acc = 0;
       const std::size_t n8 = im.size() / 8;
@@ -268,7 +270,7 @@ void bench(std::size_t repeats) {
       image::Image_f f(im.geometry(), 0.0f);
       for (std::size_t n = 0; n < im.size(); ++n)
         f[n] = im[n];
-      Stopwatch c;
+      Cpu_stopwatch c;
       const auto soup = surface::marching_tetrahedra(f);
       mt = c.seconds();
       mt_triangles = soup.triangles.size();
