@@ -172,7 +172,7 @@ public:
         std::uint32_t n = 0;
         for (std::int64_t i = 1; i < nx; ++i)
           n += row[i] != row[i - 1] ? 1u : 0u;
-        changes += n + 2;
+        changes += n + (row[0] != 0 ? 1u : 0u) + (row[nx - 1] != 0 ? 1u : 0u); // + faces at the row ends
       }
     }
     const std::size_t expected_faces = 3 * changes + 64;
