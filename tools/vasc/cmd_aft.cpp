@@ -2,6 +2,7 @@
 // surfaces (icosphere, capped cylinder), with the validator's verdict and the quality report.
 #include "command.h"
 
+#include <cgal_vasc/core/cpu_time.h>
 #include <cgal_vasc/aft/advancing_front_mesh.h>
 #include <cgal_vasc/aft/test_surfaces.h>
 #include <cgal_vasc/core/exceptions.h>
@@ -28,14 +29,8 @@
 
 namespace {
 
-// CPU seconds of the calling thread (both meshers run in this thread: the figure that the other
-// engineers' concurrent builds on the shared machine disturb least).
-double thread_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
+// Timed in CPU seconds of the calling thread (thread_cpu_seconds, core/cpu_time.h): both meshers
+// run in this thread, and it is the figure that other work on a shared machine disturbs least.
 struct Bench_options {
   std::string surface = "sphere";
   int level = 4;

@@ -2,6 +2,7 @@
 #include "command.h"
 #include "surface_tool_io.h"
 
+#include <cgal_vasc/core/cpu_time.h>
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/improve/improve_surface.h>
 #include <cgal_vasc/phantom/phantom.h>
@@ -166,12 +167,6 @@ struct Bench_options {
   bool improve = true;
   double skin = smooth::Smoothing_parameters{}.sphere_skin_rel;
 };
-
-double thread_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
 
 void bench_one(const std::string& name, const Surface_mesh& input, const Bench_options& o) {
   std::cout << "== " << name << ": " << num_vertices(input) << " vertices, " << num_faces(input) << " triangles, "
