@@ -125,21 +125,60 @@ double next_bench_size(const std::vector<Volume_bench_point>& points, double tar
   for (const auto& p : points)
     if (!(p.size > 0.0) || !(p.tetrahedra > 0.0) || !std::isfinite(p.size) || !std::isfinite(p.tetrahedra))
       throw Invalid_input("next_bench_size: a calibration point with size or count <= 0");
-  const Volume_bench_point& last = points.back();
+  // Bracketed (counts below and above the target measured): the secant in log-log between the
+  // highest count below and the lowest count at or above the target, kept inside the inner 80 %
+  // of the bracket (in log size) so that a curved law cannot stall the iteration at one end.
+  const Volume_bench_point* lo = nullptr;
+  const Volume_bench_point* hi = nullptr;
+  for (const auto& p : points) {
+    if (p.tetrahedra < target && (!lo || p.tetrahedra > lo->tetrahedra))
+      lo = &p;
+    if (p.tetrahedra >= target && (!hi || p.tetrahedra < hi->tetrahedra))
+      hi = &p;
+  }
+  if (lo && hi) {
+    const double r = std::log(lo->size / hi->size);
+    if (!(r > 1e-9)) // not monotone (a smaller size gave fewer tetrahedra): bisect in log size
+      return std::sqrt(lo->size * hi->size);
+    const double alpha = std::log(hi->tetrahedra / lo->tetrahedra) / r;
+    if (!(alpha > 0.0) || !std::isfinite(alpha))
+      return std::sqrt(lo->size * hi->size);
+    const double s = lo->size * std::pow(lo->tetrahedra / target, 1.0 / alpha);
+    const double t = std::clamp(std::log(s / hi->size) / r, 0.1, 0.9);
+    return hi->size * std::exp(t * r);
+  }
+  // One side only: extrapolate from the point furthest towards the target (below it: the smallest
+  // size; above it: the largest), with the local slope to its neighbour in size.
+  const bool below = lo != nullptr;
+  const Volume_bench_point* e = &points.front();
+  for (const auto& p : points)
+    if (below ? p.size < e->size : p.size > e->size)
+      e = &p;
+  const Volume_bench_point* nb = nullptr;
+  for (const auto& p : points) {
+    const double ls = std::abs(std::log(p.size / e->size));
+    if (ls > 1e-3 && (!nb || ls < std::abs(std::log(nb->size / e->size))))
+      nb = &p;
+  }
+  auto step = [&](double factor) { return e->size * std::clamp(factor, max_shrink, 8.0); };
   double alpha = 3.0;
-  // The last earlier point with a different size (relative 1e-3).
-  for (std::size_t i = points.size() - 1; i-- > 0;) {
-    const double ls = std::log(points[i].size / last.size);
-    if (std::abs(ls) > 1e-3) {
-      alpha = -std::log(points[i].tetrahedra / last.tetrahedra) / ls;
-      break;
+  if (nb) {
+    const double local = -std::log(nb->tetrahedra / e->tetrahedra) / std::log(nb->size / e->size);
+    if (below) {
+      // A count floor (TetGen: the boundary triangulation and -q fix a minimum): n = F + C size^-3
+      // through the two points, F > 0, when the count rose by more than 10 % (not noise).
+      const double c = (e->tetrahedra - nb->tetrahedra) / (std::pow(e->size, -3.0) - std::pow(nb->size, -3.0));
+      const double f = e->tetrahedra - c * std::pow(e->size, -3.0);
+      if (c > 0.0 && f > 0.0 && e->tetrahedra > 1.1 * nb->tetrahedra && std::isfinite(c))
+        return step(std::cbrt(c / (target - f)) / e->size);
+      // Otherwise no flatter than size^-3: a flat or noisy slope would step far past the target.
+      alpha = std::isfinite(local) ? std::clamp(local, 3.0, 4.0) : 3.0;
+    } else {
+      // Above the target a flat slope is a floor: step up fast (x8 at most) to find out.
+      alpha = std::isfinite(local) ? std::clamp(local, 1.0, 4.0) : 3.0;
     }
   }
-  if (!std::isfinite(alpha))
-    alpha = 3.0;
-  alpha = std::clamp(alpha, 1.0, 4.0);
-  const double factor = std::pow(last.tetrahedra / target, 1.0 / alpha);
-  return last.size * std::clamp(factor, max_shrink, 8.0);
+  return step(std::pow(e->tetrahedra / target, 1.0 / alpha));
 }
 
 int register_volume_bench_mesher(const Volume_bench_mesher& mesher) {
@@ -157,6 +196,15 @@ double bench_voxel_size(double volume, std::size_t largest_target, double coarse
 
 std::vector<Volume_bench_case> standard_volume_bench_cases(std::size_t largest_target) {
   std::vector<Volume_bench_case> cases;
+  {
+    Volume_bench_case c;
+    // Subdivision 3 (edge about 0.75 mm): TetGen's count floor on it stays below 100 K.
+    c.name = "sphere r5 1280 tri";
+    c.surface = make_sphere_surface(5.0, 3);
+    c.labels = voxelize_surface(c.surface.mesh, bench_voxel_size(enclosed_volume(c.surface.mesh), largest_target, 5.0 / 12.0));
+    c.nominal_size = 2.0;
+    cases.push_back(std::move(c));
+  }
   {
     Volume_bench_case c;
     c.name = "capped cylinder r2 L20";
@@ -202,6 +250,8 @@ std::vector<Volume_bench_row> run_volume_bench(const std::vector<Volume_bench_ca
     for (const auto& c : cases) {
       for (const auto& m : meshers) {
         if (!options.only.empty() && std::find(options.only.begin(), options.only.end(), m.name) == options.only.end())
+          continue;
+        if (options.run_if && !options.run_if(target, c, m))
           continue;
         Volume_bench_row row;
         row.case_name = c.name;
@@ -288,6 +338,20 @@ std::vector<Volume_bench_row> run_volume_bench(const std::vector<Volume_bench_ca
           }
           if (within)
             break;
+          // A count floor above the target: two runs above it, sizes a factor >= 2 apart, counts
+          // within 5 %: a smaller count is out of reach at any size; stop spending runs.
+          if (n > options.tolerance_high * T) {
+            for (const auto& p : points)
+              if (p.tetrahedra > options.tolerance_high * T && std::abs(std::log(p.size / size)) >= std::log(2.0) &&
+                  std::abs(std::log(p.tetrahedra / n)) < 0.05) {
+                row.count_floor = true;
+                row.calibration += " (count floor: " + count_text(p.tetrahedra) + " at " + fixed(p.size, 4) +
+                                   " mm, " + count_text(n) + " at " + fixed(size, 4) + " mm)";
+                break;
+              }
+            if (row.count_floor)
+              break;
+          }
         }
         rows.push_back(row);
       }
@@ -312,7 +376,7 @@ void print_volume_bench(std::ostream& out, const std::vector<Volume_bench_row>& 
       continue;
     }
     out << fixed(r.size, 4) << " | " << r.tetrahedra << " | " << fixed(double(r.tetrahedra) / double(r.target), 2)
-        << (r.within_tolerance ? "" : " (off target)") << " | " << fixed(r.seconds, 2) << " | "
+        << (r.within_tolerance ? "" : r.count_floor ? " (off target, count floor)" : " (off target)") << " | " << fixed(r.seconds, 2) << " | "
         << fixed(double(r.peak_rss_bytes) / 1048576.0, 0) << " (" << fixed(double(r.rss_at_start_bytes) / 1048576.0, 0)
         << ") | " << fixed(r.tets_per_second, 0) << " | " << fixed(r.min_dihedral, 2) << " | "
         << fixed(r.max_dihedral, 1) << " | " << fixed(r.mean_radius_ratio, 3) << " | " << r.slivers << " ("

@@ -375,10 +375,22 @@ std::size_t occurrences(const std::string& s, const std::string& what) {
 TEST_CASE("bench volume: next_bench_size fits the power law and bounds the step", "[volume]") {
   // n = 1000 s^-3: one point suffices (alpha 3).
   CHECK(next_bench_size({{1.0, 1000.0}}, 8000.0) == Approx(0.5));
-  // n = 1000 s^-2 through two points: the fitted alpha 2 gives the exact size.
-  CHECK(next_bench_size({{1.0, 1000.0}, {0.5, 4000.0}}, 16000.0) == Approx(0.25));
-  // A steep fit is clamped to alpha 4, a flat one (a count floor) to 1 and at most 8 x up.
-  CHECK(next_bench_size({{1.0, 1000.0}, {0.5, 1000.0}}, 100.0) == Approx(0.5 * 8.0));
+  // n = 1000 s^-4 through two points below the target: the fitted alpha 4 gives the exact size.
+  CHECK(next_bench_size({{1.0, 1000.0}, {0.5, 16000.0}}, 256000.0) == Approx(0.25));
+  // n = 1000 s^-2 below the target is read as a floor plus s^-3 (F = 571, C = 428.6: the two
+  // laws agree on both points): the size where F + C s^-3 = 16000, short of 0.25 (n = 10.9 K).
+  CHECK(next_bench_size({{1.0, 1000.0}, {0.5, 4000.0}}, 16000.0) == Approx(std::cbrt(3000.0 / 7.0 / (16000.0 - 4000.0 + 24000.0 / 7.0))));
+  // Above the target a flat slope (a count floor) is alpha 1: from the largest size, 8 x up at most.
+  CHECK(next_bench_size({{1.0, 1000.0}, {0.5, 1000.0}}, 100.0) == Approx(8.0));
+  // Below the target a flat or falling slope (TetGen's count at coarse sizes) is alpha 3 from
+  // the smallest size, not a step past the target.
+  CHECK(next_bench_size({{1.0, 32500.0}, {0.6875, 28700.0}}, 100000.0) == Approx(0.6875 * std::cbrt(0.287)));
+  // Bracketed: the secant in log-log (here n = 1000 s^-3 exactly) ...
+  CHECK(next_bench_size({{1.0, 1000.0}, {0.25, 64000.0}}, 8000.0) == Approx(0.5));
+  // ... kept inside the inner 80 % of the bracket in log size ...
+  CHECK(next_bench_size({{1.0, 1000.0}, {0.5, 1e6}}, 1001.0) == Approx(0.5 * std::pow(2.0, 0.9)));
+  // ... and bisected when not monotone (the smaller size gave fewer tetrahedra).
+  CHECK(next_bench_size({{0.5, 1000.0}, {1.0, 64000.0}}, 8000.0) == Approx(std::sqrt(0.5)));
   // Downwards at most max_shrink per step.
   CHECK(next_bench_size({{1.0, 1000.0}}, 1e9, 0.45) == Approx(0.45));
   CHECK(next_bench_size({{1.0, 1000.0}}, 1e9) == Approx(0.3));
@@ -392,9 +404,30 @@ TEST_CASE("bench volume: next_bench_size fits the power law and bounds the step"
     pts.push_back({s, law(s)});
     ++steps;
   }
-  CHECK(steps <= 2);
+  // (The floor model assumes s^-3 above the floor: on this s^-2 law it needs a third step.)
+  CHECK(steps <= 3);
   CHECK(pts.back().tetrahedra >= 0.7e5);
   CHECK(pts.back().tetrahedra <= 1.4e5);
+  // Across targets: runs on a count floor (1000 at every size) do not hide the slope measured
+  // below the floor's sizes: the fit starts from the smallest size and its size neighbour.
+  CHECK(next_bench_size({{0.5, 8000.0}, {1.0, 1000.0}, {2.0, 1000.0}, {4.0, 1000.0}}, 64000.0) == Approx(0.25));
+  // The session-5 bug: TetGen's 100 K runs on the capped Y all sat on its floor (~255-266 K at
+  // 1-9.5 mm) and the 1.5 M runs fitted on the last two of them ended at 0.38 x. With a law
+  // 250 K + 5000 s^-3 and those points, the target is reached within 3 runs.
+  {
+    auto floor_law = [](double s) { return 250000.0 + 5000.0 / (s * s * s); };
+    std::vector<Volume_bench_point> fp{{1.0, floor_law(1.0)}, {1.3659, floor_law(1.3659)},
+                                       {3.6378, floor_law(3.6378)}, {9.5068, floor_law(9.5068)}};
+    int runs = 0;
+    while (!(fp.back().tetrahedra >= 0.7 * 1.5e6 && fp.back().tetrahedra <= 1.4 * 1.5e6) && runs < 6) {
+      const double s = next_bench_size(fp, 1.5e6);
+      fp.push_back({s, floor_law(s)});
+      ++runs;
+      CHECK(fp.back().tetrahedra <= 1.4 * 1.5e6); // never past the target on the way
+    }
+    CHECK(runs <= 3);
+    CHECK(fp.back().tetrahedra >= 0.7 * 1.5e6);
+  }
   CHECK_THROWS_AS(next_bench_size({}, 10.0), Invalid_input);
   CHECK_THROWS_AS(next_bench_size({{0.0, 10.0}}, 10.0), Invalid_input);
   CHECK_THROWS_AS(next_bench_size({{1.0, 10.0}}, -1.0), Invalid_input);
@@ -426,15 +459,30 @@ TEST_CASE("bench volume: calibration reaches the target, carries over, reports a
   CHECK(rows[0].within_tolerance);
   CHECK(rows[2].within_tolerance);
   CHECK(occurrences(rows[2].calibration, ";") + 1 == occurrences(rows[2].calibration, " [m]"));
-  // constant: 60000 is 4 x 15000, never within; at 60000 it is.
+  // constant: 60000 is 4 x 15000, never within: a count floor, found after two measured runs
+  // (sizes 1.59 and 6.35 mm, both 60000) instead of spending the third; at 60000 it is within.
   CHECK_FALSE(rows[1].within_tolerance);
-  CHECK(occurrences(rows[1].calibration, " [m]") == 3);
+  CHECK(rows[1].count_floor);
+  CHECK(occurrences(rows[1].calibration, " [m]") == 2);
+  CHECK(rows[1].calibration.find("count floor") != std::string::npos);
+  CHECK_FALSE(rows[0].count_floor);
+  CHECK_FALSE(rows[3].count_floor);
   CHECK(rows[3].within_tolerance);
   CHECK(rows[3].mesher == "constant");
   CHECK(rows[3].target == 60000);
   std::ostringstream out;
   print_volume_bench(out, rows);
-  CHECK(out.str().find("(off target)") != std::string::npos);
+  CHECK(out.str().find("(off target, count floor)") != std::string::npos);
+  // run_if leaves out (target, case, mesher) triples: "constant" at 60000 only.
+  o.run_if = [](std::size_t target, const Volume_bench_case&, const Volume_bench_mesher& m) {
+    return m.name != "constant" || target == 60000;
+  };
+  const auto filtered = run_volume_bench({c}, {floor_law, constant}, o);
+  REQUIRE(filtered.size() == 3);
+  CHECK(filtered[0].mesher == "floor law");
+  CHECK(filtered[1].mesher == "floor law");
+  CHECK(filtered[2].mesher == "constant");
+  CHECK(filtered[2].target == 60000);
   o.targets = {50};
   CHECK_THROWS_AS(run_volume_bench({c}, {constant}, o), Invalid_input);
 }

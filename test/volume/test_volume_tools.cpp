@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <sstream>
 
 using namespace cgal_vasc;
 namespace fs = std::filesystem;
@@ -232,4 +233,43 @@ TEST_CASE("tools: vasc run --mesher mesh3 and --mesher aft on the bundled phanto
     CHECK(report.passed());
     CHECK(report.faces_per_label.size() >= 3);
   }
+}
+
+TEST_CASE("tools: vasc bench volume --coarsen runs every mesher on the same remeshed surface", "[volume][tool]") {
+  test::Temp_dir dir("volume_bench_coarsen");
+  const auto cylinder = volume::make_capped_cylinder(1.0, 4.0, 24);
+  io::write_surface(dir / "cyl.vtp", cylinder);
+  const std::string only = " --only \"mesh3 surface (parallel)\" \"mesh3 surface (serial)\"";
+#ifdef CGAL_VASC_HAVE_TETGEN
+  const std::string meshers = only + " tetgen";
+#else
+  const std::string meshers = only;
+#endif
+  const auto r = test::run_vasc("bench volume --no-phantoms --surface " + q(dir / "cyl.vtp") +
+                                " --tets 2000 --max-runs 2 --coarsen --coarsen-size 0.5" + meshers);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  // The coarsened surface is named with its H, its triangle counts are printed, it has fewer
+  // triangles than the input, and every mesher has a row on it beside the uncoarsened rows.
+  const std::string name = "cyl.vtp remeshed H=0.5";
+  const auto at = r.output.find(name + ": " + std::to_string(cylinder.mesh.number_of_faces()) + " -> ");
+  REQUIRE(at != std::string::npos);
+  const std::size_t after = std::stoul(r.output.substr(at + name.size() + 2 + std::to_string(cylinder.mesh.number_of_faces()).size() + 4));
+  CHECK(after > 0);
+  CHECK(after < cylinder.mesh.number_of_faces());
+  std::size_t rows = 0, coarse_rows = 0;
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("2000 | cyl.vtp", 0) == 0 && line.find(" mm: ") == std::string::npos) {
+      ++rows;
+      coarse_rows += line.find(name) != std::string::npos;
+      CHECK(line.find("FAILED") == std::string::npos);
+    }
+  CHECK(coarse_rows >= 2);
+  CHECK(rows == 2 * coarse_rows);
+  // Bad values: one-line errors, non-zero exit.
+  CHECK(test::run_vasc("bench volume --no-phantoms --surface " + q(dir / "cyl.vtp") + " --coarsen --coarsen-size -1")
+            .exit_code != 0);
+  CHECK(test::run_vasc("bench volume --no-phantoms --surface " + q(dir / "cyl.vtp") + " --coarsen --coarsen-factor 0")
+            .exit_code != 0);
 }

@@ -10,6 +10,7 @@
 #include <cgal_vasc/io/image_io.h>
 #include <cgal_vasc/io/surface_io.h>
 #include <cgal_vasc/io/volume_io.h>
+#include <cgal_vasc/remesh/remesh_surface.h>
 #include <cgal_vasc/surface/check_surface.h>
 #include <cgal_vasc/volume/bench_volume.h>
 #include <cgal_vasc/volume/check_volume_mesh.h>
@@ -652,6 +653,41 @@ std::string to_text(const Bench_optimisers& b) {
      },
      false});
 
+[[maybe_unused]] const int mesh3_image_serial_registration =
+    mesh3_parallel_available()
+        ? register_volume_bench_mesher({"mesh3 image (serial)",
+                                        [](const Volume_bench_case& c, double size) {
+                                          Mesh3_parameters p;
+                                          p.size = size;
+                                          p.parallel = false;
+                                          p.perturb = bench_mesh3_optimisers.perturb;
+                                          p.exude = bench_mesh3_optimisers.exude;
+                                          return mesh3_from_image(c.labels, p, &c.surface);
+                                        },
+                                        false})
+        : 0;
+
+/// The edge of the regular tetrahedron of volume `volume` / `tets`, mm: the size at which a mesh
+/// of regular tetrahedra would fill the volume with `tets` of them.
+double regular_tet_edge(double volume, double tets) { return std::cbrt(6.0 * std::sqrt(2.0) * volume / tets); }
+
+/// The case's surface re-triangulated by our remesher at a uniform size `h` (labels and caps
+/// kept: label boundaries are the feature lines; what `vasc remesh --size h` does), voxelised at
+/// `voxel`. Throws what the remesher or the input check throws.
+Volume_bench_case coarsened_case(const Volume_bench_case& c, double h, double voxel, Logger& log) {
+  Volume_bench_case r;
+  std::ostringstream name;
+  name << c.name << " remeshed H=" << std::setprecision(3) << h;
+  r.name = name.str();
+  const auto result = remesh::remesh_surface(c.surface, remesh::label_features(c.surface), remesh::uniform_size(h));
+  r.surface = result.surface;
+  r.surface.names = c.surface.names;
+  check_input_surface(r.surface, r.name, false, true, log);
+  r.labels = voxelize_surface(r.surface.mesh, voxel);
+  r.nominal_size = 2.0 * h;
+  return r;
+}
+
 /// The machine state beside the figures: 1, 5 and 15 minute load averages and the core count.
 std::string load_average() {
   double l[3] = {0, 0, 0};
@@ -676,12 +712,30 @@ void setup_bench_volume(CLI::App& app) {
     double tolerance_low = 0.7, tolerance_high = 1.4;
     int max_runs = 3;
     std::string optimise = "perturb+exude", large_optimise = "none";
+    std::vector<std::string> large_only;
+    bool coarsen = false, coarsen_large = false;
+    double coarsen_size = 0.0, coarsen_factor = 1.6;
   };
   auto o = std::make_shared<Options>();
   app.add_option("--tets", o->tets, "Target number of tetrahedra of each measured run (count)");
   app.add_flag("--large", o->large, "Also run at --large-tets (the paper's carotid size; slow)");
   app.add_option("--large-tets", o->large_tets, "Target number of tetrahedra of the large runs (count)");
   app.add_option("--only", o->only, "Run only these meshers (names as printed)");
+  app.add_option("--large-only", o->large_only,
+                 "At --large-tets run only these meshers (names as printed; default: those of --only), e.g. to "
+                 "leave the serial Mesh_3 rows at --tets only");
+  app.add_flag("--coarsen", o->coarsen,
+               "Also run every case on its surface re-triangulated by our remesher (vasc remesh: labels and caps "
+               "kept) at a uniform size H, all meshers on that same surface: TetGen's count has a floor set by the "
+               "boundary triangles, so a surface finer than the target's element size cannot give a comparable "
+               "TetGen row; at --tets only unless --coarsen-large");
+  app.add_option("--coarsen-size", o->coarsen_size,
+                 "H of --coarsen, mm (0: --coarsen-factor x the edge of the regular tetrahedron of volume V / --tets, "
+                 "V the case's enclosed volume, per case)");
+  app.add_option("--coarsen-factor", o->coarsen_factor,
+                 "H of --coarsen without --coarsen-size, times the regular-tetrahedron edge at --tets (ratio; "
+                 "1.6: Mesh_3's and TetGen's sizes at 100 K measured 1.3-1.6 x it)");
+  app.add_flag("--coarsen-large", o->coarsen_large, "Also run the --coarsen cases at --large-tets");
   app.add_option("--time-limit", o->time_limit, "Wall-clock limit of each run (pilots and measured runs), s");
   app.add_option("--tolerance-low", o->tolerance_low, "Accepted tetrahedra / target, lower end (ratio)");
   app.add_option("--tolerance-high", o->tolerance_high, "Accepted tetrahedra / target, upper end (ratio)");
@@ -725,6 +779,36 @@ void setup_bench_volume(CLI::App& app) {
     }
     if (cases.empty())
       throw Invalid_input("bench volume: no case (--no-phantoms without --surface)");
+    if (o->coarsen_size < 0 || !std::isfinite(o->coarsen_size))
+      throw Invalid_input("bench volume: --coarsen-size must be >= 0 mm");
+    if (!(o->coarsen_factor > 0) || !std::isfinite(o->coarsen_factor))
+      throw Invalid_input("bench volume: --coarsen-factor must be > 0");
+    std::vector<std::string> coarsened; // names of the coarsened cases
+    std::string coarsen_text;
+    if (o->coarsen) {
+      const std::size_t n = cases.size();
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto& c = cases[i];
+        const double volume = enclosed_volume(c.surface.mesh);
+        const double h =
+            o->coarsen_size > 0 ? o->coarsen_size : o->coarsen_factor * regular_tet_edge(volume, double(o->tets));
+        const double voxel = c.labels.geometry().spacing[0];
+        try {
+          const Stopwatch clock;
+          auto r = coarsened_case(c, h, voxel, log);
+          std::ostringstream t;
+          t << "  " << r.name << ": " << c.surface.mesh.number_of_faces() << " -> " << r.surface.mesh.number_of_faces()
+            << " triangles (mean edge " << fmt(mean_edge_length(c.surface.mesh)) << " -> "
+            << fmt(mean_edge_length(r.surface.mesh)) << " mm), enclosed volume " << fmt(volume) << " -> "
+            << fmt(enclosed_volume(r.surface.mesh)) << " mm^3, remeshed in " << fmt(clock.seconds()) << " s\n";
+          coarsen_text += t.str();
+          coarsened.push_back(r.name);
+          cases.push_back(std::move(r));
+        } catch (const Error& e) {
+          coarsen_text += "  " + c.name + ": coarsening at H=" + fmt(h) + " mm FAILED: " + e.what() + "\n";
+        }
+      }
+    }
     std::cout << "vasc bench volume: meshers at a comparable number of tetrahedra; each run in a forked child\n"
                  "(time = the mesher call; peak = the child's peak resident set during the mesher call, VmHWM reset\n"
                  "just before it, the resident set at the reset in brackets; the parent holds "
@@ -741,6 +825,14 @@ void setup_bench_volume(CLI::App& app) {
                 << c.labels.size() << ");";
     std::cout << "\nSliver: min dihedral < 10 degrees; (wall) = with a vertex on the wall. check = check_volume_mesh "
                  "against the surface (conforming for TetGen, within size/2 for Mesh_3).\n";
+    if (o->coarsen)
+      std::cout << "Coarsened surfaces (remesh::remesh_surface at a uniform size H, label boundaries kept; "
+                << (o->coarsen_size > 0 ? "H = --coarsen-size" : "H = " + fmt(o->coarsen_factor) +
+                                                                   " x the regular-tetrahedron edge of V / " +
+                                                                   std::to_string(o->tets))
+                << "; run at " << (o->coarsen_large ? "every target" : std::to_string(o->tets) + " only")
+                << "):\n"
+                << coarsen_text;
     std::cout << "load average before: " << load_average() << "\n";
     Volume_bench_options options;
     options.targets = targets;
@@ -749,6 +841,13 @@ void setup_bench_volume(CLI::App& app) {
     options.tolerance_low = o->tolerance_low;
     options.tolerance_high = o->tolerance_high;
     options.max_measured_runs = o->max_runs;
+    options.run_if = [o, coarsened](std::size_t target, const Volume_bench_case& c, const Volume_bench_mesher& m) {
+      if (target == o->tets)
+        return true;
+      if (!o->coarsen_large && std::find(coarsened.begin(), coarsened.end(), c.name) != coarsened.end())
+        return false;
+      return o->large_only.empty() || std::find(o->large_only.begin(), o->large_only.end(), m.name) != o->large_only.end();
+    };
     options.before_target = [o, small_optimisers, large_optimisers](std::size_t target) {
       bench_mesh3_optimisers = target == o->tets ? small_optimisers : large_optimisers;
       std::cout << "target " << target << ": start " << load_average() << ", Mesh_3 optimisers "

@@ -3,11 +3,11 @@
 /// comparable number of tetrahedra. A table over a list of mesher functions: any mesher (TetGen,
 /// the two Mesh_3 forms, our advancing front) joins with register_volume_bench_mesher().
 ///
-/// Per case and mesher the size is calibrated by iteration (tetrahedra ~ size^-alpha with alpha
-/// fitted on the last two runs, 3 before there are two): a pilot at the case's nominal size, a
+/// Per case and mesher the size is calibrated by iteration (see next_bench_size): a pilot at the case's nominal size, a
 /// pilot at a fraction of the target, then measured runs until the count is within
 /// [tolerance_low, tolerance_high] x target or max_measured_runs are spent (the row says whether
-/// it was reached and lists every (size, count) tried). Calibration points carry over from one
+/// it was reached and lists every (size, count) tried; a count floor above the target stops the
+/// runs, see Volume_bench_row::count_floor). Calibration points carry over from one
 /// target to the next (the 1.5 M runs start from the 100 K ones). Every run is a forked child:
 /// wall time of the mesher call alone; peak memory = the child's peak resident set during the
 /// mesher call (Linux: /proc/self/clear_refs "5" resets VmHWM to the resident set just before
@@ -50,10 +50,16 @@ struct Volume_bench_point {
   double tetrahedra = 0.0;
 };
 
-/// \brief The next size to try for `target` tetrahedra from the points measured so far: the
-/// power law n = C size^-alpha through the last two points with different sizes (alpha clamped
-/// to [1, 4]; 3 with one point), and a step of at most `max_shrink` (< 1) downwards and 8 x
-/// upwards, so that a wrong fit cannot ask for a mesh many times the target.
+/// \brief The next size to try for `target` tetrahedra from the points measured so far.
+/// - Target bracketed (counts below and at/above it): the power law (secant in log-log) between
+///   the highest count below and the lowest at/above, kept in the inner 80 % of the bracket (log
+///   size); bisection in log size when the bracket is not monotone.
+/// - All counts below: from the smallest size e and its neighbour in size nb: when the count rose
+///   by more than 10 % and n = F + C size^-3 through them has F > 0 and C > 0 (a count floor, as
+///   TetGen's), the size where F + C size^-3 = target; else the power law from e with alpha =
+///   the local slope clamped to [3, 4] (a flat or noisy slope would overshoot).
+/// - All counts above: from the largest size, alpha = the local slope clamped to [1, 4].
+/// - One point: alpha 3. Every step is at most `max_shrink` (< 1) downwards and 8 x upwards.
 /// \throw Invalid_input: no point, a point with size or count <= 0, target <= 0.
 double next_bench_size(const std::vector<Volume_bench_point>& points, double target, double max_shrink = 0.3);
 
@@ -69,6 +75,9 @@ struct Volume_bench_options {
   double pilot_fraction = 0.125;   ///< the second pilot aims at this fraction of the target
   double time_limit = 1800.0;      ///< s per run (pilots and measured runs)
   std::vector<std::string> only;   ///< mesher names to run (empty: all)
+  /// Whether to run (target, case, mesher) at all, after `only` (empty: every one); e.g. serial
+  /// Mesh_3 or coarsened surfaces at the small target only.
+  std::function<bool(std::size_t target, const Volume_bench_case&, const Volume_bench_mesher&)> run_if;
   /// Called in the parent before the runs of each target (e.g. to choose Mesh_3's optimisers:
   /// the children inherit the parent's state at fork).
   std::function<void(std::size_t target)> before_target;
@@ -79,6 +88,9 @@ struct Volume_bench_row {
   std::size_t target = 0;
   bool ok = false;
   bool within_tolerance = false; ///< tetrahedra / target in [tolerance_low, tolerance_high]
+  /// Stopped early: two measured or pilot runs above the target, sizes >= 2 x apart, counts within
+  /// 5 % (the mesher cannot go below its floor, e.g. TetGen's boundary triangulation and -q).
+  bool count_floor = false;
   std::string calibration;       ///< every (size mm: tetrahedra) tried, "[m]" marking measured runs
   std::uint64_t rss_at_start_bytes = 0; ///< resident set when the peak was reset (0: not available)
   std::string error;
@@ -92,8 +104,8 @@ struct Volume_bench_row {
   double volume_difference_rel = 0.0;
 };
 
-/// \brief The standard cases: capped cylinder (radius 2 mm, 48 segments) and capped Y-bifurcation
-/// (radius 2 / 1.6 mm, 56 segments), voxelised at min(1/6 mm, (V / largest_target)^(1/3)) with V
+/// \brief The standard cases: sphere (radius 5 mm, 1280 triangles, one label), capped cylinder
+/// (radius 2 mm, 48 segments) and capped Y-bifurcation (radius 2 / 1.6 mm, 56 segments), voxelised at min(1/6 mm, (V / largest_target)^(1/3)) with V
 /// the enclosed volume (about a third of the Mesh_3 size at that count, so that the image form
 /// resolves the surface at the largest target too).
 std::vector<Volume_bench_case> standard_volume_bench_cases(std::size_t largest_target = 100000);
