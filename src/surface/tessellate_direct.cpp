@@ -114,16 +114,18 @@ namespace {
 /// Maps the reserved storage of `v` in one system call (Linux MADV_POPULATE_WRITE) instead of one page
 /// fault per 4 KiB page on first write: the faults cost about 70 % of the tessellation of a
 /// 256x256x128 image on the benchmark machine (doc/surface.md). A hint: ignored where unsupported.
+/// Maps the first `count` elements of the capacity (all of it by default).
 template <class Vector>
-void prefault(Vector& v) {
+void prefault(Vector& v, std::size_t count = std::size_t(-1)) {
 #if defined(__linux__) && defined(MADV_POPULATE_WRITE)
   const std::size_t page = 4096;
   const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) / page * page;
-  const std::uintptr_t end = reinterpret_cast<std::uintptr_t>(v.data() + v.capacity()) / page * page;
+  const std::uintptr_t end = reinterpret_cast<std::uintptr_t>(v.data() + std::min(count, v.capacity())) / page * page;
   if (end > begin + 16 * page)
     (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
 #else
   (void)v;
+  (void)count;
 #endif
 }
 
@@ -138,12 +140,6 @@ public:
     m_map = internal::Lattice_map(g);
     m_lx = m_nx + 1;
     m_ly = m_ny + 1;
-    for (auto& plane : m_planes) {
-      plane.base.reserve(std::size_t(m_lx * m_ly));
-      prefault(plane.base);
-      plane.base.assign(std::size_t(m_lx * m_ly), -1);
-      plane.config.assign(std::size_t(m_lx * m_ly), 0);
-    }
     m_zero_row.assign(std::size_t(m_nx + 16), 0);
     m_label = p.label;
   }
@@ -160,6 +156,7 @@ public:
     // vessel image, so the output is reserved once instead of being grown (and copied) by doubling.
     std::vector<std::int16_t> row_value(std::size_t(m_ny * m_nz));
     std::size_t changes = 0;
+    std::int64_t jmin = m_ny, jmax = -1; // the rows j that may hold inside voxels
     for (std::size_t r = 0; r < row_value.size(); ++r) {
       const std::uint8_t* row = data + std::size_t(nx) * r;
       std::uint8_t lo = 255, hi = 0;
@@ -168,6 +165,11 @@ public:
         hi = std::max(hi, row[i]);
       }
       row_value[r] = lo == hi ? std::int16_t(lo) : std::int16_t(-1);
+      if (lo != hi || inside(lo)) { // the row may have inside voxels
+        const std::int64_t j = std::int64_t(r % std::size_t(m_ny));
+        jmin = std::min(jmin, j);
+        jmax = std::max(jmax, j);
+      }
       if (lo != hi) {
         std::uint32_t n = 0;
         for (std::int64_t i = 1; i < nx; ++i)
@@ -175,11 +177,22 @@ public:
         changes += n + (row[0] != 0 ? 1u : 0u) + (row[nx - 1] != 0 ? 1u : 0u); // + faces at the row ends
       }
     }
+    // The lattice planes cover the lattice rows j in [jmin, jmax + 1] only: every face has an inside
+    // voxel, and its lattice vertices are at that voxel's j or j + 1.
+    m_j0 = jmax >= jmin ? jmin : 0;
+    const std::size_t plane_size = std::size_t(m_lx) * std::size_t(jmax >= jmin ? jmax - jmin + 2 : 1);
+    for (auto& plane : m_planes) {
+      plane.base.reserve(plane_size);
+      prefault(plane.base, plane_size);
+      plane.base.assign(plane_size, -1);
+      plane.config.assign(plane_size, 0);
+    }
     const std::size_t expected_faces = 3 * changes + 64;
     m_out.triangles.reserve(2 * expected_faces + expected_faces / 8);
     m_out.points.reserve(expected_faces + expected_faces / 8);
-    prefault(m_out.triangles);
-    prefault(m_out.points);
+    // Only the estimate is mapped ahead: the margin's pages are touched only if they are used.
+    prefault(m_out.triangles, 2 * expected_faces);
+    prefault(m_out.points, expected_faces);
     auto row_outside = [&](std::int64_t j, std::int64_t k) {
       if (j < 0 || k < 0 || j >= m_ny || k >= m_nz)
         return true; // outside the image: the zero row
@@ -275,6 +288,25 @@ private:
     return inside(m_image.data()[std::size_t(i) + std::size_t(m_nx) * std::size_t(j + m_ny * k)]);
   }
 
+  /// The 8 voxels around lattice vertex V, bit b = voxel V - (1,1,1) + (b & 1, b >> 1 & 1, b >> 2 & 1)
+  /// inside. Away from the image border the 8 values are read from 4 rows without bounds checks.
+  int configuration(const std::array<std::int64_t, 3>& V) const {
+    int c = 0;
+    if (V[0] >= 1 && V[1] >= 1 && V[2] >= 1 && V[0] < m_nx && V[1] < m_ny && V[2] < m_nz) {
+      const std::size_t sx = std::size_t(m_nx), sxy = std::size_t(m_nx) * std::size_t(m_ny);
+      const std::uint8_t* p =
+          m_image.data() + std::size_t(V[0] - 1) + sx * (std::size_t(V[1] - 1) + std::size_t(m_ny) * std::size_t(V[2] - 1));
+      const std::uint8_t* rows[4] = {p, p + sx, p + sxy, p + sxy + sx};
+      for (int r = 0; r < 4; ++r)
+        c |= (int(inside(rows[r][0])) | int(inside(rows[r][1])) << 1) << (2 * r);
+      return c;
+    }
+    for (int b = 0; b < 8; ++b)
+      if (voxel_inside(V[0] - 1 + (b & 1), V[1] - 1 + ((b >> 1) & 1), V[2] - 1 + ((b >> 2) & 1)))
+        c |= 1 << b;
+    return c;
+  }
+
   void reset_plane(std::int64_t K) {
     Plane& pl = m_planes[K & 1];
     for (std::uint32_t idx : pl.touched)
@@ -292,13 +324,11 @@ private:
   /// Allocates (once) the copies of lattice vertex V; returns its plane slot.
   std::size_t vertex(const std::array<std::int64_t, 3>& V) {
     Plane& pl = m_planes[V[2] & 1];
-    const std::size_t idx = std::size_t(V[0] + m_lx * V[1]);
+    CGAL_assertion(V[1] >= m_j0 && std::size_t(V[0] + m_lx * (V[1] - m_j0)) < pl.base.size());
+    const std::size_t idx = std::size_t(V[0] + m_lx * (V[1] - m_j0));
     if (pl.base[idx] >= 0)
       return idx;
-    int c = 0;
-    for (int b = 0; b < 8; ++b)
-      if (voxel_inside(V[0] - 1 + (b & 1), V[1] - 1 + ((b >> 1) & 1), V[2] - 1 + ((b >> 2) & 1)))
-        c |= 1 << b;
+    const int c = configuration(V);
     const int n = m_t.circuits[c];
     CGAL_assertion(n >= 1);
     pl.config[idx] = std::uint8_t(c);
@@ -416,6 +446,7 @@ private:
   const Direct_tessellation_parameters& m_p;
   const internal::Lattice_vertex_tables& m_t;
   std::int64_t m_nx = 0, m_ny = 0, m_nz = 0, m_lx = 0, m_ly = 0;
+  std::int64_t m_j0 = 0; ///< the first lattice row j of the planes
   int m_label = 0;
   internal::Lattice_map m_map;
   Plane m_planes[2];
