@@ -50,6 +50,17 @@ struct Inflater {
   Inflater& operator=(const Inflater&) = delete;
 };
 
+/// Gives the stream the next chunk of `data` (at most max_chunk: zlib counts in 32 bits) once it has
+/// used the previous one.
+void feed(z_stream& zs, std::string_view data, std::size_t& in_pos) {
+  if (zs.avail_in == 0 && in_pos < data.size()) {
+    const std::size_t n = std::min(max_chunk, data.size() - in_pos);
+    zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data() + in_pos));
+    zs.avail_in = static_cast<uInt>(n);
+    in_pos += n;
+  }
+}
+
 /// Inflates one stream of `data` starting at `in_pos` (windowBits 15: zlib, 15+16: gzip) into
 /// `out` from `out_pos`, growing `out` up to max_size. Returns the input position after the stream.
 std::size_t inflate_stream(std::string_view data, std::size_t in_pos, int window_bits, std::string& out,
@@ -58,12 +69,7 @@ std::size_t inflate_stream(std::string_view data, std::size_t in_pos, int window
   z_stream& zs = inf.zs;
   int rc = Z_OK;
   for (;;) {
-    if (zs.avail_in == 0 && in_pos < data.size()) {
-      const std::size_t n = std::min(max_chunk, data.size() - in_pos);
-      zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data() + in_pos));
-      zs.avail_in = static_cast<uInt>(n);
-      in_pos += n;
-    }
+    feed(zs, data, in_pos);
     if (out_pos == out.size()) {
       if (out.size() >= max_size)
         throw Resource_error(what + ": decompressed data exceeds the limit of " + std::to_string(max_size) +
@@ -103,12 +109,7 @@ std::string deflate_all(std::string_view data, int level, int window_bits) {
   std::size_t in_pos = 0, out_pos = 0;
   int rc = Z_OK;
   do {
-    if (zs.avail_in == 0 && in_pos < data.size()) {
-      const std::size_t n = std::min(max_chunk, data.size() - in_pos);
-      zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data() + in_pos));
-      zs.avail_in = static_cast<uInt>(n);
-      in_pos += n;
-    }
+    feed(zs, data, in_pos);
     if (out_pos == out.size())
       out.resize(out.size() * 2);
     const std::size_t room = std::min(max_chunk, out.size() - out_pos);
@@ -194,12 +195,7 @@ void zlib_decompress_into(std::string_view data, void* out, std::size_t expected
   std::size_t in_pos = 0, out_pos = 0;
   auto* dst = static_cast<unsigned char*>(out);
   for (;;) {
-    if (zs.avail_in == 0 && in_pos < data.size()) {
-      const std::size_t n = std::min(max_chunk, data.size() - in_pos);
-      zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data() + in_pos));
-      zs.avail_in = static_cast<uInt>(n);
-      in_pos += n;
-    }
+    feed(zs, data, in_pos);
     unsigned char probe = 0;
     std::size_t room = 0;
     if (out_pos == expected_size) {

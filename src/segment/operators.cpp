@@ -424,6 +424,20 @@ Image_f blur(const Label_image& labels, const Blur_parameters& p) {
 
 // --- statistical filter --------------------------------------------------------------------------------
 namespace {
+// One row of 6-neighbour counts: c[i] = the 0/1 values at i of the four neighbour rows (-j, +j, -k,
+// +k) plus s[i - 1] + s[i + 1] along the row itself (outside the row = 0).
+inline void count6_row(std::uint8_t* c, const std::uint8_t* s, const std::uint8_t* sjm, const std::uint8_t* sjp,
+                       const std::uint8_t* skm, const std::uint8_t* skp, std::size_t nx) {
+  for (std::size_t i = 0; i < nx; ++i)
+    c[i] = std::uint8_t(sjm[i] + sjp[i] + skm[i] + skp[i]);
+  if (nx > 1) {
+    c[0] = std::uint8_t(c[0] + s[1]);
+    for (std::size_t i = 1; i + 1 < nx; ++i)
+      c[i] = std::uint8_t(c[i] + s[i - 1] + s[i + 1]);
+    c[nx - 1] = std::uint8_t(c[nx - 1] + s[nx - 2]);
+  }
+}
+
 // cnt = number of nonzero 6-neighbours of each voxel of the 0/1 image `b` (outside = 0).
 void count6(const std::uint8_t* b, std::uint8_t* cnt, std::size_t nx, std::size_t ny, std::size_t nz,
             const std::uint8_t* zero_row) {
@@ -435,15 +449,7 @@ void count6(const std::uint8_t* b, std::uint8_t* cnt, std::size_t nx, std::size_
       const std::uint8_t* sjp = j + 1 < ny ? s + nx : zero_row;
       const std::uint8_t* skm = k > 0 ? s - plane : zero_row;
       const std::uint8_t* skp = k + 1 < nz ? s + plane : zero_row;
-      std::uint8_t* c = cnt + k * plane + j * nx;
-      for (std::size_t i = 0; i < nx; ++i)
-        c[i] = std::uint8_t(sjm[i] + sjp[i] + skm[i] + skp[i]);
-      if (nx > 1) {
-        c[0] = std::uint8_t(c[0] + s[1]);
-        for (std::size_t i = 1; i + 1 < nx; ++i)
-          c[i] = std::uint8_t(c[i] + s[i - 1] + s[i + 1]);
-        c[nx - 1] = std::uint8_t(c[nx - 1] + s[nx - 2]);
-      }
+      count6_row(cnt + k * plane + j * nx, s, sjm, sjp, skm, skp, nx);
     }
 }
 } // namespace
@@ -473,14 +479,7 @@ std::size_t filter_plane(std::uint8_t* out, const std::uint8_t* pm, const std::u
     const std::uint8_t* sjp = j + 1 < ny ? s + nx : zero_row;
     const std::uint8_t* skm = pm ? pm + j * nx : zero_row;
     const std::uint8_t* skp = pp ? pp + j * nx : zero_row;
-    for (std::size_t i = 0; i < nx; ++i)
-      c[i] = std::uint8_t(sjm[i] + sjp[i] + skm[i] + skp[i]);
-    if (nx > 1) {
-      c[0] = std::uint8_t(c[0] + s[1]);
-      for (std::size_t i = 1; i + 1 < nx; ++i)
-        c[i] = std::uint8_t(c[i] + s[i - 1] + s[i + 1]);
-      c[nx - 1] = std::uint8_t(c[nx - 1] + s[nx - 2]);
-    }
+    count6_row(c, s, sjm, sjp, skm, skp, nx);
     std::uint8_t* o = out + j * nx;
     unsigned row_changed = 0; // at most nx per row: counted in 32 bits, vectorises
     if (mode == 0)

@@ -120,6 +120,19 @@ TEST_CASE("html report: self-contained, checks banner says pass or fail", "[pipe
 #include <set>
 
 namespace {
+/// The message of the Invalid_input that config_from_json throws for {"<section>": <value>}, or
+/// "no error".
+std::string config_error(const std::string& section, const std::string& value) {
+  try {
+    (void)pipeline::config_from_json(nlohmann::json::parse("{\"" + section + "\": " + value + "}"), "/");
+  } catch (const Invalid_input& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+} // namespace
+
+namespace {
 bool file_exists(const std::filesystem::path& p) { return std::filesystem::exists(p); }
 } // namespace
 
@@ -290,14 +303,7 @@ TEST_CASE("config: seeds as points or objects, window, binarize and grow options
   CHECK(back.segment.seeds[1].opening.value() == 2);
   CHECK_FALSE(back.segment.seeds[2].i_min.has_value());
 
-  auto message = [](const std::string& segment) {
-    try {
-      (void)pipeline::config_from_json(nlohmann::json::parse(R"({"segment": )" + segment + "}"), "/");
-    } catch (const Invalid_input& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  auto message = [](const std::string& value) { return config_error("segment", value); };
   CHECK(message(R"({"seeds": [{"voxel": [1, 2, 3], "mm": [1, 2, 3]}]})").find("segment.seeds[0]") != std::string::npos);
   CHECK(message(R"({"seeds": [{"voxel": [1, 2, 3], "imin": 0.5}]})").find("segment.seeds[0].imin") != std::string::npos);
   CHECK(message(R"({"seeds": [[1, 2]]})").find("segment.seeds[0]") != std::string::npos);
@@ -332,14 +338,7 @@ TEST_CASE("config: the remesh keys are read with their defaults, written back, a
                           "min_size_rel"})
     CHECK(j["remesh"].contains(key));
   CHECK(pipeline::config_from_json(j, "/").remesh.across_diameter == 8.0);
-  auto message = [](const std::string& remesh) {
-    try {
-      (void)pipeline::config_from_json(nlohmann::json::parse(R"({"remesh": )" + remesh + "}"), "/");
-    } catch (const Invalid_input& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  auto message = [](const std::string& value) { return config_error("remesh", value); };
   CHECK(message(R"({"ridge_angle": 200})").find("remesh.ridge_angle") != std::string::npos);
   CHECK(message(R"({"curvature": -1})").find("remesh.curvature") != std::string::npos);
   CHECK(message(R"({"across_diameter": "8"})").find("remesh.across_diameter") != std::string::npos);
