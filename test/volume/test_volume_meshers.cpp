@@ -323,6 +323,41 @@ TEST_CASE("mesh3 image form: placement kept, regions, labels from the surface", 
   CHECK_THROWS_AS(mesh3_from_image(image::Label_image(image.geometry(), 0), p), Invalid_input);
 }
 
+TEST_CASE("mesh3 both forms on every phantom (sphere, capped cylinder, capped Y) pass the check", "[volume]") {
+  // The "Done means" of issue 6 for Mesh_3: both forms, every phantom; boundary within size/2 of
+  // the surface (as vasc bench volume requires), no inverted or zero-volume tetrahedron, every
+  // boundary face labelled with a label of the surface, the cells' volume near the enclosed one.
+  const std::vector<std::pair<std::string, Labelled_surface<>>> cases = {
+      {"sphere", make_sphere_surface(2.0, 3)},
+      {"cylinder", make_capped_cylinder(1.0, 5.0, 24)},
+      {"y-bifurcation", make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24)}};
+  for (const auto& [name, surface] : cases) {
+    const double size = 0.4; // mm
+    const auto image = voxelize_surface(surface.mesh, 0.1);
+    for (bool from_image : {false, true}) {
+      INFO(name << (from_image ? ": image form" : ": surface form"));
+      Mesh3_parameters p;
+      p.size = size;
+      p.perturb = false;
+      p.exude = false;
+      const Volume_mesh mesh = from_image ? mesh3_from_image(image, p, &surface) : mesh3_from_surface(surface, p);
+      Check_volume_parameters c;
+      c.conformity = Conformity_requirement::approximate;
+      c.approximation_tolerance = 0.5 * size;
+      const auto r = check_volume_mesh(mesh, surface.mesh, c);
+      INFO(to_text(r));
+      CHECK(r.passed());
+      CHECK(r.inverted_tetrahedra == 0);
+      CHECK(r.zero_volume_tetrahedra == 0);
+      CHECK(r.unlabelled_faces == 0);
+      CHECK(r.faces_per_label.size() == labels_of(surface.mesh).size());
+      CHECK(r.volume_difference_rel <= 1e-9); // cells vs the mesh's own boundary
+      CHECK(r.cells_volume == Approx(enclosed_volume(surface.mesh)).epsilon(0.05));
+      CHECK(mesh.tetrahedra.size() > 500);
+    }
+  }
+}
+
 // ------------------------------------------------------------------------------------------ real data
 namespace {
 /// The VMTK aorta surface (closed, inward in its STL), reversed, every end cut at one diameter and
@@ -342,7 +377,8 @@ Labelled_surface<> capped_vmtk_aorta() {
 } // namespace
 
 // (The image form on aorta.mha segmented is run by `vasc volume --mesher mesh3-image`, doc/volume.md:
-// about 45 s of CPU at 1.5 mm, too slow for the suite.)
+// about 45 s of CPU at 1.5 mm, too slow for the suite; the test below meshes the capped surface's
+// voxelisation at 2.5 mm instead.)
 TEST_CASE("real data: the capped VMTK aorta meshed by TetGen and Mesh_3 (surface form) passes the check",
           "[volume][real-data]") {
   const auto aorta = capped_vmtk_aorta();
@@ -389,5 +425,25 @@ TEST_CASE("real data: the capped VMTK aorta meshed by TetGen and Mesh_3 (surface
     CHECK(s.protected_polylines == n_labels - 1); // one rim per cap
     WARN("VMTK aorta, Mesh_3 surface form: " << mesh.tetrahedra.size() << " tetrahedra, min dihedral "
                                              << volume_quality(mesh).min_dihedral << " deg, " << s.seconds << " s");
+  }
+  {
+    // The image form on the capped surface voxelised at 0.5 mm (labels from the surface).
+    const auto image = voxelize_surface(aorta.mesh, 0.5);
+    Mesh3_parameters p;
+    p.size = 2.5;
+    p.perturb = false;
+    p.exude = false;
+    const auto mesh = mesh3_from_image(image, p, &aorta);
+    Check_volume_parameters c;
+    c.conformity = Conformity_requirement::approximate;
+    c.approximation_tolerance = 1.25; // size / 2
+    const auto r = check_volume_mesh(mesh, aorta.mesh, c);
+    INFO(to_text(r));
+    CHECK(r.passed());
+    CHECK(r.inverted_tetrahedra == 0);
+    CHECK(r.unlabelled_faces == 0);
+    CHECK(r.faces_per_label.size() == n_labels);
+    CHECK(r.cells_volume == Approx(enclosed).epsilon(0.05));
+    WARN("VMTK aorta, Mesh_3 image form (0.5 mm voxels): " << mesh.tetrahedra.size() << " tetrahedra");
   }
 }
