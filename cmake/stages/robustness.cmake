@@ -16,3 +16,10 @@ if(CGAL_VASC_SANITIZE_SUBSET)
   list(APPEND CGAL_VASC_SOURCES test/robustness/mesh3_unavailable.cpp)
   message(STATUS "cgal_vasc: sanitizer subset, without the CGAL Mesh_3 units")
 endif()
+if(CGAL_VASC_SANITIZE)
+  # The sanitizer build (.ci/sanitize): the command-line units of `vasc` (argument parsing and calls
+  # into the library, where the work is done) at -O0: they compile in about half the time of -O1
+  # under ASan, and the time the tests spend in them is negligible.
+  file(GLOB _cgal_vasc_tool_units "${CMAKE_CURRENT_SOURCE_DIR}/tools/vasc/*.cpp")
+  set_source_files_properties(${_cgal_vasc_tool_units} PROPERTIES COMPILE_OPTIONS -O0)
+endif()

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Corpus run (doc/robustness.md): every surface stage over every triangle mesh of CGAL's data
 # (Debian libcgal-demo: /usr/share/doc/libcgal-dev/data.tar.gz, data/meshes) and the real vessel
-# surfaces of ../shared/data. For each input: check (--allow-open), smooth, improve, cap, volume
-# (TetGen through `vasc run --from volume`), each output checked with `vasc check`; prints one
+# surfaces of ../shared/data. For each input: check (--allow-open), smooth, improve, cap, remesh
+# (`vasc remesh` of the capped surface at its equilateral-equivalent mean edge, the pipeline's
+# default size), volume (`vasc volume`, TetGen, of the capped surface), each output checked with
+# `vasc check`; prints one
 # markdown row per input: what each stage did (ok / the one-line error), and its time.
 #   test/robustness/corpus.sh VASC [MESH_LIMIT_KB] > corpus.md   (CORPUS_ONLY=FILE: a subset)
 set -uo pipefail
@@ -47,8 +49,11 @@ valid() {
 have_volume=0
 "$vasc" --help 2>/dev/null | grep -q '^  volume ' && have_volume=1
 
-echo "| input | triangles | check | smooth | improve | cap | volume (TetGen) |"
-echo "|---|---|---|---|---|---|---|"
+have_remesh=0
+"$vasc" --help 2>/dev/null | grep -q '^  remesh ' && have_remesh=1
+
+echo "| input | triangles | check | smooth | improve | cap | remesh | volume (TetGen) |"
+echo "|---|---|---|---|---|---|---|---|"
 # CORPUS_ONLY=FILE: only the inputs named in FILE (one name a line, as in the table's first column).
 only=${CORPUS_ONLY:-}
 for f in "${inputs[@]}"; do
@@ -67,6 +72,21 @@ for f in "${inputs[@]}"; do
   if run "$vasc" smooth "$sin" "$o/s.ply"; then valid "$o/s.ply" --allow-open; fi; c_smooth=$cell
   if run "$vasc" improve "$sin" "$o/i.ply"; then valid "$o/i.ply" --allow-open; fi; c_improve=$cell
   if run "$vasc" cap "$in" "$o/c.ply"; then valid "$o/c.ply"; fi; c_cap=$cell
+  if [ $have_remesh = 0 ]; then
+    c_rem="not run: no \`vasc remesh\` command in this build"
+  elif [ -f "$o/c.ply" ]; then
+    # size: the edge of an equilateral triangle of the capped surface's mean triangle area, mm
+    size=$("$vasc" check --json "$o/c.ply" 2>/dev/null | awk -F'[:,]' '/"area_mm2"/ && !a { a = $2 } /^  "faces"/ { f = $2 } END { if (a > 0 && f > 0) printf "%.6g", sqrt(4 * a / f / sqrt(3)) }')
+    if [ -z "$size" ]; then
+      c_rem="not run (no size: vasc check --json of the capped surface failed)"
+    elif run "$vasc" remesh "$o/c.ply" "$o/r.ply" --size "$size"; then
+      valid "$o/r.ply"; c_rem="$cell (size $size mm)"
+    else
+      c_rem="$cell (size $size mm)"
+    fi
+  else
+    c_rem="not run (no capped surface)"
+  fi
   if [ $have_volume = 0 ]; then
     c_vol="not run: no \`vasc volume\` command in this build"
   elif [ -f "$o/c.ply" ]; then
@@ -74,5 +94,5 @@ for f in "${inputs[@]}"; do
   else
     c_vol="not run (no capped surface)"
   fi
-  echo "| $name | ${tris:-?} | $c_check | $c_smooth | $c_improve | $c_cap | $c_vol |"
+  echo "| $name | ${tris:-?} | $c_check | $c_smooth | $c_improve | $c_cap | $c_rem | $c_vol |"
 done
