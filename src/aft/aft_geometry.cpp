@@ -242,21 +242,6 @@ double min_dihedral_atan2(const D3 p[4]) {
     }
   return best;
 }
-// -(largest cosine of the six dihedral angles): increasing in the smallest dihedral angle, no
-// atan2 (the pattern search below evaluates it thousands of times per face).
-double min_dihedral_score(const D3 p[4]) {
-  D3 n[4] = {cross3(p[2] - p[1], p[3] - p[1]), cross3(p[3] - p[0], p[2] - p[0]), cross3(p[1] - p[0], p[3] - p[0]),
-             cross3(p[2] - p[0], p[1] - p[0])};
-  for (auto& v : n) {
-    const double l = len3(v);
-    if (!(l > 0)) return -1.0;
-    v = {v.x / l, v.y / l, v.z / l};
-  }
-  double mx = -1;
-  for (int k = 0; k < 4; ++k)
-    for (int l = k + 1; l < 4; ++l) mx = std::max(mx, -dot3(n[k], n[l]));
-  return -mx;
-}
 } // namespace
 
 double min_dihedral_deg(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
@@ -264,7 +249,56 @@ double min_dihedral_deg(const Point_3& a, const Point_3& b, const Point_3& c, co
   return min_dihedral_atan2(p);
 }
 
-double internal::best_apex(const Point_3& a, const Point_3& b, const Point_3& c, Point_3* apex) {
+namespace {
+// The pattern-search objective of best_apex: -(largest cosine of the six dihedral angles) of
+// (A, B, C, d), increasing in the smallest dihedral angle, no atan2 (evaluated thousands of times
+// per face), for d given in the face's frame; the base's unit normal is computed once.
+struct Apex_objective {
+  D3 A, B, C, g, t1, t2, n, n3; // n3: the unit outward normal of the base (A, B, C)
+  double L;
+  bool n3_ok;
+  D3 at(const double q[3]) const {
+    return {g.x + L * (q[0] * t1.x + q[1] * t2.x + q[2] * n.x), g.y + L * (q[0] * t1.y + q[1] * t2.y + q[2] * n.y),
+            g.z + L * (q[0] * t1.z + q[1] * t2.z + q[2] * n.z)};
+  }
+  double operator()(const double q[3]) const {
+    if (!(q[2] > 0) || !n3_ok) return -1.0;
+    const D3 d = at(q);
+    D3 nn[3] = {cross3(C - B, d - B), cross3(d - A, C - A), cross3(B - A, d - A)};
+    for (auto& v : nn) {
+      const double l = len3(v);
+      if (!(l > 0)) return -1.0;
+      v = {v.x / l, v.y / l, v.z / l};
+    }
+    double mx = -1;
+    for (int k = 0; k < 3; ++k) {
+      for (int l = k + 1; l < 3; ++l) mx = std::max(mx, -dot3(nn[k], nn[l]));
+      mx = std::max(mx, -dot3(nn[k], n3));
+    }
+    return -mx;
+  }
+};
+// Pattern search from q (value fq) with steps halved from `step` while above `end_step`.
+void pattern_search(const Apex_objective& f, double q[3], double& fq, double& step, double end_step) {
+  while (step > end_step) {
+    bool moved = false;
+    for (int axis = 0; axis < 3; ++axis)
+      for (double sign : {1.0, -1.0}) {
+        double r[3] = {q[0], q[1], q[2]};
+        r[axis] += sign * step;
+        const double fr = f(r);
+        if (fr > fq) {
+          fq = fr;
+          q[0] = r[0], q[1] = r[1], q[2] = r[2];
+          moved = true;
+        }
+      }
+    if (!moved) step *= 0.5;
+  }
+}
+} // namespace
+
+double internal::best_apex(const Point_3& a, const Point_3& b, const Point_3& c, Point_3* apex, Apex_search search) {
   const D3 A{a.x(), a.y(), a.z()}, B{b.x(), b.y(), b.z()}, C{c.x(), c.y(), c.z()};
   // Frame: origin the centroid, t1 along the longest edge, n the normal, t2 = n x t1; unit L = longest edge.
   const D3 e[3] = {B - A, C - B, A - C};
@@ -279,52 +313,51 @@ double internal::best_apex(const Point_3& a, const Point_3& b, const Point_3& c,
     return 0.0;
   }
   n = {n.x / nl, n.y / nl, n.z / nl};
-  const D3 t1{e[k].x / L, e[k].y / L, e[k].z / L};
-  const D3 t2 = cross3(n, t1);
-  const D3 g{(A.x + B.x + C.x) / 3, (A.y + B.y + C.y) / 3, (A.z + B.z + C.z) / 3};
-  auto f = [&](const double q[3]) {
-    if (!(q[2] > 0)) return -1.0;
-    const D3 d{g.x + L * (q[0] * t1.x + q[1] * t2.x + q[2] * n.x), g.y + L * (q[0] * t1.y + q[1] * t2.y + q[2] * n.y),
-               g.z + L * (q[0] * t1.z + q[1] * t2.z + q[2] * n.z)};
-    const D3 p[4] = {A, B, C, d};
-    return min_dihedral_score(p);
-  };
+  Apex_objective f;
+  f.A = A, f.B = B, f.C = C, f.L = L, f.n = n;
+  f.t1 = {e[k].x / L, e[k].y / L, e[k].z / L};
+  f.t2 = cross3(n, f.t1);
+  f.g = {(A.x + B.x + C.x) / 3, (A.y + B.y + C.y) / 3, (A.z + B.z + C.z) / 3};
+  f.n3 = cross3(C - A, B - A);
+  const double l3 = len3(f.n3);
+  f.n3_ok = l3 > 0;
+  if (f.n3_ok) f.n3 = {f.n3.x / l3, f.n3.y / l3, f.n3.z / l3};
   static constexpr double starts[][3] = {{0, 0, 0.8}, {0, 0, 0.3}, {0, 0, 1.5}, {0.5, 0, 0.5}, {-0.5, 0, 0.5},
                                          {0, 0.5, 0.5}, {0, -0.5, 0.5}, {0, 0, 0.05}};
-  double best = -2, best_q[3] = {0, 0, 0.8};
-  for (const auto& s : starts) {
-    double q[3] = {s[0], s[1], s[2]};
-    double fq = f(q);
-    for (double step = 0.25; step > 1e-4;) {
-      bool moved = false;
-      for (int axis = 0; axis < 3; ++axis)
-        for (double sign : {1.0, -1.0}) {
-          double r[3] = {q[0], q[1], q[2]};
-          r[axis] += sign * step;
-          const double fr = f(r);
-          if (fr > fq) {
-            fq = fr;
-            q[0] = r[0], q[1] = r[1], q[2] = r[2];
-            moved = true;
-          }
-        }
-      if (!moved) step *= 0.5;
-    }
-    if (fq > best) {
-      best = fq;
-      best_q[0] = q[0], best_q[1] = q[1], best_q[2] = q[2];
-    }
+  // thorough: every start searched down to a step of 1e-4 of the edge. fast: every start to
+  // 1/64 of the edge, then only the best one on to 1e-4 (the starts that lose at the coarse
+  // steps nearly always lose at the end; about a third of the evaluations).
+  const bool fast = search == Apex_search::fast;
+  const double coarse_end = fast ? 1.0 / 64 : 1e-4;
+  constexpr int refined = 4; // fast: starts searched on to 1e-4 (400 random triangles: 1 -> mean gap 0.94 deg, 4 -> 0.21)
+  struct Run {
+    double fq, step, q[3];
+  };
+  Run runs[8];
+  for (int i = 0; i < 8; ++i) {
+    Run& r = runs[i];
+    r.q[0] = starts[i][0], r.q[1] = starts[i][1], r.q[2] = starts[i][2];
+    r.fq = f(r.q), r.step = 0.25;
+    pattern_search(f, r.q, r.fq, r.step, coarse_end);
   }
-  const D3 d{g.x + L * (best_q[0] * t1.x + best_q[1] * t2.x + best_q[2] * n.x),
-             g.y + L * (best_q[0] * t1.y + best_q[1] * t2.y + best_q[2] * n.y),
-             g.z + L * (best_q[0] * t1.z + best_q[1] * t2.z + best_q[2] * n.z)};
+  if (fast) {
+    // the `refined` best at the coarse end (ties: the earlier start), searched on to 1e-4
+    int order[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+    std::stable_sort(order, order + 8, [&](int x, int y) { return runs[x].fq > runs[y].fq; });
+    for (int j = 0; j < refined; ++j) pattern_search(f, runs[order[j]].q, runs[order[j]].fq, runs[order[j]].step, 1e-4);
+    for (int j = refined; j < 8; ++j) runs[order[j]].fq = -3;
+  }
+  double best = -2, best_q[3] = {0, 0, 0.8};
+  for (const Run& r : runs)
+    if (r.fq > best) best = r.fq, best_q[0] = r.q[0], best_q[1] = r.q[1], best_q[2] = r.q[2];
+  const D3 d = f.at(best_q);
   if (apex) *apex = Point_3(d.x, d.y, d.z);
   const D3 p[4] = {A, B, C, d};
   return best > -1 ? min_dihedral_atan2(p) : 0.0;
 }
 
 double face_dihedral_bound_deg(const Point_3& a, const Point_3& b, const Point_3& c) {
-  return internal::best_apex(a, b, c, nullptr);
+  return internal::best_apex(a, b, c, nullptr, internal::Apex_search::thorough);
 }
 
 } // namespace cgal_vasc::aft

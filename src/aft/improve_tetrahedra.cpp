@@ -113,7 +113,7 @@ private:
     auto it = m_apex_cache.find({a, b, c});
     if (it != m_apex_cache.end() && it->second.xyz == xyz) return it->second.apex;
     Point_3 p;
-    best_apex(m_P[a], m_P[b], m_P[c], &p);
+    best_apex(m_P[a], m_P[b], m_P[c], &p, Apex_search::fast);
     m_apex_cache[{a, b, c}] = Apex_entry{xyz, p};
     return p;
   }

@@ -19,6 +19,7 @@
 #include <cstring>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <map>
+#include <random>
 
 using namespace cgal_vasc;
 using namespace cgal_vasc::aft;
@@ -132,6 +133,37 @@ TEST_CASE("aft: the bound a boundary triangle puts on its tetrahedron", "[aft]")
   }
   CHECK(min_dihedral_deg(Point_3(0, 0, 0), Point_3(1, 0, 0), Point_3(0, 1, 0), Point_3(0, 0, 1)) ==
         Approx(54.7356).epsilon(1e-4));
+}
+
+TEST_CASE("aft: the fast best-apex search follows the thorough one", "[aft][random]") {
+  // The fast search refines only the 4 starts that lead at 1/64 of the edge, with the same step
+  // sequence as the thorough one: its result is one of the thorough search's per-start results,
+  // so never better, and on random triangles (needles and caps included) close to it.
+  std::mt19937 rng(12345);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst_gap = 0, sum_gap = 0;
+  int n = 0, equal = 0;
+  for (int i = 0; i < 400; ++i) {
+    const Point_3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng));
+    // every fourth one a needle or cap: the third point near an edge
+    const double t = 0.5 * (u(rng) + 1);
+    const Point_3 c = (i % 4 == 0) ? Point_3(a.x() + t * (b.x() - a.x()) + 1e-3 * u(rng), a.y() + t * (b.y() - a.y()) + 1e-3 * u(rng),
+                                             a.z() + t * (b.z() - a.z()) + 1e-3 * u(rng))
+                                   : Point_3(u(rng), u(rng), u(rng));
+    Point_3 pf, pt;
+    const double fast = internal::best_apex(a, b, c, &pf, internal::Apex_search::fast);
+    const double thorough = internal::best_apex(a, b, c, &pt, internal::Apex_search::thorough);
+    CHECK(fast <= thorough + 1e-9);
+    CHECK(min_dihedral_deg(a, b, c, pf) == Approx(fast));
+    const double gap = thorough - fast;
+    worst_gap = std::max(worst_gap, gap);
+    sum_gap += gap;
+    equal += pf == pt;
+    ++n;
+  }
+  std::printf("best_apex fast vs thorough on %d random triangles: same apex %d, mean gap %.3g deg, worst gap %.3g deg\n", n,
+              equal, sum_gap / n, worst_gap);
+  CHECK(sum_gap / n < 0.3); // measured 0.21 deg (worst 5.2 deg)
 }
 
 TEST_CASE("aft: the same input and options give the same mesh bit for bit", "[aft]") {

@@ -26,8 +26,14 @@ double min_dihedral(const Point_3& a, const Point_3& b, const Point_3& c, const 
 /// \brief The six dihedral angles (degrees).
 std::array<double, 6> dihedrals(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d);
 
+/// \brief How hard best_apex searches: `thorough` runs the pattern search of all 8 starts down to a
+/// step of 1e-4 of the longest edge (face_dihedral_bound_deg); `fast` runs them to 1/64 and only
+/// the 4 best there on to 1e-4 (the improvement's sliver insertion). The fast result is one of the
+/// thorough search's per-start results (same step sequence), so never better than it.
+enum class Apex_search { thorough, fast };
 /// \brief face_dihedral_bound_deg with the apex that reaches it (on the side of the normal (b - a) x (c - a)).
-double best_apex(const Point_3& a, const Point_3& b, const Point_3& c, Point_3* apex);
+double best_apex(const Point_3& a, const Point_3& b, const Point_3& c, Point_3* apex,
+                 Apex_search search = Apex_search::thorough);
 
 /// \brief Exact test: do triangles (points[t1]) and (points[t2]) intersect anywhere except in the
 /// vertices and edges they share (by index)? Shared-vertex rules in doc/aft.md.
