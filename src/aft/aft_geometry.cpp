@@ -1,5 +1,6 @@
 // Exact conflict tests, quality measures and the tiling post-condition of the advancing-front mesher.
 #include <cgal_vasc/aft/internal/aft_internal.h>
+#include <cgal_vasc/surface/exact_triangles.h>
 
 #include <CGAL/intersections.h>
 
@@ -11,19 +12,6 @@ namespace cgal_vasc::aft::internal {
 
 namespace {
 constexpr double rad_to_deg = 57.29577951308232;
-
-// Is x (coplanar with v, c, d) in the closed angular cone at v spanned by c and d?
-bool in_cone(const Point_3& v, const Point_3& c, const Point_3& d, const Point_3& x) {
-  const auto o1 = CGAL::coplanar_orientation(v, c, d, x);
-  const auto o2 = CGAL::coplanar_orientation(v, d, c, x);
-  if (o1 == CGAL::NEGATIVE || o2 == CGAL::NEGATIVE)
-    return false;
-  if (o1 == CGAL::COLLINEAR && CGAL::collinear_are_ordered_along_line(x, v, c))
-    return false;
-  if (o2 == CGAL::COLLINEAR && CGAL::collinear_are_ordered_along_line(x, v, d))
-    return false;
-  return true;
-}
 } // namespace
 
 double mean_ratio(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
@@ -100,58 +88,7 @@ double min_dihedral(const Point_3& a, const Point_3& b, const Point_3& c, const 
 }
 
 bool triangles_conflict(const std::vector<Point_3>& P, const u32* t1, const u32* t2) {
-  int shared = 0;
-  int s1[3] = {-1, -1, -1}; // s1[i] = index in t2 of t1[i], or -1
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      if (t1[i] == t2[j]) {
-        s1[i] = j;
-        ++shared;
-      }
-  if (shared == 0) {
-    const Kernel::Triangle_3 A(P[t1[0]], P[t1[1]], P[t1[2]]), B(P[t2[0]], P[t2[1]], P[t2[2]]);
-    return CGAL::do_intersect(A, B);
-  }
-  if (shared == 3)
-    return true;
-  if (shared == 2) {
-    int a = -1; // the non-shared vertex of t1
-    for (int i = 0; i < 3; ++i)
-      if (s1[i] < 0)
-        a = i;
-    const u32 u = t1[(a + 1) % 3], w = t1[(a + 2) % 3];
-    u32 b = 0;
-    for (int j = 0; j < 3; ++j)
-      if (t2[j] != u && t2[j] != w)
-        b = t2[j];
-    const Point_3 &pu = P[u], &pw = P[w], &pa = P[t1[a]], &pb = P[b];
-    if (CGAL::orientation(pu, pw, pa, pb) != CGAL::COPLANAR)
-      return false;
-    return CGAL::coplanar_orientation(pu, pw, pa, pb) == CGAL::POSITIVE;
-  }
-  // One shared vertex v: t1 = (v, a, b), t2 = (v, c, d).
-  int iv = 0;
-  for (int i = 0; i < 3; ++i)
-    if (s1[i] >= 0)
-      iv = i;
-  const int jv = s1[iv];
-  const Point_3& v = P[t1[iv]];
-  const Point_3& a = P[t1[(iv + 1) % 3]];
-  const Point_3& b = P[t1[(iv + 2) % 3]];
-  const Point_3& c = P[t2[(jv + 1) % 3]];
-  const Point_3& d = P[t2[(jv + 2) % 3]];
-  const Kernel::Triangle_3 T1(v, a, b), T2(v, c, d);
-  if (CGAL::do_intersect(Kernel::Segment_3(a, b), T2))
-    return true;
-  if (CGAL::do_intersect(Kernel::Segment_3(c, d), T1))
-    return true;
-  for (const Point_3* x : {&a, &b})
-    if (CGAL::orientation(v, c, d, *x) == CGAL::COPLANAR && in_cone(v, c, d, *x))
-      return true;
-  for (const Point_3* x : {&c, &d})
-    if (CGAL::orientation(v, a, b, *x) == CGAL::COPLANAR && in_cone(v, a, b, *x))
-      return true;
-  return false;
+  return surface::triangles_conflict(P, t1, t2); // the project's one exact test (surface/exact_triangles.h)
 }
 
 std::string verify_tiling(const std::vector<Point_3>& P, const std::vector<Tet>& tets,

@@ -3,7 +3,7 @@
 
 #include <cgal_vasc/core/mesh_types.h>
 
-#include <CGAL/intersections.h>
+#include <cgal_vasc/surface/exact_triangles.h>
 
 #include <sstream>
 
@@ -28,34 +28,9 @@ const char* to_string(Move_result r) {
 
 bool triangles_meet(const std::array<Vec3d, 3>& a, const std::array<std::size_t, 3>& ia, const std::array<Vec3d, 3>& b,
                     const std::array<std::size_t, 3>& ib) {
-  using Triangle = Kernel::Triangle_3;
-  using Segment = Kernel::Segment_3;
   auto P = [](const Vec3d& v) { return Point_3(v[0], v[1], v[2]); };
-  int shared = 0, sa[3] = {-1, -1, -1}; // sa[k]: the vertex of b equal to a's vertex k
-  for (int k = 0; k < 3; ++k)
-    for (int l = 0; l < 3; ++l)
-      if (ia[k] == ib[l]) {
-        sa[k] = l;
-        ++shared;
-      }
-  const Triangle ta(P(a[0]), P(a[1]), P(a[2])), tb(P(b[0]), P(b[1]), P(b[2]));
-  if (shared == 0)
-    return CGAL::do_intersect(ta, tb);
-  if (shared >= 3)
-    return true;
-  if (shared == 1) {
-    const int k = sa[0] >= 0 ? 0 : sa[1] >= 0 ? 1 : 2, l = sa[k];
-    const Segment ea(P(a[(k + 1) % 3]), P(a[(k + 2) % 3])), eb(P(b[(l + 1) % 3]), P(b[(l + 2) % 3]));
-    return CGAL::do_intersect(ea, tb) || CGAL::do_intersect(eb, ta);
-  }
-  // A shared edge (p, q); c and d the other vertices.
-  const int kc = sa[0] < 0 ? 0 : sa[1] < 0 ? 1 : 2;
-  const int kp = (kc + 1) % 3, kq = (kc + 2) % 3;
-  int ld = 0;
-  while (ld == sa[kp] || ld == sa[kq])
-    ++ld;
-  const Point_3 p = P(a[kp]), q = P(a[kq]), c = P(a[kc]), d = P(b[ld]);
-  return CGAL::orientation(p, q, c, d) == CGAL::COPLANAR && CGAL::coplanar_orientation(p, q, c, d) == CGAL::POSITIVE;
+  return surface::triangles_conflict({P(a[0]), P(a[1]), P(a[2])}, {ia[0], ia[1], ia[2]}, {P(b[0]), P(b[1]), P(b[2])},
+                                     {ib[0], ib[1], ib[2]});
 }
 
 void check_parameters(const Improve_parameters& p) {

@@ -9,11 +9,18 @@
 #include <cgal_vasc/cut/labels.h>
 #include <cgal_vasc/io/image_io.h>
 #include <cgal_vasc/segment/segment.h>
+#include <cgal_vasc/surface/exact_triangles.h>
 #include <cgal_vasc/surface/tessellate_direct.h>
 #include <cgal_vasc/surface/topology.h>
 #include <cgal_vasc/smooth/internal/icosphere.h>
 #include <cgal_vasc/smooth/smooth_surface.h>
 
+#include <CGAL/Cartesian_converter.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+#include <random>
 #include <cmath>
 
 using namespace cgal_vasc;
@@ -117,6 +124,106 @@ TEST_CASE("improve: triangles_meet, exact, with shared vertices and edges", "[im
   CHECK(improve::triangles_meet(base, I{0, 1, 2}, base, I{0, 1, 2}));
 }
 
+TEST_CASE("surface::triangles_conflict: the shared exact test (improve guard and aft mesher)", "[improve]") {
+  using A = std::array<Point_3, 3>;
+  using I = std::array<std::uint64_t, 3>;
+  const A base{Point_3(0, 0, 0), Point_3(1, 0, 0), Point_3(0, 1, 0)};
+  const I ib{0, 1, 2};
+  // Disjoint; crossing; touching by coordinates only (different ids count).
+  CHECK_FALSE(surface::triangles_conflict(base, ib, A{Point_3(2, 2, -1), Point_3(3, 2, 1), Point_3(2, 3, 1)}, I{3, 4, 5}));
+  CHECK(surface::triangles_conflict(base, ib, A{Point_3(0.2, 0.2, -1), Point_3(0.3, 0.2, 1), Point_3(0.2, 0.3, 1)}, I{3, 4, 5}));
+  CHECK(surface::triangles_conflict(base, ib, A{Point_3(0, 0, 0), Point_3(-1, 0, 0), Point_3(0, -1, 0)}, I{5, 3, 4}));
+  // A shared vertex: touching there only; a coplanar overlapping wedge; a coplanar fan neighbour
+  // that shares a ray with the base (0,0)-(1,0) beyond it, and one that stops on it.
+  CHECK_FALSE(surface::triangles_conflict(base, ib, A{Point_3(0, 0, 0), Point_3(-1, 0, 0), Point_3(0, -1, 0)}, I{0, 3, 4}));
+  CHECK_FALSE(surface::triangles_conflict(base, ib, A{Point_3(0, 0, 0), Point_3(0, -1, 0), Point_3(1, -1, 0)}, I{0, 3, 4}));
+  CHECK(surface::triangles_conflict(base, ib, A{Point_3(0, 0, 0), Point_3(0.5, 0.1, 0), Point_3(0.1, 0.5, 0)}, I{0, 3, 4}));
+  CHECK(surface::triangles_conflict(base, ib, A{Point_3(0, 0, 0), Point_3(1, -1, 0), Point_3(2, 0, 0)}, I{0, 3, 4}));
+  CHECK(surface::triangles_conflict(base, ib, A{Point_3(0, 0, 0), Point_3(0.5, -1, 0), Point_3(0.5, 0, 0)}, I{0, 3, 4}));
+  // A shared vertex, not coplanar: a triangle folding through the base, and one above it.
+  CHECK(surface::triangles_conflict(base, ib, A{Point_3(0, 0, 0), Point_3(0.5, 0.5, 1), Point_3(0.5, 0.5, -1)}, I{0, 3, 4}));
+  CHECK_FALSE(surface::triangles_conflict(base, ib, A{Point_3(0, 0, 0), Point_3(0.5, 0.5, 1), Point_3(0.2, 0.3, 1)}, I{0, 3, 4}));
+  // A shared edge: dihedral neighbour, flat neighbour, coplanar fold; a duplicate face.
+  CHECK_FALSE(surface::triangles_conflict(base, ib, A{Point_3(1, 0, 0), Point_3(0, 0, 0), Point_3(0.5, -1, 0.3)}, I{1, 0, 3}));
+  CHECK_FALSE(surface::triangles_conflict(base, ib, A{Point_3(1, 0, 0), Point_3(0, 0, 0), Point_3(0.5, -1, 0)}, I{1, 0, 3}));
+  CHECK(surface::triangles_conflict(base, ib, A{Point_3(1, 0, 0), Point_3(0, 0, 0), Point_3(0.5, 0.2, 0)}, I{1, 0, 3}));
+  CHECK(surface::triangles_conflict(base, ib, base, ib));
+  // Degenerate (collinear) triangles: a conservative "meets", no CGAL precondition failure.
+  CHECK(surface::triangles_conflict(base, ib, A{Point_3(5, 5, 5), Point_3(6, 6, 6), Point_3(7, 7, 7)}, I{3, 4, 5}));
+  // The index form (the aft mesher's) gives the same answers.
+  const std::vector<Point_3> P{Point_3(0, 0, 0), Point_3(1, 0, 0), Point_3(0, 1, 0), Point_3(0.5, 0.1, 0), Point_3(0.1, 0.5, 0),
+                               Point_3(-1, 0, 0), Point_3(0, -1, 0)};
+  const std::uint32_t t0[3] = {0, 1, 2}, t1[3] = {0, 3, 4}, t2[3] = {0, 5, 6};
+  CHECK(surface::triangles_conflict(P, t0, t1));
+  CHECK_FALSE(surface::triangles_conflict(P, t0, t2));
+  // improve::triangles_meet is a thin call to it.
+  using improve::Vec3d;
+  CHECK(improve::triangles_meet({Vec3d{0, 0, 0}, Vec3d{1, 0, 0}, Vec3d{0, 1, 0}}, {0, 1, 2},
+                                {Vec3d{0, 0, 0}, Vec3d{0.5, 0.1, 0}, Vec3d{0.1, 0.5, 0}}, {0, 3, 4}));
+}
+
+TEST_CASE("surface::triangles_conflict agrees with exact constructions (Epeck) on random small-grid triangles",
+          "[improve][random]") {
+  // Reference: the exact intersection of the two closed triangles, constructed with Epeck, equals
+  // what they share (nothing, the shared vertex, or the shared edge). Coordinates on a 7^3 grid
+  // (half the cases in one plane) so that coplanar, collinear and touching cases are frequent.
+  using EK = CGAL::Exact_predicates_exact_constructions_kernel;
+  std::mt19937 rng(20261215);
+  std::uniform_int_distribution<int> coordinate(-3, 3);
+  std::size_t cases = 0, meets = 0, by_shared[3] = {0, 0, 0};
+  for (int it = 0; it < 6000; ++it) {
+    const int shared = it % 3; // 0, 1 or 2 shared vertices (the first `shared` of each triangle)
+    const bool flat = (it / 3) % 2 == 0;
+    std::array<Point_3, 3> a, b;
+    for (auto& p : a)
+      p = Point_3(coordinate(rng), coordinate(rng), flat ? 0 : coordinate(rng));
+    for (auto& p : b)
+      p = Point_3(coordinate(rng), coordinate(rng), flat ? 0 : coordinate(rng));
+    std::array<std::uint64_t, 3> ia{0, 1, 2}, ib{3, 4, 5};
+    for (int k = 0; k < shared; ++k) {
+      b[std::size_t(k)] = a[std::size_t(k)];
+      ib[std::size_t(k)] = ia[std::size_t(k)];
+    }
+    if (CGAL::collinear(a[0], a[1], a[2]) || CGAL::collinear(b[0], b[1], b[2]))
+      continue;
+    // Equal coordinates under different ids are not shared: keep the cases where they are distinct.
+    bool coincide = false;
+    for (int k = 0; k < 3; ++k)
+      for (int l = 0; l < 3; ++l)
+        coincide |= ia[std::size_t(k)] != ib[std::size_t(l)] && a[std::size_t(k)] == b[std::size_t(l)];
+    if (coincide)
+      continue;
+    const CGAL::Cartesian_converter<Kernel, EK> to_exact;
+    const EK::Triangle_3 ta(to_exact(a[0]), to_exact(a[1]), to_exact(a[2])), tb(to_exact(b[0]), to_exact(b[1]), to_exact(b[2]));
+    const auto x = CGAL::intersection(ta, tb);
+    bool reference = false;
+    if (x) {
+      if (shared == 0)
+        reference = true;
+      else if (const EK::Point_3* p = boost::get<EK::Point_3>(&*x))
+        reference = !(shared == 1 && *p == to_exact(a[0])); // with a shared edge, a point cannot be all
+      else if (const EK::Segment_3* s = boost::get<EK::Segment_3>(&*x))
+        reference = !(shared == 2 && ((s->source() == to_exact(a[0]) && s->target() == to_exact(a[1])) ||
+                                      (s->source() == to_exact(a[1]) && s->target() == to_exact(a[0]))));
+      else
+        reference = true; // a triangle or a polygon: an overlap
+    }
+    const bool ours = surface::triangles_conflict(a, ia, b, ib);
+    if (ours != reference)
+      FAIL_CHECK("disagreement, shared " << shared << ": (" << a[0] << "), (" << a[1] << "), (" << a[2] << ") vs ("
+                                         << b[0] << "), (" << b[1] << "), (" << b[2] << "): ours " << ours);
+    ++cases;
+    meets += reference;
+    ++by_shared[shared];
+  }
+  INFO("cases " << cases << ", meeting " << meets);
+  CHECK(by_shared[0] > 500);
+  CHECK(by_shared[1] > 500);
+  CHECK(by_shared[2] > 500);
+  CHECK(meets > cases / 10);
+  CHECK(meets < cases);
+}
+
 TEST_CASE("improve: a swap whose triangles would cross another sheet is refused (self-intersection guard)",
           "[improve]") {
   // A roof (ridge a-b at z = 0.1 over c, d at z = 0): swapping to c-d lowers the max angle from
@@ -146,6 +253,71 @@ TEST_CASE("improve: a swap whose triangles would cross another sheet is refused 
   const auto st = improve::improve_surface(whole);
   CHECK(st.swap[std::size_t(Swap_result::self_intersection)] >= 1);
   CHECK_FALSE(quality::measure_quality(whole, qp).self_intersecting);
+}
+
+TEST_CASE("improve: the face grid finds a face whose box spans more than 64 cells", "[improve]") {
+  using improve::Vec3d;
+  improve::internal::Face_grid grid;
+  grid.reset(1.0);
+  // Face 0 spans 1000 cells on x and y; face 1 is one cell wide, near (500, 400).
+  grid.insert(0, {Vec3d{0, 0, 0}, Vec3d{1000, 0, 0}, Vec3d{0, 1000, 0}});
+  grid.insert(1, {Vec3d{500, 400, 0.2}, Vec3d{500.5, 400, 0.2}, Vec3d{500, 400.5, 0.2}});
+  CHECK(grid.oversized_count() == 1);
+  std::vector<std::uint32_t> stamp(2, 0);
+  std::uint32_t generation = 0;
+  auto found = [&](const std::array<Vec3d, 3>& q) {
+    std::vector<std::uint32_t> out;
+    grid.candidates(q, stamp, generation, [&](std::uint32_t f) { out.push_back(f); });
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  // A small query far from the first 65 cells of face 0 (the old grid clamped it there).
+  CHECK(found({Vec3d{500, 400, -0.5}, Vec3d{501, 400, 0.5}, Vec3d{500, 401, 0.5}}) == std::vector<std::uint32_t>{0, 1});
+  CHECK(found({Vec3d{900, 50, -0.5}, Vec3d{901, 50, 0.5}, Vec3d{900, 51, 0.5}}) == std::vector<std::uint32_t>{0});
+  // An oversized query visits every registered face, face 1 included (the old grid clamped the query).
+  CHECK(found({Vec3d{0, 0, 0.2}, Vec3d{800, 0, 0.2}, Vec3d{0, 800, 0.2}}) == std::vector<std::uint32_t>{0, 1});
+  // Non-finite or huge coordinates do not overflow the cell arithmetic: oversized.
+  grid.insert(1, {Vec3d{1e300, 0, 0}, Vec3d{1e300, 1, 0}, Vec3d{1e300, 0, 1}});
+  CHECK(grid.oversized_count() == 2);
+}
+
+TEST_CASE("improve: a swap crossing a huge triangle far from its first 65 grid cells is refused", "[improve]") {
+  // The roof of the test above; the other sheet is one huge vertical triangle (plane y = 0.05,
+  // top edge at z = 0.05, x from -100 to 100, down to z = -200) that the roof does not touch but
+  // the swapped valley crosses near x = +-0.1. A fine sheet far away (3200 triangles, spacing
+  // 0.05) makes the grid's cell (the mean edge) about 0.1, so the huge triangle spans ~2000 cells
+  // on x and z and the swap happens ~1000 cells from the corner of its box: the grid before this
+  // fix registered such a face in its first 65 cells per axis only and let the swap through.
+  auto build = [] {
+    Surface_mesh m = pair_of_triangles({-2, 0, 0.1}, {2, 0, 0.1}, {0, -1, 0}, {0, 1, 0});
+    m.add_face(m.add_vertex({-100, 0.05, 0.05}), m.add_vertex({100, 0.05, 0.05}), m.add_vertex({0, 0.05, -200}));
+    const int n = 40;
+    std::vector<VI> grid_vertices;
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i)
+        grid_vertices.push_back(m.add_vertex({0.05 * i, 0.05 * j, 100.0}));
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const VI a = grid_vertices[std::size_t(j * (n + 1) + i)], b = grid_vertices[std::size_t(j * (n + 1) + i + 1)],
+                 c = grid_vertices[std::size_t((j + 1) * (n + 1) + i)],
+                 d = grid_vertices[std::size_t((j + 1) * (n + 1) + i + 1)];
+        m.add_face(a, b, d);
+        m.add_face(a, d, c);
+      }
+    return m;
+  };
+  quality::Quality_parameters qp;
+  qp.check_self_intersections = true;
+  Surface_mesh m = build();
+  REQUIRE_FALSE(quality::measure_quality(m, qp).self_intersecting);
+  improve::internal::Improve_state<Surface_mesh> guarded(m, 10.0, true);
+  CHECK(guarded.grid.oversized_count() == 1);
+  CHECK(improve::swap_edge_guarded(guarded, edge_ab(m), 0.01) == Swap_result::self_intersection);
+  CHECK_FALSE(quality::measure_quality(m, qp).self_intersecting);
+  Surface_mesh raw = build();
+  improve::internal::Improve_state<Surface_mesh> unguarded(raw, 10.0, false);
+  CHECK(improve::swap_edge_guarded(unguarded, edge_ab(raw), 0.01) == Swap_result::swapped);
+  CHECK(quality::measure_quality(raw, qp).self_intersecting);
 }
 
 TEST_CASE("improve: collapse guards (Figures 7a, 8a) and the link condition", "[improve]") {

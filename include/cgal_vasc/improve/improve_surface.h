@@ -156,17 +156,34 @@ inline bool is_fixed(smooth::Vertex_kind k) {
 
 /// Uniform grid of face bounding boxes (cell = the mean edge length): every live face is registered
 /// in every cell its current box overlaps (faces are re-registered after they change; stale
-/// entries only cost time, the candidates are tested on the current geometry).
+/// entries only cost time, the candidates are tested on the current geometry). A face whose box
+/// spans more than `max_span` cells on an axis (or whose cell coordinates do not fit) is kept in a
+/// list of oversized faces that every query visits; a query box that large visits every
+/// registered face. So candidates() never misses a face whose box overlaps the query box.
 class Face_grid {
 public:
+  static constexpr std::int64_t max_span = 64; ///< cells per axis above which a box is "oversized"
   void reset(double cell) {
     m_inv = 1.0 / cell;
     m_cells.clear();
+    m_oversized.clear();
+    m_is_oversized.clear();
   }
   void insert(std::uint32_t f, const std::array<Vec3d, 3>& t) {
-    for_cells(t, [&](std::uint64_t key) { m_cells[key].push_back(f); });
+    std::int64_t lo[3], hi[3];
+    if (!cell_range(t, lo, hi)) {
+      if (f >= m_is_oversized.size())
+        m_is_oversized.resize(std::size_t(f) + 1, 0);
+      if (!m_is_oversized[f]) {
+        m_is_oversized[f] = 1;
+        m_oversized.push_back(f);
+      }
+      return;
+    }
+    for_cells(lo, hi, [&](std::uint64_t key) { m_cells[key].push_back(f); });
   }
-  /// Calls visit(f) once for every face registered in a cell that the box of t overlaps.
+  /// Calls visit(f) once for every face registered in a cell that the box of t overlaps, and for
+  /// every oversized face (all registered faces when the box of t is itself oversized).
   template <class Visit>
   void candidates(const std::array<Vec3d, 3>& t, std::vector<std::uint32_t>& stamp, std::uint32_t& generation,
                   Visit&& visit) const {
@@ -174,29 +191,48 @@ public:
       std::fill(stamp.begin(), stamp.end(), 0);
       generation = 1;
     }
-    for_cells(t, [&](std::uint64_t key) {
+    auto once = [&](std::uint32_t f) {
+      if (f < stamp.size() && stamp[f] != generation) {
+        stamp[f] = generation;
+        visit(f);
+      }
+    };
+    for (const std::uint32_t f : m_oversized)
+      once(f);
+    std::int64_t lo[3], hi[3];
+    if (!cell_range(t, lo, hi)) {
+      for (const auto& cell : m_cells)
+        for (const std::uint32_t f : cell.second)
+          once(f);
+      return;
+    }
+    for_cells(lo, hi, [&](std::uint64_t key) {
       const auto it = m_cells.find(key);
-      if (it == m_cells.end())
-        return;
-      for (const std::uint32_t f : it->second)
-        if (f < stamp.size() && stamp[f] != generation) {
-          stamp[f] = generation;
-          visit(f);
-        }
+      if (it != m_cells.end())
+        for (const std::uint32_t f : it->second)
+          once(f);
     });
   }
+  std::size_t oversized_count() const { return m_oversized.size(); }
 
 private:
-  template <class F>
-  void for_cells(const std::array<Vec3d, 3>& t, F&& f) const {
-    std::int64_t lo[3], hi[3];
+  /// The cell range of the box of t; false when it spans more than max_span cells on an axis or
+  /// its cell coordinates are not finite integers of at most 2^52 in magnitude.
+  bool cell_range(const std::array<Vec3d, 3>& t, std::int64_t* lo, std::int64_t* hi) const {
     for (int d = 0; d < 3; ++d) {
-      const double a = std::min({t[0][d], t[1][d], t[2][d]}), b = std::max({t[0][d], t[1][d], t[2][d]});
-      lo[d] = static_cast<std::int64_t>(std::floor(a * m_inv));
-      hi[d] = static_cast<std::int64_t>(std::floor(b * m_inv));
-      if (hi[d] - lo[d] > 64) // a huge face (or huge coordinates): one coarse key range is enough
-        hi[d] = lo[d] + 64;
+      const double a = std::floor(std::min({t[0][d], t[1][d], t[2][d]}) * m_inv);
+      const double b = std::floor(std::max({t[0][d], t[1][d], t[2][d]}) * m_inv);
+      constexpr double limit = 4503599627370496.0; // 2^52
+      if (!(a >= -limit && b <= limit) || b - a > double(max_span))
+        return false;
+      lo[d] = static_cast<std::int64_t>(a);
+      hi[d] = static_cast<std::int64_t>(b);
     }
+    return true;
+  }
+  template <class F>
+  static void for_cells(const std::int64_t* lo, const std::int64_t* hi, F&& f) {
+    // Coordinates wrap at 2^21 cells: distinct far cells may share a key (extra candidates only).
     for (auto z = lo[2]; z <= hi[2]; ++z)
       for (auto y = lo[1]; y <= hi[1]; ++y)
         for (auto x = lo[0]; x <= hi[0]; ++x)
@@ -204,6 +240,8 @@ private:
   }
   double m_inv = 1;
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> m_cells;
+  std::vector<std::uint32_t> m_oversized;
+  std::vector<std::uint8_t> m_is_oversized;
 };
 
 /// A would-be triangle: vertex ids and positions.

@@ -91,12 +91,9 @@ enum class Triangle_verdict { ok, degenerate, inverted, normal_turn };
   return Triangle_verdict::ok;
 }
 
-/// \brief Exact test (CGAL's filtered predicates): do the triangles a and b, whose vertices have
-/// the ids ia and ib, meet anywhere other than in the vertices (or the edge) they share? Two
-/// triangles with one shared vertex p meet elsewhere iff the edge of one opposite p meets the other
-/// (a ray from p inside both leaves each through its opposite edge); with a shared edge, iff they
-/// are coplanar and on the same side of it (a fold); three shared ids count as meeting (a
-/// duplicate face). \pre both triangles are non-degenerate.
+/// \brief Exact test: do the triangles a and b, whose vertices have the ids ia and ib, meet
+/// anywhere other than in the vertices (or the edge) they share? A thin call to the project's one
+/// test, surface::triangles_conflict (surface/exact_triangles.h), whose rules it documents.
 bool triangles_meet(const std::array<Vec3d, 3>& a, const std::array<std::size_t, 3>& ia, const std::array<Vec3d, 3>& b,
                     const std::array<std::size_t, 3>& ib);
 
