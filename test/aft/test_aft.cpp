@@ -4,6 +4,7 @@
 #include <cgal_vasc/aft/advancing_front_mesh.h>
 #include <cgal_vasc/aft/internal/aft_internal.h>
 #include <cgal_vasc/aft/test_surfaces.h>
+#include <cgal_vasc/aft/tetgen_cavity_filler.h>
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/cut/cap_holes.h>
 #include <cgal_vasc/cut/cut_surface.h>
@@ -241,6 +242,49 @@ TEST_CASE("aft: the star fill and the cavity-filler hook are exercised and verif
   CHECK(st2.cavity_fills == 0);
   CHECK(st2.star_fills > 0);
 }
+
+#if defined(CGAL_VASC_HAVE_TETGEN)
+TEST_CASE("aft: the TetGen cavity filler fills Schoenhardt's polyhedron (no star, no tetrahedralisation without a new point)", "[aft]") {
+  // Schoenhardt's twisted prism: bottom triangle at 0/120/240 degrees, top at 30/150/270, the side
+  // quadrilaterals split by their reflex diagonals. No tetrahedralisation of its 6 vertices exists,
+  // so the star fill (a centre among the cavity's vertices or one kernel point) is the only other
+  // hope; the constrained Delaunay fill adds interior points.
+  Cavity cav;
+  for (int i = 0; i < 3; ++i) cav.points.push_back({std::cos(2.0944 * i), std::sin(2.0944 * i), 0.0});
+  for (int i = 0; i < 3; ++i) cav.points.push_back({std::cos(2.0944 * i + 0.5236), std::sin(2.0944 * i + 0.5236), 1.0});
+  auto make = [&](bool diagonal) {
+    std::vector<std::array<std::uint32_t, 3>> out = {{0, 2, 1}, {3, 4, 5}}; // outward
+    for (std::uint32_t i = 0; i < 3; ++i) {
+      const std::uint32_t b0 = i, b1 = (i + 1) % 3, t0 = 3 + i, t1 = 3 + (i + 1) % 3;
+      if (diagonal) out.push_back({b0, b1, t1}), out.push_back({b0, t1, t0});
+      else out.push_back({b0, b1, t0}), out.push_back({b1, t1, t0});
+    }
+    return out;
+  };
+  std::vector<Point_3> P;
+  for (const auto& p : cav.points) P.emplace_back(p[0], p[1], p[2]);
+  auto convex = [&](const std::vector<std::array<std::uint32_t, 3>>& out) {
+    for (const auto& f : out)
+      for (std::uint32_t v = 0; v < 6; ++v)
+        if (CGAL::orientation(P[f[0]], P[f[1]], P[f[2]], P[v]) == CGAL::NEGATIVE) return false; // v beyond face f
+    return true;
+  };
+  std::vector<std::array<std::uint32_t, 3>> outward = make(true);
+  if (convex(outward)) outward = make(false);
+  REQUIRE(!convex(outward));
+  for (const auto& f : outward) cav.faces.push_back({f[0], f[2], f[1]}); // into the cavity
+  Cavity_fill fill;
+  REQUIRE(tetgen_cavity_filler()(cav, fill));
+  CHECK(!fill.new_points.empty());
+  for (const auto& p : fill.new_points) P.emplace_back(p[0], p[1], p[2]);
+  std::vector<internal::Tet> tets(fill.tetrahedra.begin(), fill.tetrahedra.end());
+  CHECK(internal::verify_tiling(P, tets, outward) == "");
+  // Not a cavity: an open sheet is refused, not filled.
+  Cavity open = cav;
+  open.faces.pop_back();
+  CHECK(!tetgen_cavity_filler()(open, fill));
+}
+#endif
 
 TEST_CASE("aft: randomised robustness run: 200 small random closed surfaces", "[aft][random]") {
   int n = 0;

@@ -13,6 +13,7 @@
 #include <cgal_vasc/volume/volume_quality.h>
 #if defined(CGAL_VASC_HAVE_TETGEN)
 #include <cgal_vasc/volume/tetgen_mesher.h>
+#include <cgal_vasc/aft/tetgen_cavity_filler.h>
 #endif
 
 #include <CGAL/Polygon_mesh_processing/orientation.h>
@@ -42,6 +43,7 @@ struct Bench_options {
   int worst = 8;
   double optimise_below = -1, insert_below = -1;
   bool only_aft = false;
+  bool tetgen_cavity_fill = false;
 };
 
 cgal_vasc::Labelled_surface<> bench_surface(const Bench_options& o) {
@@ -132,6 +134,13 @@ void run_bench(const Bench_options& o) {
   prm.improve_passes = o.improve_passes;
   if (o.optimise_below >= 0) prm.improve_optimise_below_deg = o.optimise_below;
   if (o.insert_below >= 0) prm.improve_insert_below_deg = o.insert_below;
+  if (o.tetgen_cavity_fill) {
+#if defined(CGAL_VASC_HAVE_TETGEN)
+    prm.cavity_filler = aft::tetgen_cavity_filler();
+#else
+    throw Invalid_input("vasc bench aft: --tetgen-cavity-fill needs TetGen (built without CGAL_VASC_WITH_TETGEN)");
+#endif
+  }
   aft::Aft_statistics st;
   // With --repeat N each mesher runs N times and the fastest run counts (the machine is shared).
   volume::Volume_mesh vm;
@@ -310,6 +319,8 @@ void setup_bench_aft(CLI::App& app) {
   app.add_option("--optimise-below", o->optimise_below, "aft: max-min smoothing of points whose worst tetrahedron is below this, degrees (default: the library's)");
   app.add_option("--insert-below", o->insert_below, "aft: sliver removal by point insertion below this, degrees (0: off; default: the library's)");
   app.add_flag("--only-aft", o->only_aft, "run our mesher only (no TetGen, no Mesh_3)");
+  app.add_flag("--tetgen-cavity-fill", o->tetgen_cavity_fill,
+               "aft: TetGen -pY as the last-resort cavity filler (constrained Delaunay of a cavity the star fill cannot fill; counted in aft's time)");
   app.add_option("--worst", o->worst, "list this many of our worst tetrahedra (what forces them)");
   app.add_flag("--reorient", o->reorient, "reverse an inward-oriented surface file (VMTK's STL)");
   app.add_flag("!--no-mesh3", o->mesh3, "skip CGAL Mesh_3 (serial, surface form, same size)");

@@ -1,0 +1,67 @@
+/// \file tetgen_cavity_filler.h
+/// \brief The advancing front's last-resort cavity filler (issue 9: "a small constrained Delaunay
+/// cavity fill for the remaining region") by TetGen -pY on the cavity: the cavity's faces are kept
+/// exactly (-Y), TetGen may add interior points. advancing_front_mesh verifies every fill exactly
+/// (positive tetrahedra tiling the cavity, no front point inside) and refuses a wrong one.
+/// Header only, because TetGen is the separate AGPL target `cgal_vasc_tetgen`: include it only
+/// where CGAL_VASC_HAVE_TETGEN is defined and that target is linked (the tools, the tests).
+#pragma once
+
+#if defined(CGAL_VASC_HAVE_TETGEN)
+#include <cgal_vasc/aft/advancing_front_mesh.h>
+#include <cgal_vasc/core/exceptions.h>
+#include <cgal_vasc/volume/tetgen_mesher.h>
+
+#include <CGAL/boost/graph/helpers.h>
+
+#include <array>
+#include <map>
+#include <vector>
+
+namespace cgal_vasc::aft {
+
+/// \brief A Cavity_filler running TetGen -pY (no quality switches, no volume bound: the fewest
+/// tetrahedra; in this process, no time limit) on the cavity. Returns false when the cavity is not
+/// a closed 2-manifold surface (a pinched front component) or TetGen refuses it.
+inline Cavity_filler tetgen_cavity_filler() {
+  return [](const Cavity& cavity, Cavity_fill& fill) -> bool {
+    Labelled_surface<> s;
+    std::vector<Surface_mesh::Vertex_index> vs;
+    for (const auto& p : cavity.points) vs.push_back(s.mesh.add_vertex(Point_3(p[0], p[1], p[2])));
+    for (const auto& f : cavity.faces) // the cavity's faces point into it: reversed, outward
+      if (s.mesh.add_face(vs[f[0]], vs[f[2]], vs[f[1]]) == Surface_mesh::null_face()) return false;
+    if (!CGAL::is_closed(s.mesh)) return false;
+    face_labels(s.mesh);
+    volume::Tetgen_parameters tp;
+    tp.keep_surface = true;
+    tp.max_radius_edge_ratio = 0;
+    tp.min_dihedral_angle = 0;
+    tp.isolate = false;
+    volume::Volume_mesh vm;
+    try {
+      vm = volume::tetgen_mesh(s, tp);
+    } catch (const std::exception&) {
+      return false;
+    }
+    // Output points: the cavity's (found by their exact coordinates) and new interior ones.
+    std::map<std::array<double, 3>, std::uint32_t> index;
+    for (std::size_t i = 0; i < cavity.points.size(); ++i) index.emplace(cavity.points[i], static_cast<std::uint32_t>(i));
+    std::vector<std::uint32_t> map(vm.points.size());
+    fill.new_points.clear();
+    fill.tetrahedra.clear();
+    for (std::size_t i = 0; i < vm.points.size(); ++i) {
+      const auto it = index.find(vm.points[i]);
+      if (it != index.end()) {
+        map[i] = it->second;
+      } else {
+        map[i] = static_cast<std::uint32_t>(cavity.points.size() + fill.new_points.size());
+        fill.new_points.push_back(vm.points[i]);
+      }
+    }
+    for (const auto& t : vm.tetrahedra) fill.tetrahedra.push_back({map[t[0]], map[t[1]], map[t[2]], map[t[3]]});
+    return !fill.tetrahedra.empty();
+  };
+}
+
+} // namespace cgal_vasc::aft
+#endif
