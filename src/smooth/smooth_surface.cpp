@@ -9,6 +9,12 @@
 #include <ctime>
 #include <utility>
 
+#ifdef CGAL_VASC_HAVE_TBB
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#endif
+
 namespace cgal_vasc::smooth {
 
 void check_parameters(const Smoothing_parameters& p) {
@@ -27,6 +33,8 @@ void check_parameters(const Smoothing_parameters& p) {
     bad("sphere_exclude_rings must be in [1, 8], got " + std::to_string(p.sphere_exclude_rings));
   if (!std::isfinite(p.sphere_skin_rel) || p.sphere_skin_rel <= 0 || p.sphere_skin_rel > 10)
     bad("sphere_skin_rel must be in (0, 10], got " + std::to_string(p.sphere_skin_rel));
+  if (p.threads < 0 || p.threads > 1024)
+    bad("threads must be in [0, 1024], got " + std::to_string(p.threads));
 }
 
 namespace {
@@ -36,6 +44,74 @@ double thread_cpu_seconds() {
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
+
+// Runs f(chunk, begin, end) for `chunks` contiguous pieces of [0, n) (chunk k: [k n / chunks,
+// (k + 1) n / chunks)), in parallel on the arena when there is one. Every caller merges the pieces'
+// outputs in chunk order, so the result is the same for any number of chunks or threads.
+int default_threads() {
+#ifdef CGAL_VASC_HAVE_TBB
+  return std::max(1, tbb::this_task_arena::max_concurrency());
+#else
+  return 1;
+#endif
+}
+
+class Chunk_runner {
+public:
+  explicit Chunk_runner(int threads) : m_chunks(std::max(1, threads)) {
+#ifdef CGAL_VASC_HAVE_TBB
+    if (m_chunks > 1)
+      m_arena = std::make_unique<tbb::task_arena>(m_chunks);
+#else
+    m_chunks = 1;
+#endif
+  }
+  std::size_t chunks() const { return std::size_t(m_chunks); }
+  template <class F>
+  void run(std::size_t n, F&& f) {
+    const std::size_t c = chunks();
+    auto piece = [&](std::size_t k) { f(k, k * n / c, (k + 1) * n / c); };
+#ifdef CGAL_VASC_HAVE_TBB
+    if (m_arena && n >= 2 * c) {
+      m_arena->execute([&] {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, c, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+          for (std::size_t k = r.begin(); k != r.end(); ++k)
+            piece(k);
+        });
+      });
+      return;
+    }
+#endif
+    for (std::size_t k = 0; k < c; ++k)
+      piece(k);
+  }
+
+private:
+  int m_chunks;
+#ifdef CGAL_VASC_HAVE_TBB
+  std::unique_ptr<tbb::task_arena> m_arena;
+#endif
+};
+
+// What one chunk of a step (or of a build) needs for itself: the search's scratch and the
+// per-vertex outputs that are merged after the chunk (in chunk order, or by max/sum).
+struct Step_scratch {
+  std::vector<std::uint32_t> active;          // the active neighbours of the current vertex
+  std::vector<std::uint32_t> stamp;           // exclusion stamps (size n when used)
+  std::uint32_t generation = 0;
+  std::size_t extra_cursor = 0;               // into the finder's reverse-query pairs
+  std::vector<std::uint32_t> fast_next;       // vertices that became fast, increasing
+  double drift2_next = 0;                     // largest squared drift of a slow vertex
+  std::size_t requeries = 0;                  // single-vertex searches
+  std::size_t interactions = 0, vertices_with_interactions = 0;
+  std::vector<std::uint32_t> items;           // a build's list entries (chunk-local)
+  void begin_step() { // the per-step outputs (the stamps are kept: stamp_exclusions sizes them)
+    fast_next.clear();
+    drift2_next = 0;
+    requeries = 0;
+    interactions = vertices_with_interactions = 0;
+  }
+};
 
 // Points sorted by grid cell, with their vertex id: a scan reads them contiguously.
 struct Sorted_point {
@@ -142,10 +218,11 @@ inline double dist2(const double* x, std::size_t i, std::size_t j) {
 // not read at all while r_i <= g_i - 2 tau (g_i: the distance to its nearest member at the build).
 class Sphere_finder {
 public:
-  Sphere_finder(const Smoothing_arrays& a, int rings, double skin, bool brute_force)
-      : m_a(a), m_n(a.size()), m_skin(skin), m_tau(0.25 * skin), m_brute(brute_force) {
+  Sphere_finder(const Smoothing_arrays& a, int rings, double skin, bool brute_force, Chunk_runner& runner,
+                std::vector<Step_scratch>& scratch)
+      : m_a(a), m_n(a.size()), m_skin(skin), m_tau(0.25 * skin), m_brute(brute_force), m_runner(runner),
+        m_scratch(scratch) {
     build_exclusion_lists(rings);
-    m_stamp.assign(m_n, 0);
     m_fast_flag.assign(m_n, 0);
   }
   bool feels(std::size_t i) const { return m_a.mode[i] == 0 || m_a.mode[i] == 2; }
@@ -168,30 +245,57 @@ public:
       m_fast_flag[j] = 1;
     m_fast_max = std::max(m_fast_max, m_fast.size());
     // Reverse queries: slow, conforming i with a fast j within r^b_i + s (a superset of r_i).
+    // Pieces of the fast set in parallel; the pairs are unique and sorted, so their order does not
+    // depend on the pieces.
     m_extra.clear();
     const double R = m_rb_max + m_skin + m_tau;
-    for (auto j : m_fast) {
-      const double xj = x[3 * j], yj = x[3 * j + 1], zj = x[3 * j + 2];
-      m_grid.scan(xj, yj, zj, R, [&](const Sorted_point& p) {
-        const std::uint32_t i = p.id;
-        if (i == j || m_fast_flag[i] || !feels(i))
-          return;
-        const double q = m_rb[i] + m_skin;
-        if (dist2(x, i, j) < q * q && !excluded(i, j))
-          m_extra.emplace_back(i, j);
-      });
-    }
+    m_extra_parts.resize(m_runner.chunks());
+    m_runner.run(m_fast.size(), [&](std::size_t c, std::size_t b, std::size_t e) {
+      auto& part = m_extra_parts[c];
+      part.clear();
+      for (std::size_t k = b; k < e; ++k) {
+        const std::uint32_t j = m_fast[k];
+        const double xj = x[3 * j], yj = x[3 * j + 1], zj = x[3 * j + 2];
+        m_grid.scan(xj, yj, zj, R, [&](const Sorted_point& p) {
+          const std::uint32_t i = p.id;
+          if (i == j || m_fast_flag[i] || !feels(i))
+            return;
+          const double q = m_rb[i] + m_skin;
+          if (dist2(x, i, j) < q * q && !excluded(i, j))
+            part.emplace_back(i, j);
+        });
+      }
+    });
+    for (const auto& part : m_extra_parts)
+      m_extra.insert(m_extra.end(), part.begin(), part.end());
     std::sort(m_extra.begin(), m_extra.end());
-    m_extra_cursor = 0;
     m_requeries_step = 0;
+  }
+  // Before a chunk of vertices starting at `first` is visited in increasing order.
+  void begin_chunk(std::size_t first, Step_scratch& sc) const {
+    sc.extra_cursor = std::size_t(
+        std::lower_bound(m_extra.begin(), m_extra.end(), std::pair<std::uint32_t, std::uint32_t>(std::uint32_t(first), 0)) -
+        m_extra.begin());
+  }
+  // After every chunk of a step: their outputs merged in chunk order (fast set), max and sums.
+  void merge_chunks() {
+    if (m_brute)
+      return;
+    for (auto& sc : m_scratch) {
+      m_fast_next.insert(m_fast_next.end(), sc.fast_next.begin(), sc.fast_next.end());
+      m_drift2_next = std::max(m_drift2_next, sc.drift2_next);
+      m_requeries += sc.requeries;
+      m_requeries_step += sc.requeries;
+    }
   }
 
   // The active neighbours of i at positions x (max_l2: squared longest stencil edge at x), sorted.
   // The common case (a conforming slow vertex: its list and the fast vertices near it) inline.
-  void gather(std::size_t i, const double* x, double max_l2, std::vector<std::uint32_t>& out) {
+  void gather(std::size_t i, const double* x, double max_l2, Step_scratch& sc) const {
+    auto& out = sc.active;
     out.clear();
     if (m_brute || m_fast_flag[i] || (max_l2 > m_lim2[i] && breaks_condition(i, x, max_l2))) {
-      gather_fresh(i, x, max_l2, out);
+      gather_fresh(i, x, max_l2, sc);
       return;
     }
     const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
@@ -204,8 +308,8 @@ public:
       if (d2 < max_l2 && d2 != 0)
         out.push_back(j);
     }
-    if (has_extra(i))
-      for (auto k = m_extra_cursor; k < m_extra.size() && m_extra[k].first == i; ++k) {
+    if (has_extra(i, sc))
+      for (auto k = sc.extra_cursor; k < m_extra.size() && m_extra[k].first == i; ++k) {
         const std::uint32_t j = m_extra[k].second;
         const double d2 = dist2(x, i, j);
         if (d2 < max_l2 && d2 != 0)
@@ -223,28 +327,30 @@ public:
   }
   // All pairs (brute force), or a fresh grid search plus the fast set.
   __attribute__((noinline)) void gather_fresh(std::size_t i, const double* x, double max_l2,
-                                              std::vector<std::uint32_t>& out) {
+                                              Step_scratch& sc) const {
+    auto& out = sc.active;
     auto take = [&](std::uint32_t j) {
       const double d2 = dist2(x, i, j);
       if (d2 < max_l2 && d2 != 0)
         out.push_back(j);
     };
-    stamp_exclusions(i);
+    stamp_exclusions(i, sc);
+    const std::uint32_t g = sc.generation;
+    const std::uint32_t* stamp = sc.stamp.data();
     if (m_brute) {
       for (std::uint32_t j = 0; j < m_n; ++j)
-        if (m_stamp[j] != m_generation)
+        if (stamp[j] != g)
           take(j);
       return; // already sorted
     }
-    ++m_requeries;
-    ++m_requeries_step;
+    ++sc.requeries;
     const double r = std::sqrt(max_l2);
     m_grid.scan(x[3 * i], x[3 * i + 1], x[3 * i + 2], r + m_drift + 1e-300, [&](const Sorted_point& p) {
-      if (m_stamp[p.id] != m_generation)
+      if (stamp[p.id] != g)
         take(p.id);
     });
     for (auto j : m_fast)
-      if (m_stamp[j] != m_generation)
+      if (stamp[j] != g)
         take(j);
     if (out.size() > 1) {
       std::sort(out.begin(), out.end());
@@ -252,23 +358,23 @@ public:
     }
   }
   // True when gather(i) cannot return anything without looking (no candidate, conforming, slow).
-  bool surely_empty(std::size_t i, double max_l2) {
+  bool surely_empty(std::size_t i, double max_l2, Step_scratch& sc) const {
     if (m_brute)
       return false;
     return !m_fast_flag[i] && max_l2 <= m_lim2[i] && (m_first[i] == m_last[i] || gap_holds(i, max_l2)) &&
-           !has_extra(i);
+           !has_extra(i, sc);
   }
   // After vertex i moved to out (its position for the next step).
-  void end_vertex(std::size_t i, const double* out) {
+  void end_vertex(std::size_t i, const double* out, Step_scratch& sc) const {
     if (m_brute)
       return;
     const double* r = m_ref.data() + 3 * i;
     const double dx = out[3 * i] - r[0], dy = out[3 * i + 1] - r[1], dz = out[3 * i + 2] - r[2];
     const double d2 = dx * dx + dy * dy + dz * dz;
     if (d2 > m_tau2)
-      m_fast_next.push_back(static_cast<std::uint32_t>(i));
+      sc.fast_next.push_back(static_cast<std::uint32_t>(i));
     else
-      m_drift2_next = std::max(m_drift2_next, d2);
+      sc.drift2_next = std::max(sc.drift2_next, d2);
   }
   void end_step() {
     if (m_brute)
@@ -287,24 +393,28 @@ private:
     const double h = m_gap[i] - 2 * m_drift;
     return h > 0 && max_l2 <= h * h * (1 - 1e-9);
   }
-  bool has_extra(std::size_t i) {
-    // m_extra is sorted by i and the vertices are visited in increasing i.
-    while (m_extra_cursor < m_extra.size() && m_extra[m_extra_cursor].first < i)
-      ++m_extra_cursor;
-    return m_extra_cursor < m_extra.size() && m_extra[m_extra_cursor].first == i;
+  bool has_extra(std::size_t i, Step_scratch& sc) const {
+    // m_extra is sorted by i and a chunk's vertices are visited in increasing i.
+    while (sc.extra_cursor < m_extra.size() && m_extra[sc.extra_cursor].first < i)
+      ++sc.extra_cursor;
+    return sc.extra_cursor < m_extra.size() && m_extra[sc.extra_cursor].first == i;
   }
   double dist2_ref(const double* x, std::size_t i) const {
     const double* r = m_ref.data() + 3 * i;
     const double dx = x[3 * i] - r[0], dy = x[3 * i + 1] - r[1], dz = x[3 * i + 2] - r[2];
     return dx * dx + dy * dy + dz * dz;
   }
-  void stamp_exclusions(std::size_t i) {
-    if (++m_generation == 0) {
-      std::fill(m_stamp.begin(), m_stamp.end(), 0);
-      m_generation = 1;
+  void stamp_exclusions(std::size_t i, Step_scratch& sc) const {
+    if (sc.stamp.size() != m_n) {
+      sc.stamp.assign(m_n, 0);
+      sc.generation = 0;
+    }
+    if (++sc.generation == 0) {
+      std::fill(sc.stamp.begin(), sc.stamp.end(), 0);
+      sc.generation = 1;
     }
     for (auto k = m_ex_offsets[i]; k < m_ex_offsets[i + 1]; ++k)
-      m_stamp[m_ex[k]] = m_generation;
+      sc.stamp[m_ex[k]] = sc.generation;
   }
   bool excluded(std::size_t i, std::uint32_t j) const {
     return std::binary_search(m_ex.begin() + m_ex_offsets[i], m_ex.begin() + m_ex_offsets[i + 1], j);
@@ -314,10 +424,24 @@ private:
     const auto& a = m_a;
     m_ex_offsets.assign(m_n + 1, 0);
     m_ex.clear();
-    std::vector<std::uint32_t> stamp(m_n, 0), bfs;
-    std::uint32_t generation = 0;
-    for (std::size_t i = 0; i < m_n; ++i) {
+    // Chunks of vertices in parallel, each into its own list (items) with chunk-local offsets;
+    // concatenated in chunk order.
+    m_runner.run(m_n, [&](std::size_t c, std::size_t b, std::size_t e) {
+    auto& sc = m_scratch[c];
+    sc.items.clear();
+    std::vector<std::uint32_t> bfs;
+    std::vector<std::uint32_t>& stamp = sc.stamp;
+    if (stamp.size() != m_n) {
+      stamp.assign(m_n, 0);
+      sc.generation = 0;
+    }
+    std::uint32_t& generation = sc.generation;
+    for (std::size_t i = b; i < e; ++i) {
       if (feels(i)) {
+        if (++generation == 0) {
+          std::fill(stamp.begin(), stamp.end(), 0);
+          generation = 1;
+        }
         ++generation;
         bfs.clear();
         bfs.push_back(static_cast<std::uint32_t>(i));
@@ -338,9 +462,18 @@ private:
           begin = end;
         }
         std::sort(bfs.begin(), bfs.end());
-        m_ex.insert(m_ex.end(), bfs.begin(), bfs.end()); // i itself included
+        sc.items.insert(sc.items.end(), bfs.begin(), bfs.end()); // i itself included
       }
-      m_ex_offsets[i + 1] = static_cast<std::uint32_t>(m_ex.size());
+      m_ex_offsets[i + 1] = static_cast<std::uint32_t>(sc.items.size()); // chunk-local end
+    }
+    });
+    std::size_t total = 0;
+    for (std::size_t c = 0; c < m_runner.chunks(); ++c) {
+      const std::size_t b = c * m_n / m_runner.chunks(), e = (c + 1) * m_n / m_runner.chunks();
+      for (std::size_t i = b; i < e; ++i)
+        m_ex_offsets[i + 1] += static_cast<std::uint32_t>(total);
+      m_ex.insert(m_ex.end(), m_scratch[c].items.begin(), m_scratch[c].items.end());
+      total += m_scratch[c].items.size();
     }
   }
   // Full build at positions x: r^b_i, the grid, the lists (vertices visited in cell order, so that
@@ -381,7 +514,6 @@ private:
     m_fast.clear();
     m_fast_next.clear();
     m_extra.clear();
-    m_extra_cursor = 0;
     m_requeries_step = 0;
     m_rebuild = false;
     m_built = true;
@@ -389,25 +521,46 @@ private:
     if (n_q > 0) {
       m_grid.build(x, m_n, sum_q / double(n_q)); // cells of the mean search radius
       const Sorted_point* sp = m_grid.sorted.data();
-      for (std::size_t s = 0; s < m_n; ++s) {
+      // Pieces of the cell order in parallel, each into its own item list (chunk-local m_first,
+      // m_last), concatenated in chunk order: the same lists as one serial pass.
+      m_runner.run(m_n, [&](std::size_t c, std::size_t b, std::size_t e) {
+      auto& sc = m_scratch[c];
+      sc.items.clear();
+      for (std::size_t s = b; s < e; ++s) {
         const std::size_t i = sp[s].id;
         if (!feels(i))
           continue; // fixed and rim vertices do not feel the sphere term
-        stamp_exclusions(i);
-        m_first[i] = static_cast<std::uint32_t>(m_items.size());
+        stamp_exclusions(i, sc);
+        const std::uint32_t* stamp = sc.stamp.data();
+        const std::uint32_t generation = sc.generation;
+        m_first[i] = static_cast<std::uint32_t>(sc.items.size());
         const double R = m_rb[i] + m_skin, R2 = R * R;
         const double xi = sp[s].x, yi = sp[s].y, zi = sp[s].z;
         double g2 = std::numeric_limits<double>::infinity();
         m_grid.scan(xi, yi, zi, R, [&](const Sorted_point& p) {
           const double dx = p.x - xi, dy = p.y - yi, dz = p.z - zi;
           const double d2 = dx * dx + dy * dy + dz * dz;
-          if (d2 < R2 && m_stamp[p.id] != m_generation) {
-            m_items.push_back(p.id);
+          if (d2 < R2 && stamp[p.id] != generation) {
+            sc.items.push_back(p.id);
             g2 = std::min(g2, d2);
           }
         });
-        m_last[i] = static_cast<std::uint32_t>(m_items.size());
+        m_last[i] = static_cast<std::uint32_t>(sc.items.size());
         m_gap[i] = std::sqrt(g2);
+      }
+      });
+      std::size_t total = 0;
+      for (std::size_t c = 0; c < m_runner.chunks(); ++c) {
+        const std::size_t b = c * m_n / m_runner.chunks(), e = (c + 1) * m_n / m_runner.chunks();
+        for (std::size_t s = b; s < e; ++s) {
+          const std::size_t i = sp[s].id;
+          if (feels(i)) {
+            m_first[i] += static_cast<std::uint32_t>(total);
+            m_last[i] += static_cast<std::uint32_t>(total);
+          }
+        }
+        m_items.insert(m_items.end(), m_scratch[c].items.begin(), m_scratch[c].items.end());
+        total += m_scratch[c].items.size();
       }
     }
     m_build_seconds += thread_cpu_seconds() - t0;
@@ -417,9 +570,10 @@ private:
   std::size_t m_n;
   double m_skin, m_tau, m_tau2 = 0;
   bool m_brute;
+  Chunk_runner& m_runner;
+  std::vector<Step_scratch>& m_scratch; // one per chunk
   bool m_built = false, m_rebuild = false;
-  std::vector<std::uint32_t> m_ex_offsets, m_ex, m_stamp;
-  std::uint32_t m_generation = 0;
+  std::vector<std::uint32_t> m_ex_offsets, m_ex;
   Point_grid m_grid;
   std::vector<double> m_rb, m_lim2, m_ref;
   double m_rb_max = 0;
@@ -435,7 +589,7 @@ private:
   std::vector<std::uint32_t> m_fast, m_fast_next;
   std::vector<std::uint8_t> m_fast_flag;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> m_extra;
-  std::size_t m_extra_cursor = 0;
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> m_extra_parts;
   std::size_t m_builds = 0, m_requeries = 0, m_requeries_step = 0, m_fast_max = 0;
   double m_build_seconds = 0;
 };
@@ -446,16 +600,17 @@ struct Step_result {
   std::size_t vertices_with_interactions = 0;
 };
 
+// The vertices [begin, end) of one Jacobi step: every new position from the old positions x only
+// (and the finder's state of this step, read only), so chunks can run in parallel.
 template <bool inverse_distance, int sphere_mode>
-Step_result step(const Smoothing_arrays& a, const double* x, double* out, double c, double s, Sphere_finder* finder,
-                 std::vector<std::uint32_t>& active) {
-  const std::size_t n = a.size();
-  Step_result result;
+void step_range(const Smoothing_arrays& a, const double* x, double* out, double c, double s,
+                const Sphere_finder* finder, std::size_t begin, std::size_t end, Step_scratch& sc) {
   const double abs_c = std::abs(c);
   const bool sphere = sphere_mode != 0 && finder && s > 0;
   if (sphere)
-    finder->begin_step(x);
-  for (std::size_t i = 0; i < n; ++i) {
+    finder->begin_chunk(begin, sc);
+  std::vector<std::uint32_t>& active = sc.active;
+  for (std::size_t i = begin; i < end; ++i) {
     const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
     const auto mode = a.mode[i];
     if (mode == 1) {
@@ -463,7 +618,7 @@ Step_result step(const Smoothing_arrays& a, const double* x, double* out, double
       out[3 * i + 1] = yi;
       out[3 * i + 2] = zi;
       if (sphere)
-        finder->end_vertex(i, out);
+        finder->end_vertex(i, out, sc);
       continue;
     }
     double ax = 0, ay = 0, az = 0, sw = 0, max_l2 = 0;
@@ -492,8 +647,8 @@ Step_result step(const Smoothing_arrays& a, const double* x, double* out, double
       mz = c * az / sw;
     }
     if constexpr (sphere_mode != 0) {
-      if (sphere && finder->feels(i) && !finder->surely_empty(i, max_l2)) {
-        finder->gather(i, x, max_l2, active);
+      if (sphere && finder->feels(i) && !finder->surely_empty(i, max_l2, sc)) {
+        finder->gather(i, x, max_l2, sc);
         if (!active.empty()) {
           const double r = std::sqrt(max_l2);
           double rx = 0, ry = 0, rz = 0, rw = 0;
@@ -513,8 +668,8 @@ Step_result step(const Smoothing_arrays& a, const double* x, double* out, double
               rz -= w * dz;
             }
           }
-          result.interactions += active.size();
-          ++result.vertices_with_interactions;
+          sc.interactions += active.size();
+          ++sc.vertices_with_interactions;
           const double f = (sphere_mode == 1 ? abs_c : c) * s / rw;
           mx += f * rx;
           my += f * ry;
@@ -549,23 +704,46 @@ Step_result step(const Smoothing_arrays& a, const double* x, double* out, double
     out[3 * i + 1] = yi + my;
     out[3 * i + 2] = zi + mz;
     if (sphere)
-      finder->end_vertex(i, out);
+      finder->end_vertex(i, out, sc);
   }
+}
+
+// One Jacobi step: out = x + c dx(x) (+ |c| s R(x)), with constraints; the vertices in contiguous
+// chunks (in parallel with a runner of several threads), the chunks' outputs merged in order.
+template <bool inverse_distance, int sphere_mode>
+Step_result step(const Smoothing_arrays& a, const double* x, double* out, double c, double s, Sphere_finder* finder,
+                 Chunk_runner& runner, std::vector<Step_scratch>& scratch) {
+  const std::size_t n = a.size();
+  const bool sphere = sphere_mode != 0 && finder && s > 0;
   if (sphere)
+    finder->begin_step(x);
+  runner.run(n, [&](std::size_t k, std::size_t b, std::size_t e) {
+    scratch[k].begin_step();
+    step_range<inverse_distance, sphere_mode>(a, x, out, c, s, finder, b, e, scratch[k]);
+  });
+  Step_result result;
+  for (const auto& sc : scratch) {
+    result.interactions += sc.interactions;
+    result.vertices_with_interactions += sc.vertices_with_interactions;
+  }
+  if (sphere) {
+    finder->merge_chunks();
     finder->end_step();
+  }
   return result;
 }
 
 Step_result dispatch_step(const Smoothing_arrays& a, const double* x, double* out, double c, double s,
-                          const Smoothing_parameters& p, Sphere_finder* finder, std::vector<std::uint32_t>& active) {
+                          const Smoothing_parameters& p, Sphere_finder* finder, Chunk_runner& r,
+                          std::vector<Step_scratch>& sc) {
   const bool inv = p.weights == Edge_weights::inverse_distance;
   switch (p.sphere) {
   case Sphere_term::off:
-    return inv ? step<true, 0>(a, x, out, c, 0, nullptr, active) : step<false, 0>(a, x, out, c, 0, nullptr, active);
+    return inv ? step<true, 0>(a, x, out, c, 0, nullptr, r, sc) : step<false, 0>(a, x, out, c, 0, nullptr, r, sc);
   case Sphere_term::repulsion:
-    return inv ? step<true, 1>(a, x, out, c, s, finder, active) : step<false, 1>(a, x, out, c, s, finder, active);
+    return inv ? step<true, 1>(a, x, out, c, s, finder, r, sc) : step<false, 1>(a, x, out, c, s, finder, r, sc);
   case Sphere_term::attraction:
-    return inv ? step<true, 2>(a, x, out, c, s, finder, active) : step<false, 2>(a, x, out, c, s, finder, active);
+    return inv ? step<true, 2>(a, x, out, c, s, finder, r, sc) : step<false, 2>(a, x, out, c, s, finder, r, sc);
   }
   return {};
 }
@@ -597,20 +775,22 @@ void smooth_arrays(Smoothing_arrays& a, const Smoothing_parameters& p, Smoothing
       }
     skin = p.sphere_skin_rel * (count ? sum / double(count) : 1.0);
   }
+  Chunk_runner runner(p.threads == 0 ? default_threads() : p.threads);
+  std::vector<Step_scratch> scratch(runner.chunks());
   std::unique_ptr<Sphere_finder> finder;
   if (sphere && (skin > 0 || p.sphere_search == Sphere_search::brute_force)) {
     const double t0 = thread_cpu_seconds();
     finder = std::make_unique<Sphere_finder>(a, p.sphere_exclude_rings, skin > 0 ? skin : 1.0,
-                                             p.sphere_search == Sphere_search::brute_force);
+                                             p.sphere_search == Sphere_search::brute_force, runner, scratch);
     st.sphere_seconds += thread_cpu_seconds() - t0;
   }
-  std::vector<std::uint32_t> active;
+  st.threads = int(runner.chunks());
   const int steps_per_iteration = p.scheme == Smoothing_scheme::taubin ? 2 : 1;
   for (int it = 0; it < p.iterations; ++it) {
     for (int s = 0; s < steps_per_iteration; ++s) {
       const double c = s == 0 ? p.lambda : p.mu;
       const double scale = s == 0 ? p.sphere_scale_lambda : p.sphere_scale_mu;
-      const auto r = dispatch_step(a, a.xyz.data(), buffer.data(), c, scale, p, finder.get(), active);
+      const auto r = dispatch_step(a, a.xyz.data(), buffer.data(), c, scale, p, finder.get(), runner, scratch);
       a.xyz.swap(buffer);
       ++st.steps;
       st.sphere_interactions += r.interactions;

@@ -558,12 +558,65 @@ TEST_CASE("smooth: the grid sphere search gives the brute-force result bit for b
       total_requeries += sg.sphere_requeries;
       total_rebuilds += sg.sphere_rebuilds;
       total_fast += sg.sphere_fast_max;
+      // The parallel path (TBB; chunks of vertices, outputs merged in order): the same bits and the
+      // same search statistics with 2 and 3 threads as with 1.
+      for (const int threads : {2, 3}) {
+        auto par = arrays;
+        smooth::Smoothing_statistics sp;
+        p.threads = threads;
+        smooth::smooth_arrays(par, p, sp);
+        p.threads = 1;
+#ifdef CGAL_VASC_HAVE_TBB
+        CHECK(sp.threads == threads);
+#endif
+        std::size_t differ_threads = 0;
+        for (std::size_t k = 0; k < par.xyz.size(); ++k)
+          differ_threads += par.xyz[k] != grid.xyz[k];
+        CHECK(differ_threads == 0);
+        CHECK(sp.sphere_interactions == sg.sphere_interactions);
+        CHECK(sp.sphere_rebuilds == sg.sphere_rebuilds);
+        CHECK(sp.sphere_requeries == sg.sphere_requeries);
+        CHECK(sp.sphere_fast_max == sg.sphere_fast_max);
+        CHECK(sp.sphere_candidates == sg.sphere_candidates);
+        CHECK(sp.sphere_vertices_last == sg.sphere_vertices_last);
+      }
     }
+    // All pairs with 2 threads too.
+    auto brute2 = arrays;
+    smooth::Smoothing_statistics sb2;
+    p.sphere_search = smooth::Sphere_search::brute_force;
+    p.threads = 2;
+    smooth::smooth_arrays(brute2, p, sb2);
+    p.threads = 1;
+    CHECK(brute2.xyz == brute.xyz);
   }
   // The paths beyond the plain lists ran.
   CHECK(total_requeries > 0);
   CHECK(total_fast > 0);
   CHECK(total_rebuilds > 12);
+}
+
+TEST_CASE("smooth: 1 and 2 threads give the same surface bit for bit (voxel ball, defaults and no sphere term)",
+          "[smooth][random]") {
+  // A larger mesh than the random test's (17 K vertices: the chunks are long), through
+  // smooth_surface with the defaults (1/d weights, repulsion, guard) and without the sphere term.
+  const phantom::Sphere ball({0.31, 0.17, 0.23}, 30.0);
+  const Surface_mesh input = tessellate(phantom::rasterize_labels(ball, phantom::grid_around(ball, {1, 1, 1}, 2.0)));
+  REQUIRE(num_vertices(input) > 10000);
+  for (const auto sphere : {smooth::Sphere_term::repulsion, smooth::Sphere_term::off}) {
+    smooth::Smoothing_parameters p;
+    p.sphere = sphere;
+    Surface_mesh serial = input, parallel = input;
+    const auto s1 = smooth::smooth_surface(serial, p);
+    p.threads = 2;
+    const auto s2 = smooth::smooth_surface(parallel, p);
+    std::size_t differ = 0;
+    for (auto v : serial.vertices())
+      differ += serial.point(v) != parallel.point(v);
+    CHECK(differ == 0);
+    CHECK(s1.sphere_interactions == s2.sphere_interactions);
+    CHECK(s1.sphere_rebuilds == s2.sphere_rebuilds);
+  }
 }
 
 TEST_CASE("smooth: aorta.mha segmented: p95 distance to the iso-surface within half a voxel; where the max is",

@@ -77,6 +77,9 @@ void add_smoothing_options(CLI::App& app, Smooth_options& o) {
       ->capture_default_str();
   app.add_option("--rim", o.rim, "rim vertices (where two labels meet): slide (along the rim) or fixed")
       ->capture_default_str();
+  app.add_option("--threads", o.p.threads,
+                 "threads of the smoothing steps (0 = all cores; the result is the same bit for bit for any value)")
+      ->capture_default_str();
 }
 
 void finish_smoothing_options(Smooth_options& o) {
@@ -166,6 +169,19 @@ struct Bench_options {
   long phantom_triangles = 1000000;
   bool improve = true;
   double skin = smooth::Smoothing_parameters{}.sphere_skin_rel;
+  int threads = 2; // the parallel run of the defaults (wall time)
+};
+
+double process_cpu_seconds() { // every thread of the process (the parallel run)
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+struct Timing {
+  double cpu = 1e300;     // best thread CPU time of the calling thread (serial runs)
+  double wall = 1e300;    // best wall time
+  double process = 1e300; // best process CPU time (all threads)
 };
 
 void bench_one(const std::string& name, const Surface_mesh& input, const Bench_options& o) {
@@ -179,27 +195,33 @@ void bench_one(const std::string& name, const Surface_mesh& input, const Bench_o
   const double updates = double(base.size()) * 2.0 * o.iterations;
   // Best of `repeat` runs in thread CPU time (the machine is shared: time spent descheduled is not
   // the kernel's); the copies of the input are made outside the timed part, for both.
+  // Wall and process CPU time are recorded too (best of each), for the parallel run.
   auto best_of = [&](auto&& prepare, auto&& run) {
-    double best = 1e300;
+    Timing best;
     for (int r = 0; r < o.repeat; ++r) {
       prepare();
-      const double c0 = thread_cpu_seconds();
+      const double c0 = thread_cpu_seconds(), p0 = process_cpu_seconds();
+      Stopwatch wall;
       run();
-      best = std::min(best, thread_cpu_seconds() - c0);
+      best.wall = std::min(best.wall, wall.seconds());
+      best.cpu = std::min(best.cpu, thread_cpu_seconds() - c0);
+      best.process = std::min(best.process, process_cpu_seconds() - p0);
     }
     return best;
   };
   std::vector<double> x;
-  const double t_ref = best_of([&] { x = base.xyz; }, [&] {
+  const Timing ref = best_of([&] { x = base.xyz; }, [&] {
     smooth::reference_taubin_uniform(x, base.ring_offsets, base.ring, defaults.lambda, defaults.mu, o.iterations);
   });
+  const double t_ref = ref.cpu;
   smooth::Smoothing_arrays a;
-  auto ours = [&](smooth::Edge_weights w, smooth::Sphere_term sph, smooth::Smoothing_statistics* keep) {
+  auto ours = [&](smooth::Edge_weights w, smooth::Sphere_term sph, smooth::Smoothing_statistics* keep, int threads) {
     smooth::Smoothing_parameters p;
     p.weights = w;
     p.sphere = sph;
     p.iterations = o.iterations;
     p.sphere_skin_rel = o.skin;
+    p.threads = threads;
     return best_of([&] { a = base; }, [&] {
       smooth::Smoothing_statistics st;
       smooth::smooth_arrays(a, p, st);
@@ -207,10 +229,15 @@ void bench_one(const std::string& name, const Surface_mesh& input, const Bench_o
         *keep = st;
     });
   };
-  smooth::Smoothing_statistics sphere_stats;
-  const double t_uniform = ours(smooth::Edge_weights::uniform, smooth::Sphere_term::off, nullptr);
-  const double t_inv = ours(smooth::Edge_weights::inverse_distance, smooth::Sphere_term::off, nullptr);
-  const double t_full = ours(smooth::Edge_weights::inverse_distance, smooth::Sphere_term::repulsion, &sphere_stats);
+  smooth::Smoothing_statistics sphere_stats, parallel_stats;
+  const double t_uniform = ours(smooth::Edge_weights::uniform, smooth::Sphere_term::off, nullptr, 1).cpu;
+  const double t_inv = ours(smooth::Edge_weights::inverse_distance, smooth::Sphere_term::off, nullptr, 1).cpu;
+  const Timing full = ours(smooth::Edge_weights::inverse_distance, smooth::Sphere_term::repulsion, &sphere_stats, 1);
+  const double t_full = full.cpu;
+  const std::vector<double> serial_result = a.xyz;
+  const Timing par = ours(smooth::Edge_weights::inverse_distance, smooth::Sphere_term::repulsion, &parallel_stats,
+                         o.threads);
+  const bool same_bits = a.xyz == serial_result;
   auto line = [&](const char* what, double t) {
     std::cout << "  " << std::left << std::setw(46) << what << std::right << std::scientific << std::setprecision(3)
               << updates / t << " vertex updates/s  " << std::fixed << std::setprecision(3) << t << " CPU s  ratio "
@@ -228,6 +255,12 @@ void bench_one(const std::string& name, const Surface_mesh& input, const Bench_o
             << "), "
             << sphere_stats.sphere_candidates << " candidate pairs, " << sphere_stats.sphere_interactions
             << " active pair-steps\n";
+  std::cout << "  parallel (" << parallel_stats.threads << " threads, defaults): wall " << std::fixed << std::setprecision(3)
+            << par.wall << " s, process CPU " << par.process << " s, result " << (same_bits ? "identical" : "DIFFERENT")
+            << " to the serial one\n  wall-time ratios to the SERIAL reference loop (wall " << ref.wall
+            << " s): serial defaults " << ref.wall / full.wall << " (wall " << full.wall << " s), "
+            << parallel_stats.threads << " threads " << ref.wall / par.wall << "; speed-up " << full.wall / par.wall
+            << "\n";
   std::cout << "  (vertices x iterations per second: ours " << std::scientific << std::setprecision(3)
             << double(base.size()) * o.iterations / t_full << ", reference "
             << double(base.size()) * o.iterations / t_ref << ")\n";
@@ -274,6 +307,10 @@ void setup_bench_smooth(CLI::App& app) {
                  "Verlet skin of the sphere search, relative to the mean edge length (performance only)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--threads", o->threads,
+                 "threads of the parallel run of the defaults (timed in wall time beside the serial runs)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
   app.callback([o]() {
     std::vector<std::string> files = o->surfaces;
     if (files.empty())

@@ -87,6 +87,11 @@ struct Smoothing_parameters {
   /// on by default; off only to study the raw scheme).
   bool keep_valid = true;
   Untangle_parameters guard; ///< parameters of the validity guard
+  /// Threads of the smoothing steps and the sphere-list builds (TBB; 0 = all cores, 1 = serial).
+  /// Performance only: every step is a Jacobi update (new positions from old ones only) split into
+  /// contiguous vertex chunks whose outputs are merged in order, so the result is the same bit for
+  /// bit for any value (test [smooth][random]). Project choice: 1 (the machine is shared; doc/smooth.md).
+  int threads = 1;
 };
 
 /// \brief What smooth_surface() did.
@@ -104,7 +109,8 @@ struct Smoothing_statistics {
   double max_displacement = 0;              ///< max |x_final - x_initial| (mesh units)
   double mean_displacement = 0;             ///< mean |x_final - x_initial| (mesh units)
   double seconds = 0;                       ///< wall time of the iterations
-  double sphere_seconds = 0;                ///< thread CPU time spent building the sphere lists
+  double sphere_seconds = 0;                ///< thread CPU time spent building the sphere lists (calling thread)
+  int threads = 1;                          ///< chunks (threads) the steps ran in
   bool guarded = false;                     ///< the validity guard ran (keep_valid)
   Untangle_statistics guard;                ///< what the validity guard did (displacements above are before it)
 };
