@@ -23,3 +23,11 @@ if(CGAL_VASC_SANITIZE)
   file(GLOB _cgal_vasc_tool_units "${CMAKE_CURRENT_SOURCE_DIR}/tools/vasc/*.cpp")
   set_source_files_properties(${_cgal_vasc_tool_units} PROPERTIES COMPILE_OPTIONS -O0)
 endif()
+if(CGAL_VASC_SANITIZE)
+  # CGAL 5.5's heat method swaps a default-constructed Eigen_sparse_matrix whose m_is_symmetric is
+  # never initialised (CGAL/Eigen_sparse_matrix.h, the default constructor): UBSan's invalid bool
+  # load inside CGAL, not in this project. Only this unit makes the bool check recoverable, so that
+  # .ci/ubsan.supp can suppress that one function; every other check here, and everywhere else,
+  # stays fatal.
+  set_source_files_properties(src/cut/geodesic_distance.cpp PROPERTIES COMPILE_OPTIONS -fsanitize-recover=bool)
+endif()

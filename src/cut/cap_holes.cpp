@@ -139,6 +139,9 @@ Cap_statistics cap_holes(Labelled_surface<Surface_mesh>& surface, const Cap_para
       folds = true;
     Mesher mesher(cdt, Criteria(params.shape_bound, params.size_factor * rim_length / double(n)));
     if (!folds) {
+      // CGAL 5.5's mesher leaves its seeds_mark member uninitialised until seeds are set, and init()
+      // reads it (undefined behaviour, UBSan: invalid bool load): clear_seeds() sets it.
+      mesher.clear_seeds();
       mesher.init(); // marks the faces inside the rim as in domain
       // A simple polygon: every rim edge has exactly one in-domain face and the in-domain area is
       // the polygon's (a projection that folds over itself fails one of these).

@@ -88,10 +88,13 @@ void erode6(std::vector<std::uint8_t>& m, std::vector<std::uint8_t>& tmp, const 
   tmp.assign(m.size(), 0);
   for (std::size_t k = 1; k + 1 < nz; ++k)
     for (std::size_t j = 1; j + 1 < ny; ++j) {
+      // One row pointer per neighbour row (s[i - nx] would add a wrapped size_t to the pointer:
+      // undefined behaviour, UBSan pointer-overflow).
       const std::uint8_t* s = m.data() + k * plane + j * nx;
+      const std::uint8_t *s_south = s - nx, *s_north = s + nx, *s_below = s - plane, *s_above = s + plane;
       std::uint8_t* d = tmp.data() + k * plane + j * nx;
       for (std::size_t i = 1; i + 1 < nx; ++i)
-        d[i] = std::uint8_t(s[i] & s[i - 1] & s[i + 1] & s[i - nx] & s[i + nx] & s[i - plane] & s[i + plane]);
+        d[i] = std::uint8_t(s[i] & s[i - 1] & s[i + 1] & s_south[i] & s_north[i] & s_below[i] & s_above[i]);
     }
   m.swap(tmp);
 }

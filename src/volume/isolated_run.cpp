@@ -168,7 +168,8 @@ struct Reader {
     if (n > (bytes.size() - at) / sizeof(T))
       throw Format_error("serialized volume mesh: array of " + std::to_string(n) + " entries exceeds the data");
     std::vector<T> v(n);
-    std::memcpy(v.data(), bytes.data() + at, n * sizeof(T));
+    if (n > 0) // an empty vector's data() may be null, and memcpy from/to null is undefined even for 0 bytes
+      std::memcpy(v.data(), bytes.data() + at, n * sizeof(T));
     at += n * sizeof(T);
     return v;
   }
