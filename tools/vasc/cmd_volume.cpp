@@ -619,50 +619,40 @@ std::string to_text(const Bench_optimisers& b) {
      },
      true});
 #endif
+/// The benchmark's Mesh_3 parameters at `size`: the optimisers of the current target; serial when asked
+/// (otherwise Mesh3_parameters' default, parallel where TBB is available).
+Mesh3_parameters bench_mesh3_parameters(double size, bool serial) {
+  Mesh3_parameters p;
+  p.size = size;
+  if (serial)
+    p.parallel = false;
+  p.perturb = bench_mesh3_optimisers.perturb;
+  p.exude = bench_mesh3_optimisers.exude;
+  return p;
+}
 [[maybe_unused]] const int mesh3_surface_registration = register_volume_bench_mesher(
     {mesh3_parallel_available() ? "mesh3 surface (parallel)" : "mesh3 surface (serial)",
-     [](const Volume_bench_case& c, double size) {
-       Mesh3_parameters p;
-       p.size = size;
-       p.perturb = bench_mesh3_optimisers.perturb;
-       p.exude = bench_mesh3_optimisers.exude;
-       return mesh3_from_surface(c.surface, p);
-     },
+     [](const Volume_bench_case& c, double size) { return mesh3_from_surface(c.surface, bench_mesh3_parameters(size, false)); },
      false});
 [[maybe_unused]] const int mesh3_surface_serial_registration =
     mesh3_parallel_available()
         ? register_volume_bench_mesher({"mesh3 surface (serial)",
                                         [](const Volume_bench_case& c, double size) {
-                                          Mesh3_parameters p;
-                                          p.size = size;
-                                          p.parallel = false;
-                                          p.perturb = bench_mesh3_optimisers.perturb;
-       p.exude = bench_mesh3_optimisers.exude;
-                                          return mesh3_from_surface(c.surface, p);
+                                          return mesh3_from_surface(c.surface, bench_mesh3_parameters(size, true));
                                         },
                                         false})
         : 0;
 [[maybe_unused]] const int mesh3_image_registration = register_volume_bench_mesher(
     {mesh3_parallel_available() ? "mesh3 image (parallel)" : "mesh3 image (serial)",
      [](const Volume_bench_case& c, double size) {
-       Mesh3_parameters p;
-       p.size = size;
-       p.perturb = bench_mesh3_optimisers.perturb;
-       p.exude = bench_mesh3_optimisers.exude;
-       return mesh3_from_image(c.labels, p, &c.surface);
+       return mesh3_from_image(c.labels, bench_mesh3_parameters(size, false), &c.surface);
      },
      false});
-
 [[maybe_unused]] const int mesh3_image_serial_registration =
     mesh3_parallel_available()
         ? register_volume_bench_mesher({"mesh3 image (serial)",
                                         [](const Volume_bench_case& c, double size) {
-                                          Mesh3_parameters p;
-                                          p.size = size;
-                                          p.parallel = false;
-                                          p.perturb = bench_mesh3_optimisers.perturb;
-                                          p.exude = bench_mesh3_optimisers.exude;
-                                          return mesh3_from_image(c.labels, p, &c.surface);
+                                          return mesh3_from_image(c.labels, bench_mesh3_parameters(size, true), &c.surface);
                                         },
                                         false})
         : 0;
