@@ -1159,8 +1159,8 @@ private:
       }
     }
     if (comp.size() <= 8 * static_cast<std::size_t>(m_prm.star_fill_max_faces)) {
+      if (star_fill(comp)) return; // our own fill first, the optional filler last
       if (filler_fill(comp)) return;
-      if (star_fill(comp)) return;
     }
     if (!m_final) {
       // Defer: the face stays in the front (an obstacle the others respect) but leaves the heap;
@@ -1189,7 +1189,7 @@ private:
       std::vector<u32> verts;
       for (const auto& comp : comps) {
         if (m_trace) std::fprintf(stderr, "trace round cavity of %zu faces (front %zu)\n", comp.size(), m_front_size);
-        if (filler_fill(comp) || star_fill(comp)) continue;
+        if (star_fill(comp) || filler_fill(comp)) continue;
         for (u32 f : comp) {
           if (!m_faces[f].alive) continue;
           for (int k = 0; k < 3; ++k) verts.push_back(m_faces[f].v[k]);
@@ -1208,8 +1208,8 @@ private:
       while (!m_faces[fid].alive) ++fid;
       std::vector<u32> comp = component(fid);
       if (m_trace) std::fprintf(stderr, "trace remaining cavity of %zu faces (front %zu)\n", comp.size(), m_front_size);
-      if (filler_fill(comp)) continue;
       if (star_fill(comp)) continue;
+      if (filler_fill(comp)) continue;
       // Not star-shaped: enlarge it by rings of tetrahedra around its vertices (the enlarged
       // cavity often is), up to 4 rings.
       bool filled = false;
@@ -1225,7 +1225,7 @@ private:
         while (!m_faces[g].alive) ++g;
         const std::vector<u32> bigger = component(g);
         if (m_trace) std::fprintf(stderr, "trace   enlarged to %zu faces\n", bigger.size());
-        filled = filler_fill(bigger) || star_fill(bigger);
+        filled = star_fill(bigger) || filler_fill(bigger);
         if (!filled) comp = bigger;
       }
       if (filled) continue;

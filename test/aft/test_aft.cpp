@@ -236,15 +236,15 @@ TEST_CASE("aft: the star fill and the cavity-filler hook are exercised and verif
     return true;
   };
   Aft_statistics st2;
-  const auto vm = advancing_front_mesh(s, prm, &st2); // the star fill of the last resort saves it
+  const auto vm = advancing_front_mesh(s, prm, &st2); // the star fill saves it
   require_valid(s, vm);
-  CHECK(calls > 0);
+  CHECK(calls == 0); // our own fill first: the filler is the last resort, not called where the star fill works
   CHECK(st2.cavity_fills == 0);
   CHECK(st2.star_fills > 0);
 }
 
 #if defined(CGAL_VASC_HAVE_TETGEN)
-TEST_CASE("aft: the TetGen cavity filler fills Schoenhardt's polyhedron (no star, no tetrahedralisation without a new point)", "[aft]") {
+TEST_CASE("aft: the TetGen cavity filler fills Schoenhardt's polyhedron (no tetrahedralisation without a new point)", "[aft]") {
   // Schoenhardt's twisted prism: bottom triangle at 0/120/240 degrees, top at 30/150/270, the side
   // quadrilaterals split by their reflex diagonals. No tetrahedralisation of its 6 vertices exists,
   // so the star fill (a centre among the cavity's vertices or one kernel point) is the only other
@@ -283,6 +283,50 @@ TEST_CASE("aft: the TetGen cavity filler fills Schoenhardt's polyhedron (no star
   Cavity open = cav;
   open.faces.pop_back();
   CHECK(!tetgen_cavity_filler()(open, fill));
+
+  // A U-shaped prism (no point sees all its faces: not a star) as the mesher's input with every
+  // strategy but the fills disabled: the star fill cannot fill it, a filler returning garbage is
+  // refused by the exact verification (the mesher fails), TetGen's fill is taken and counted.
+  // (Schoenhardt's polyhedron is a star from its axis: the star fill would take it.)
+  const double U[8][2] = {{0, 0}, {3, 0}, {3, 3}, {2, 3}, {2, 1}, {1, 1}, {1, 3}, {0, 3}}; // counter-clockwise
+  const int tri[6][3] = {{0, 1, 4}, {0, 4, 5}, {0, 5, 7}, {5, 6, 7}, {1, 2, 4}, {4, 2, 3}}; // ear clipping by hand
+  Surface_mesh sm;
+  std::vector<Surface_mesh::Vertex_index> vs;
+  for (int z = 0; z < 2; ++z)
+    for (const auto& q : U) vs.push_back(sm.add_vertex(Point_3(q[0], q[1], z)));
+  for (const auto& t : tri) {
+    sm.add_face(vs[t[0]], vs[t[2]], vs[t[1]]);             // bottom, normal -z
+    sm.add_face(vs[8 + t[0]], vs[8 + t[1]], vs[8 + t[2]]); // top, normal +z
+  }
+  for (int i = 0; i < 8; ++i) {
+    const int j = (i + 1) % 8;
+    sm.add_face(vs[i], vs[j], vs[8 + j]);
+    sm.add_face(vs[i], vs[8 + j], vs[8 + i]);
+  }
+  REQUIRE(CGAL::is_closed(sm));
+  REQUIRE(CGAL::Polygon_mesh_processing::volume(sm) == Approx(7.0));
+  face_labels(sm);
+  Aft_parameters prm;
+  prm.min_quality = {0.999, 0.999, 0.999, 0.999}; // nothing passes: force the stall strategies
+  prm.star_fill_max_faces = 0;
+  prm.max_retreats = 1;
+  int calls = 0;
+  prm.cavity_filler = [&](const Cavity&, Cavity_fill& f) {
+    ++calls;
+    f.new_points.clear();
+    f.tetrahedra = {{0, 1, 2, 3}};
+    return true;
+  };
+  CHECK_THROWS_AS(advancing_front_mesh(sm, prm), Algorithm_failure);
+  CHECK(calls > 0);
+  prm.cavity_filler = tetgen_cavity_filler();
+  Aft_statistics st;
+  const auto vm = advancing_front_mesh(sm, prm, &st);
+  INFO(st.summary());
+  require_valid(sm, vm);
+  CHECK(st.cavity_fills >= 1);
+  CHECK(st.tetrahedra_by_cavity_filler > 0);
+  CHECK(st.star_fills == 0);
 }
 #endif
 
@@ -349,3 +393,39 @@ TEST_CASE("real data: the capped VMTK aorta meshes by advancing front (issue 9's
   CHECK(st.min_dihedral_deg > 0.0117);
   WARN("capped VMTK aorta by aft: " << st.summary());
 }
+
+#if defined(CGAL_VASC_HAVE_TETGEN)
+// Issue 9 / session 7: `vasc volume --mesher aft` uses TetGen -pY as the last-resort cavity filler
+// (after our star fill and the retreats) and reports how many cavities it filled. On the capped VMTK
+// aorta at its mean edge (the user recipe of doc/aft.md) a few cavities need it (7 when measured).
+TEST_CASE("tools: vasc volume --mesher aft reports the last-resort cavity fills on the capped VMTK aorta",
+          "[aft][tool][real-data]") {
+  test::Temp_dir dir("aft_tool");
+  const std::string stl = test::shared_data("vmtk-aorta-mra/aorta-surface.stl").string();
+  const std::string cut = (dir / "cut.vtp").string(), capped = (dir / "capped.vtp").string();
+  const std::string out = (dir / "aorta.vtu").string();
+  auto r = test::run_vasc("cut \"" + stl + "\" \"" + cut + "\" --auto-ends 1");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  r = test::run_vasc("cap \"" + cut + "\" \"" + capped + "\" --orient outward");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  r = test::run_vasc("volume \"" + capped + "\" \"" + out + "\" --mesher aft");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.output.find("check: passed (conformity identical") != std::string::npos);
+  CHECK(r.output.find("cavity filler: TetGen -pY") != std::string::npos);
+  // "<n> cavity fills by the last-resort filler (<t> tetrahedra)": both counts read back
+  const std::string key = " cavity fills by the last-resort filler (";
+  const auto at = r.output.find(key);
+  REQUIRE(at != std::string::npos);
+  std::size_t b = at;
+  while (b > 0 && std::isdigit(static_cast<unsigned char>(r.output[b - 1]))) --b;
+  REQUIRE(b < at);
+  const long fills = std::stol(r.output.substr(b, at - b));
+  const long tets = std::stol(r.output.substr(at + key.size()));
+  CHECK(fills > 0);
+  CHECK(tets >= fills);
+  CHECK(std::filesystem::exists(out));
+}
+#endif

@@ -19,6 +19,7 @@
 #include <cgal_vasc/volume/test_surfaces.h>
 #include <cgal_vasc/volume/volume_quality.h>
 #ifdef CGAL_VASC_HAVE_TETGEN
+#include <cgal_vasc/aft/tetgen_cavity_filler.h>
 #include <cgal_vasc/volume/tetgen_mesher.h>
 #endif
 
@@ -142,14 +143,21 @@ std::string fmt(double x, int precision = 4) {
 
 /// Runs `work` in a forked child (isolated_run.h) so that a time limit holds for every mesher and a
 /// crash cannot take vasc down; exception types survive the trip (tag byte in the payload).
+/// `note` (optional): a text `work` writes (e.g. the mesher's statistics), carried back from the child.
 Volume_mesh run_limited(const std::function<Volume_mesh()>& work, double time_limit, bool isolate,
-                        const std::string& what, std::uint64_t* peak_rss) {
+                        const std::string& what, std::uint64_t* peak_rss, std::string* note = nullptr) {
   if (!isolate)
     return work();
   const auto r = run_isolated(
-      [&work]() -> std::string {
+      [&work, note]() -> std::string {
         try {
-          return "M" + serialize_volume_mesh(work());
+          Volume_mesh m = work();
+          if (note) { // "N" + 20-digit length + note, then the mesh
+            char len[32];
+            std::snprintf(len, sizeof len, "%020zu", note->size());
+            return "N" + std::string(len) + *note + "M" + serialize_volume_mesh(m);
+          }
+          return "M" + serialize_volume_mesh(m);
         } catch (const Invalid_input& e) {
           return std::string("I") + e.what();
         } catch (const Resource_error& e) {
@@ -165,8 +173,17 @@ Volume_mesh run_limited(const std::function<Volume_mesh()>& work, double time_li
     throw Algorithm_failure(what + " did not finish within " + fmt(time_limit) + " s (--time-limit)");
   if (r.status != Isolated_result::Status::finished || r.exit_code != 0 || r.payload.empty())
     throw Algorithm_failure(what + " failed: " + (r.message.empty() ? std::string("no result") : r.message));
-  const std::string body = r.payload.substr(1);
-  switch (r.payload[0]) {
+  std::size_t at = 0;
+  if (r.payload[0] == 'N') {
+    const std::size_t n = r.payload.size() >= 21 ? std::stoull(r.payload.substr(1, 20)) : 0;
+    if (r.payload.size() < 22 + n)
+      throw Algorithm_failure(what + " failed: truncated result from the child process");
+    if (note)
+      *note = r.payload.substr(21, n);
+    at = 21 + n;
+  }
+  const std::string body = r.payload.substr(at + 1);
+  switch (r.payload[at]) {
   case 'M': return deserialize_volume_mesh(body);
   case 'I': throw Invalid_input(body);
   case 'R': throw Resource_error(body);
@@ -198,6 +215,7 @@ struct Volume_cli {
   int label = 0;
   // aft
   int improve_passes = 4;
+  bool no_tetgen_cavity_fill = false;
   // common
   double time_limit = 600.0;
   bool in_process = false;
@@ -325,15 +343,30 @@ void volume_command(const Volume_cli& o) {
     ap.size_mm = size;
     ap.improve_passes = o.improve_passes;
     ap.check_input = false; // done above
+#ifdef CGAL_VASC_HAVE_TETGEN
+    // Last resort for a cavity neither our star fill nor the retreats could fill: TetGen -pY on
+    // the cavity (its result verified exactly by the mesher), as `vasc bench aft --tetgen-cavity-fill`.
+    if (!o.no_tetgen_cavity_fill)
+      ap.cavity_filler = aft::tetgen_cavity_filler();
+    const char* filler = o.no_tetgen_cavity_fill ? "none (--no-tetgen-cavity-fill)" : "TetGen -pY";
+#else
+    const char* filler = "none (built without TetGen)";
+#endif
+    std::string note;
     mesh = run_limited(
         [&]() {
           aft::Aft_statistics st;
           auto m = aft::advancing_front_mesh(surface.mesh, ap, &st, log);
           m.label_names = surface.names;
+          std::ostringstream s;
+          s << st.retreats << " retreats, " << st.star_fills << " star fills (" << st.tetrahedra_by_star_fill
+            << " tetrahedra), " << st.cavity_fills << " cavity fills by the last-resort filler ("
+            << st.tetrahedra_by_cavity_filler << " tetrahedra)";
+          note = s.str();
           return m;
         },
-        o.time_limit, !o.in_process, "the advancing-front mesher", &peak);
-    summary = "advancing front: boundary = the input triangles";
+        o.time_limit, !o.in_process, "the advancing-front mesher", &peak, &note);
+    summary = "advancing front: boundary = the input triangles; " + note + "; cavity filler: " + filler;
     cp.conformity = Conformity_requirement::identical;
   }
   const double mesh_seconds = mesh_clock.seconds();
@@ -474,6 +507,9 @@ void setup_volume(CLI::App& app) {
   // aft
   app.add_option("--improve-passes", o->improve_passes, "aft: quality improvement passes (swaps + smoothing)")
       ->capture_default_str();
+  app.add_flag("--no-tetgen-cavity-fill", o->no_tetgen_cavity_fill,
+               "aft: no TetGen -pY on a cavity our star fill and retreats could not fill (the last resort; the "
+               "mesher may then fail)");
   // output
   app.add_flag("--ascii", o->ascii, "write ASCII (.vtu, .msh 4.1) instead of binary");
   app.add_option("--msh-version", o->msh_version, "Gmsh format: 41 or 22")->capture_default_str();
