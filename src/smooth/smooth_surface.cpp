@@ -9,6 +9,8 @@
 #include <ctime>
 #include <utility>
 
+#include <emmintrin.h>
+
 #ifdef CGAL_VASC_HAVE_TBB
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -177,6 +179,14 @@ struct Point_grid {
   // The caller tests the distance.
   template <class F>
   void scan(double px, double py, double pz, double R, F&& f) const {
+    scan_runs(px, py, pz, R, [&](const Sorted_point* b, const Sorted_point* e) {
+      for (; b != e; ++b)
+        f(*b);
+    });
+  }
+  // The same cells as scan(), one contiguous run [b, e) of the sorted points per row.
+  template <class F>
+  void scan_runs(double px, double py, double pz, double R, F&& f) const {
     const std::size_t d0 = coord(py - R, 1), d1 = coord(py + R, 1);
     const std::size_t e0 = coord(pz - R, 2), e1 = coord(pz + R, 2);
     const Sorted_point* sp = sorted.data();
@@ -191,8 +201,8 @@ struct Point_grid {
         const double c = std::sqrt(R2 - g2) + slack;
         const std::size_t row = (e * dims[1] + d) * dims[0];
         const std::uint32_t kb = cell_start[row + coord(px - c, 0)], ke = cell_start[row + coord(px + c, 0) + 1];
-        for (std::uint32_t k = kb; k < ke; ++k)
-          f(sp[k]);
+        if (kb < ke)
+          f(sp + kb, sp + ke);
       }
     }
   }
@@ -231,6 +241,10 @@ public:
   void begin_step(const double* x) {
     if (m_brute)
       return;
+    if (!m_built && !m_oneshot_done) {
+      begin_oneshot(x);
+      return;
+    }
     if (!m_built || m_rebuild) {
       build(x);
       return;
@@ -294,7 +308,7 @@ public:
   void gather(std::size_t i, const double* x, double max_l2, Step_scratch& sc) const {
     auto& out = sc.active;
     out.clear();
-    if (m_brute || m_fast_flag[i] || (max_l2 > m_lim2[i] && breaks_condition(i, x, max_l2))) {
+    if (m_brute || m_oneshot || m_fast_flag[i] || (max_l2 > m_lim2[i] && breaks_condition(i, x, max_l2))) {
       gather_fresh(i, x, max_l2, sc);
       return;
     }
@@ -343,7 +357,8 @@ public:
           take(j);
       return; // already sorted
     }
-    ++sc.requeries;
+    if (!m_oneshot)
+      ++sc.requeries;
     const double r = std::sqrt(max_l2);
     m_grid.scan(x[3 * i], x[3 * i + 1], x[3 * i + 2], r + m_drift + 1e-300, [&](const Sorted_point& p) {
       if (stamp[p.id] != g)
@@ -359,14 +374,14 @@ public:
   }
   // True when gather(i) cannot return anything without looking (no candidate, conforming, slow).
   bool surely_empty(std::size_t i, double max_l2, Step_scratch& sc) const {
-    if (m_brute)
+    if (m_brute || m_oneshot)
       return false;
     return !m_fast_flag[i] && max_l2 <= m_lim2[i] && (m_first[i] == m_last[i] || gap_holds(i, max_l2)) &&
            !has_extra(i, sc);
   }
   // After vertex i moved to out (its position for the next step).
   void end_vertex(std::size_t i, const double* out, Step_scratch& sc) const {
-    if (m_brute)
+    if (m_brute || m_oneshot)
       return;
     const double* r = m_ref.data() + 3 * i;
     const double dx = out[3 * i] - r[0], dy = out[3 * i + 1] - r[1], dz = out[3 * i + 2] - r[2];
@@ -377,7 +392,7 @@ public:
       sc.drift2_next = std::max(sc.drift2_next, d2);
   }
   void end_step() {
-    if (m_brute)
+    if (m_brute || m_oneshot)
       return;
     const std::size_t limit = std::max<std::size_t>(64, m_n / 32);
     m_rebuild = m_fast_next.size() > limit || m_requeries_step > std::max<std::size_t>(64, m_n / 16);
@@ -462,7 +477,11 @@ private:
           begin = end;
         }
         std::sort(bfs.begin(), bfs.end());
-        sc.items.insert(sc.items.end(), bfs.begin(), bfs.end()); // i itself included
+        const std::size_t at = sc.items.size(); // i itself included
+        if (sc.items.capacity() < at + bfs.size())
+          sc.items.reserve(std::max(2 * sc.items.capacity(), at + bfs.size() + 32 * (e - i)));
+        sc.items.resize(at + bfs.size());
+        std::copy(bfs.begin(), bfs.end(), sc.items.begin() + std::ptrdiff_t(at));
       }
       m_ex_offsets[i + 1] = static_cast<std::uint32_t>(sc.items.size()); // chunk-local end
     }
@@ -472,9 +491,37 @@ private:
       const std::size_t b = c * m_n / m_runner.chunks(), e = (c + 1) * m_n / m_runner.chunks();
       for (std::size_t i = b; i < e; ++i)
         m_ex_offsets[i + 1] += static_cast<std::uint32_t>(total);
-      m_ex.insert(m_ex.end(), m_scratch[c].items.begin(), m_scratch[c].items.end());
-      total += m_scratch[c].items.size();
+      const std::size_t part = m_scratch[c].items.size();
+      if (m_runner.chunks() == 1)
+        m_ex.swap(m_scratch[c].items); // (m_ex is empty here)
+      else
+        m_ex.insert(m_ex.end(), m_scratch[c].items.begin(), m_scratch[c].items.end());
+      total += part;
     }
+  }
+  // The first step searches every vertex afresh on a grid of its positions (radius r_i, no skin,
+  // no lists): the first lambda step moves a voxel surface's corners by more than a quarter of the
+  // skin (45 % of the vertices of the 1 M-triangle ball), so lists built there would be rebuilt
+  // after one step. The lists are built at the positions of the second step.
+  void begin_oneshot(const double* x) {
+    const double t0 = thread_cpu_seconds();
+    double sum = 0;
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < m_n; ++i)
+      if (feels(i)) {
+        double m = 0;
+        for (auto k = m_a.stencil_offsets[i]; k < m_a.stencil_offsets[i + 1]; ++k)
+          m = std::max(m, dist2(x, i, m_a.stencil[k]));
+        sum += std::sqrt(m);
+        ++count;
+      }
+    m_oneshot = m_oneshot_done = true;
+    m_drift = 0;
+    m_fast.clear();
+    m_extra.clear();
+    if (count > 0)
+      m_grid.build(x, m_n, sum / double(count)); // cells of the mean sphere radius
+    m_build_seconds += thread_cpu_seconds() - t0;
   }
   // Full build at positions x: r^b_i, the grid, the lists (vertices visited in cell order, so that
   // the cells they scan are still in cache), the fast set emptied.
@@ -517,6 +564,7 @@ private:
     m_requeries_step = 0;
     m_rebuild = false;
     m_built = true;
+    m_oneshot = false;
     ++m_builds;
     if (n_q > 0) {
       m_grid.build(x, m_n, sum_q / double(n_q)); // cells of the mean search radius
@@ -537,14 +585,28 @@ private:
         const double R = m_rb[i] + m_skin, R2 = R * R;
         const double xi = sp[s].x, yi = sp[s].y, zi = sp[s].z;
         double g2 = std::numeric_limits<double>::infinity();
-        m_grid.scan(xi, yi, zi, R, [&](const Sorted_point& p) {
-          const double dx = p.x - xi, dy = p.y - yi, dz = p.z - zi;
-          const double d2 = dx * dx + dy * dy + dz * dz;
-          if (d2 < R2 && stamp[p.id] != generation) {
-            sc.items.push_back(p.id);
-            g2 = std::min(g2, d2);
+        // Branch-free first pass (about a third of the scanned points are inside): the ids inside
+        // R, then the exclusion stamps of those only.
+        auto& inside = sc.active;
+        std::size_t count = 0;
+        m_grid.scan_runs(xi, yi, zi, R, [&](const Sorted_point* b, const Sorted_point* e) {
+          if (inside.size() < count + std::size_t(e - b))
+            inside.resize(2 * (count + std::size_t(e - b)));
+          std::uint32_t* out = inside.data();
+          for (; b != e; ++b) {
+            const double dx = b->x - xi, dy = b->y - yi, dz = b->z - zi;
+            const double d2 = dx * dx + dy * dy + dz * dz;
+            out[count] = b->id;
+            count += d2 < R2;
           }
         });
+        for (std::size_t q = 0; q < count; ++q) {
+          const std::uint32_t j = inside[q];
+          if (stamp[j] != generation) {
+            sc.items.push_back(j);
+            g2 = std::min(g2, dist2(x, i, j));
+          }
+        }
         m_last[i] = static_cast<std::uint32_t>(sc.items.size());
         m_gap[i] = std::sqrt(g2);
       }
@@ -559,8 +621,12 @@ private:
             m_last[i] += static_cast<std::uint32_t>(total);
           }
         }
-        m_items.insert(m_items.end(), m_scratch[c].items.begin(), m_scratch[c].items.end());
-        total += m_scratch[c].items.size();
+        const std::size_t part = m_scratch[c].items.size();
+        if (m_runner.chunks() == 1)
+          m_items.swap(m_scratch[c].items); // (m_items is empty here; the old one becomes the next scratch)
+        else
+          m_items.insert(m_items.end(), m_scratch[c].items.begin(), m_scratch[c].items.end());
+        total += part;
       }
     }
     m_build_seconds += thread_cpu_seconds() - t0;
@@ -573,6 +639,7 @@ private:
   Chunk_runner& m_runner;
   std::vector<Step_scratch>& m_scratch; // one per chunk
   bool m_built = false, m_rebuild = false;
+  bool m_oneshot = false, m_oneshot_done = false; // the first step (begin_oneshot)
   std::vector<std::uint32_t> m_ex_offsets, m_ex;
   Point_grid m_grid;
   std::vector<double> m_rb, m_lim2, m_ref;
@@ -600,6 +667,36 @@ struct Step_result {
   std::size_t vertices_with_interactions = 0;
 };
 
+// The 1/d stencil sums (eq. 7) over the stencil entries [k, k_end) of a vertex at (xi, yi, zi), two
+// edges per SSE2 operation, k advanced past the pairs done (the odd one is left to the scalar loop).
+// sqrtpd and divpd round correctly, every lane's operations are those of the scalar loop in the same
+// order, and a coincident neighbour gets w = 0, which adds +0 to sums that cannot be -0: so the
+// result is the scalar loop's, bit for bit, and the divider does half the work.
+inline void inverse_distance_pairs(const double* x, const std::uint32_t* stencil, std::uint32_t& k,
+                                   std::uint32_t k_end, double xi, double yi, double zi, double& ax, double& ay,
+                                   double& az, double& sw, double& max_l2) {
+  const __m128d pxy = _mm_set_pd(yi, xi), pz = _mm_set1_pd(zi), one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
+  __m128d axy = _mm_set_pd(ay, ax), mx2 = _mm_set1_pd(max_l2);
+  for (; k + 2 <= k_end; k += 2) {
+    const double* p0 = x + 3 * std::size_t(stencil[k]);
+    const double* p1 = x + 3 * std::size_t(stencil[k + 1]);
+    const __m128d d0 = _mm_sub_pd(_mm_loadu_pd(p0), pxy), d1 = _mm_sub_pd(_mm_loadu_pd(p1), pxy);
+    const __m128d dz = _mm_sub_pd(_mm_set_pd(p1[2], p0[2]), pz);
+    const __m128d s0 = _mm_mul_pd(d0, d0), s1 = _mm_mul_pd(d1, d1);
+    const __m128d l2 = _mm_add_pd(_mm_add_pd(_mm_unpacklo_pd(s0, s1), _mm_unpackhi_pd(s0, s1)), _mm_mul_pd(dz, dz));
+    mx2 = _mm_max_pd(mx2, l2);
+    const __m128d w = _mm_and_pd(_mm_div_pd(one, _mm_sqrt_pd(l2)), _mm_cmpneq_pd(l2, zero));
+    axy = _mm_add_pd(axy, _mm_mul_pd(_mm_unpacklo_pd(w, w), d0));
+    axy = _mm_add_pd(axy, _mm_mul_pd(_mm_unpackhi_pd(w, w), d1));
+    const __m128d wdz = _mm_mul_pd(w, dz);
+    az = (az + _mm_cvtsd_f64(wdz)) + _mm_cvtsd_f64(_mm_unpackhi_pd(wdz, wdz));
+    sw = (sw + _mm_cvtsd_f64(w)) + _mm_cvtsd_f64(_mm_unpackhi_pd(w, w));
+  }
+  ax = _mm_cvtsd_f64(axy);
+  ay = _mm_cvtsd_f64(_mm_unpackhi_pd(axy, axy));
+  max_l2 = std::max(_mm_cvtsd_f64(mx2), _mm_cvtsd_f64(_mm_unpackhi_pd(mx2, mx2)));
+}
+
 // The vertices [begin, end) of one Jacobi step: every new position from the old positions x only
 // (and the finder's state of this step, read only), so chunks can run in parallel.
 template <bool inverse_distance, int sphere_mode>
@@ -622,7 +719,11 @@ void step_range(const Smoothing_arrays& a, const double* x, double* out, double 
       continue;
     }
     double ax = 0, ay = 0, az = 0, sw = 0, max_l2 = 0;
-    for (auto k = a.stencil_offsets[i]; k < a.stencil_offsets[i + 1]; ++k) {
+    auto k = a.stencil_offsets[i];
+    const auto k_end = a.stencil_offsets[i + 1];
+    if constexpr (inverse_distance)
+      inverse_distance_pairs(x, a.stencil.data(), k, k_end, xi, yi, zi, ax, ay, az, sw, max_l2);
+    for (; k < k_end; ++k) {
       const std::size_t j = a.stencil[k];
       const double dx = x[3 * j] - xi, dy = x[3 * j + 1] - yi, dz = x[3 * j + 2] - zi;
       double w = 1.0;
