@@ -107,6 +107,7 @@ struct Step_scratch {
   std::size_t requeries = 0;                  // single-vertex searches
   std::size_t interactions = 0, vertices_with_interactions = 0;
   std::vector<std::uint32_t> items;           // a build's list entries (chunk-local)
+  std::vector<std::uint32_t> near;            // a grid scan's points inside (Point_grid::collect)
   void begin_step() { // the per-step outputs (the stamps are kept: stamp_exclusions sizes them)
     fast_next.clear();
     drift2_next = 0;
@@ -121,62 +122,119 @@ struct Sorted_point {
   std::uint32_t id;
 };
 
-// Uniform grid over a set of positions: the points counting-sorted by cell into one array, so that
-// each row of a query box is one contiguous run of it.
+// Rows of a uniform grid over the y-z plane (cells h x h, infinite along x), the points
+// counting-sorted by row and sorted by x (then id) within a row: a query reads, in each row near it,
+// the one contiguous run of points whose x lies within the sphere's chord (two binary searches), so
+// no dense 3-D cell array (a surface occupies ~1 % of the cells of a box around it) is built or read.
 struct Point_grid {
   double lo[3] = {0, 0, 0};
   double inv_h = 1;
-  std::size_t dims[3] = {1, 1, 1};
-  std::vector<std::uint32_t> cell_start, cell_of, fill;
+  std::size_t dims[3] = {1, 1, 1}; // dims[0] unused (rows along x)
+  std::vector<std::uint32_t> row_start, row_of, fill;
   std::vector<Sorted_point> sorted;
-  bool prune = true; // false when a dimension was capped (cells then hold points beyond their box)
+  bool prune = true; // false when a dimension was capped (rows then hold points beyond their slab)
 
   std::size_t coord(double v, int d) const {
     const double c = (v - lo[d]) * inv_h;
     return std::min<std::size_t>(c <= 0 ? 0 : std::size_t(c), dims[d] - 1);
   }
-  // h: the wanted cell size; enlarged so that the grid has at most ~16 cells per point.
-  void build(const double* x, std::size_t n, double h) {
+  // h: the wanted row width; enlarged so that there are at most ~4 rows per point.
+  void build(const double* x, std::size_t n, double h) { build_subset(x, nullptr, n, h); }
+  // The same over the vertices ids[0..n) of x (all of x when ids is null).
+  void build_subset(const double* x, const std::uint32_t* ids, std::size_t n, double h) {
+    auto id = [&](std::size_t k) -> std::size_t { return ids ? ids[k] : k; };
     double hi[3];
     for (int d = 0; d < 3; ++d) {
       lo[d] = std::numeric_limits<double>::max();
       hi[d] = -std::numeric_limits<double>::max();
     }
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = 0; k < n; ++k)
       for (int d = 0; d < 3; ++d) {
-        lo[d] = std::min(lo[d], x[3 * i + d]);
-        hi[d] = std::max(hi[d], x[3 * i + d]);
+        lo[d] = std::min(lo[d], x[3 * id(k) + d]);
+        hi[d] = std::max(hi[d], x[3 * id(k) + d]);
       }
     double extent[3];
     for (int d = 0; d < 3; ++d)
       extent[d] = std::max(hi[d] - lo[d], 1e-300);
-    const double volume_per_cell = extent[0] * extent[1] * extent[2] / (16.0 * double(std::max<std::size_t>(n, 1)));
-    h = std::max({h, std::cbrt(volume_per_cell), 1e-300});
+    const double area_per_row = extent[1] * extent[2] / (4.0 * double(std::max<std::size_t>(n, 1)));
+    h = std::max({h, std::sqrt(area_per_row), 1e-300});
     inv_h = 1.0 / h;
     prune = true;
-    for (int d = 0; d < 3; ++d) {
+    for (int d = 1; d < 3; ++d) {
       dims[d] = std::min<std::size_t>(std::size_t(extent[d] * inv_h) + 1, 1u << 20);
       prune &= dims[d] < (1u << 20);
     }
-    const std::size_t cells = dims[0] * dims[1] * dims[2];
-    cell_of.resize(n);
-    cell_start.assign(cells + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t c = (coord(x[3 * i + 2], 2) * dims[1] + coord(x[3 * i + 1], 1)) * dims[0] + coord(x[3 * i], 0);
-      cell_of[i] = static_cast<std::uint32_t>(c);
-      ++cell_start[c + 1];
+    const std::size_t rows = dims[1] * dims[2];
+    row_of.resize(n);
+    row_start.assign(rows + 1, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double* p = x + 3 * id(k);
+      const std::size_t r = coord(p[2], 2) * dims[1] + coord(p[1], 1);
+      row_of[k] = static_cast<std::uint32_t>(r);
+      ++row_start[r + 1];
     }
-    for (std::size_t c = 0; c < cells; ++c)
-      cell_start[c + 1] += cell_start[c];
+    for (std::size_t r = 0; r < rows; ++r)
+      row_start[r + 1] += row_start[r];
     sorted.resize(n);
-    fill.assign(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      sorted[fill[cell_of[i]]++] = {x[3 * i], x[3 * i + 1], x[3 * i + 2], static_cast<std::uint32_t>(i)};
+    fill.assign(row_start.begin(), row_start.end() - 1);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double* p = x + 3 * id(k);
+      sorted[fill[row_of[k]]++] = {p[0], p[1], p[2], static_cast<std::uint32_t>(id(k))};
+    }
+    for (std::size_t r = 0; r < rows; ++r) {
+      Sorted_point* b = sorted.data() + row_start[r];
+      Sorted_point* e = sorted.data() + row_start[r + 1];
+      if (e - b > 1)
+        std::sort(b, e, [](const Sorted_point& u, const Sorted_point& v) { return u.x < v.x || (u.x == v.x && u.id < v.id); });
+    }
+  }
+  // Branch-free binary searches (rows are short, and their outcome is unpredictable): the first
+  // point of [b, b + n) with x >= v, resp. x > v.
+  static const Sorted_point* first_not_below(const Sorted_point* b, std::size_t n, double v) {
+    if (n == 0)
+      return b;
+    while (n > 1) {
+      const std::size_t half = n / 2;
+      b = b[half - 1].x < v ? b + half : b;
+      n -= half;
+    }
+    return b + (b->x < v);
+  }
+  static const Sorted_point* first_above(const Sorted_point* b, std::size_t n, double v) {
+    if (n == 0)
+      return b;
+    while (n > 1) {
+      const std::size_t half = n / 2;
+      b = b[half - 1].x <= v ? b + half : b;
+      n -= half;
+    }
+    return b + (b->x <= v);
+  }
+  // Appends to out the ids of the points within sqrt(max_l2) of (px, py, pz), d2 != 0, by the
+  // positions stored in the grid (exact when they are the current ones), not stamped with g;
+  // branch-free over the scanned points, the stamps read for the points inside only.
+  void collect(double px, double py, double pz, double max_l2, const std::uint32_t* stamp, std::uint32_t g,
+               std::vector<std::uint32_t>& buffer, std::vector<std::uint32_t>& out) const {
+    std::size_t count = 0;
+    scan_runs(px, py, pz, std::sqrt(max_l2) + 1e-300, [&](const Sorted_point* b, const Sorted_point* e) {
+      if (buffer.size() < count + std::size_t(e - b))
+        buffer.resize(2 * (count + std::size_t(e - b)));
+      std::uint32_t* o = buffer.data();
+      for (; b != e; ++b) {
+        const double dx = px - b->x, dy = py - b->y, dz = pz - b->z;
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        o[count] = b->id;
+        count += std::size_t((d2 < max_l2) & (d2 != 0));
+      }
+    });
+    for (std::size_t q = 0; q < count; ++q)
+      if (stamp[buffer[q]] != g)
+        out.push_back(buffer[q]);
   }
   // Calls f(point) for every grid point whose (grid) position may be within R of (px, py, pz): the
-  // rows of cells (along x) whose y-z slab is further than R are skipped and each row is cut to
-  // the chord of the sphere, with a slack of 1e-7 cell for the rounding of the cell coordinates.
-  // The caller tests the distance.
+  // rows whose y-z slab is further than R are skipped and each row is cut to the chord of the
+  // sphere, with a slack of 1e-7 h for the rounding of the row coordinates. The caller tests the
+  // distance.
   template <class F>
   void scan(double px, double py, double pz, double R, F&& f) const {
     scan_runs(px, py, pz, R, [&](const Sorted_point* b, const Sorted_point* e) {
@@ -184,7 +242,7 @@ struct Point_grid {
         f(*b);
     });
   }
-  // The same cells as scan(), one contiguous run [b, e) of the sorted points per row.
+  // The same points as scan(), one contiguous run [b, e) of the sorted points per row.
   template <class F>
   void scan_runs(double px, double py, double pz, double R, F&& f) const {
     const std::size_t d0 = coord(py - R, 1), d1 = coord(py + R, 1);
@@ -198,11 +256,17 @@ struct Point_grid {
         const double g2 = gy * gy + gz * gz;
         if (g2 > R2)
           continue;
+        const std::size_t row = e * dims[1] + d;
+        const Sorted_point* b = sp + row_start[row];
+        const Sorted_point* end = sp + row_start[row + 1];
+        if (b == end)
+          continue;
         const double c = std::sqrt(R2 - g2) + slack;
-        const std::size_t row = (e * dims[1] + d) * dims[0];
-        const std::uint32_t kb = cell_start[row + coord(px - c, 0)], ke = cell_start[row + coord(px + c, 0) + 1];
-        if (kb < ke)
-          f(sp + kb, sp + ke);
+        const double x0 = px - c, x1 = px + c;
+        b = first_not_below(b, std::size_t(end - b), x0);
+        end = first_above(b, std::size_t(end - b), x1);
+        if (b != end)
+          f(b, end);
       }
     }
   }
@@ -258,6 +322,10 @@ public:
     for (auto j : m_fast)
       m_fast_flag[j] = 1;
     m_fast_max = std::max(m_fast_max, m_fast.size());
+    // Single-vertex searches test every fast vertex: on a grid of them when they are many.
+    m_fast_grid_used = m_fast.size() > 64;
+    if (m_fast_grid_used)
+      m_fast_grid.build_subset(x, m_fast.data(), m_fast.size(), m_rb_max);
     // Reverse queries: slow, conforming i with a fast j within r^b_i + s (a superset of r_i).
     // Pieces of the fast set in parallel; the pairs are unique and sorted, so their order does not
     // depend on the pieces.
@@ -360,13 +428,19 @@ public:
     if (!m_oneshot)
       ++sc.requeries;
     const double r = std::sqrt(max_l2);
-    m_grid.scan(x[3 * i], x[3 * i + 1], x[3 * i + 2], r + m_drift + 1e-300, [&](const Sorted_point& p) {
-      if (stamp[p.id] != g)
-        take(p.id);
-    });
-    for (auto j : m_fast)
-      if (stamp[j] != g)
-        take(j);
+    if (m_oneshot) // the grid holds the current positions
+      m_grid.collect(x[3 * i], x[3 * i + 1], x[3 * i + 2], max_l2, stamp, g, sc.near, out);
+    else
+      m_grid.scan(x[3 * i], x[3 * i + 1], x[3 * i + 2], r + m_drift + 1e-300, [&](const Sorted_point& p) {
+        if (stamp[p.id] != g)
+          take(p.id);
+      });
+    if (m_fast_grid_used) // a grid of the fast set at the current positions
+      m_fast_grid.collect(x[3 * i], x[3 * i + 1], x[3 * i + 2], max_l2, stamp, g, sc.near, out);
+    else
+      for (auto j : m_fast)
+        if (stamp[j] != g)
+          take(j);
     if (out.size() > 1) {
       std::sort(out.begin(), out.end());
       out.erase(std::unique(out.begin(), out.end()), out.end());
@@ -565,6 +639,7 @@ private:
     m_rebuild = false;
     m_built = true;
     m_oneshot = false;
+    m_fast_grid_used = false;
     ++m_builds;
     if (n_q > 0) {
       m_grid.build(x, m_n, sum_q / double(n_q)); // cells of the mean search radius
@@ -642,6 +717,8 @@ private:
   bool m_oneshot = false, m_oneshot_done = false; // the first step (begin_oneshot)
   std::vector<std::uint32_t> m_ex_offsets, m_ex;
   Point_grid m_grid;
+  Point_grid m_fast_grid;       // the fast set at the step's positions (when it is large)
+  bool m_fast_grid_used = false;
   std::vector<double> m_rb, m_lim2, m_ref;
   double m_rb_max = 0;
   std::vector<std::uint32_t> m_first, m_last, m_items;
