@@ -1147,6 +1147,9 @@ private:
       if (layers <= m_prm.max_retreat_layers) {
         const std::size_t removed = retreat(fid, layers);
         ++m_st.retreats;
+        if (m_trace)
+          std::fprintf(stderr, "trace retreat layers %d removed %zu at %.6g %.6g %.6g level-3 faces tried %zu\n", layers, removed,
+                       pts[v0].x(), pts[v0].y(), pts[v0].z(), m_st.postponed_faces);
         if (removed == 0) // nothing to remove here: escalate this spot anyway
           for (u32 v : {v0, v1, v2}) m_pretreat[v] = static_cast<std::uint8_t>(std::min(250, m_pretreat[v] + 1));
         if (removed > 0) {

@@ -100,8 +100,11 @@ struct Aft_parameters {
   /// Retreats allowed in total (0 = automatic: 100 + boundary faces / 4).
   int max_retreats = 0;
   /// Deepest retreat (rings of tetrahedra around the stuck face); a spot that stalls again retreats
-  /// one ring deeper each time, up to this.
-  int max_retreat_layers = 6;
+  /// one ring deeper each time, up to this, then its face is deferred (filled as a cavity at the end).
+  /// Measured on the capped VMTK aorta (doc/aft.md, session 7): 6 rings rebuilt 101 K tetrahedra for
+  /// 210 K kept, the retreats of 4-6 rings (37 of 133) 84 K of them at the same spots, which stalled
+  /// again; 3 rings: 12 K rebuilt, 20 % less CPU, min dihedral 0.047 instead of 0.0006 degrees.
+  int max_retreat_layers = 3;
   /// Cavities up to this many faces are tried as a star fill before retreating.
   int star_fill_max_faces = 64;
   /// Optional last-resort cavity filler (e.g. TetGen); the result is verified exactly.
