@@ -505,10 +505,11 @@ private:
     for (auto k = m_ex_offsets[i]; k < m_ex_offsets[i + 1]; ++k)
       sc.stamp[m_ex[k]] = sc.generation;
   }
-  bool excluded(std::size_t i, std::uint32_t j) const {
-    return std::binary_search(m_ex.begin() + m_ex_offsets[i], m_ex.begin() + m_ex_offsets[i + 1], j);
+  bool excluded(std::size_t i, std::uint32_t j) const { // (only for the few pairs of the reverse queries)
+    const auto b = m_ex.begin() + m_ex_offsets[i], e = m_ex.begin() + m_ex_offsets[i + 1];
+    return std::find(b, e, j) != e;
   }
-  // The `rings`-ring of every vertex that feels the term (BFS over the 1-ring CSR), sorted, once.
+  // The `rings`-ring of every vertex that feels the term (BFS over the 1-ring CSR, in BFS order), once.
   void build_exclusion_lists(int rings) {
     const auto& a = m_a;
     m_ex_offsets.assign(m_n + 1, 0);
@@ -550,7 +551,6 @@ private:
           }
           begin = end;
         }
-        std::sort(bfs.begin(), bfs.end());
         const std::size_t at = sc.items.size(); // i itself included
         if (sc.items.capacity() < at + bfs.size())
           sc.items.reserve(std::max(2 * sc.items.capacity(), at + bfs.size() + 32 * (e - i)));
@@ -773,6 +773,7 @@ inline void inverse_distance_pairs(const double* x, const std::uint32_t* stencil
   ay = _mm_cvtsd_f64(_mm_unpackhi_pd(axy, axy));
   max_l2 = std::max(_mm_cvtsd_f64(mx2), _mm_cvtsd_f64(_mm_unpackhi_pd(mx2, mx2)));
 }
+
 
 // The vertices [begin, end) of one Jacobi step: every new position from the old positions x only
 // (and the finder's state of this step, read only), so chunks can run in parallel.
