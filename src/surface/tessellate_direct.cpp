@@ -13,6 +13,10 @@
 #include <set>
 #include <unordered_map>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
@@ -129,10 +133,37 @@ void prefault(Vector& v, std::size_t count = std::size_t(-1)) {
 #endif
 }
 
+/// Reserves `n` elements; maps the first `mapped` ahead (prefault) only when the storage is new: reused
+/// storage was touched by an earlier call.
+template <class Vector>
+void reserve_mapped(Vector& v, std::size_t n, std::size_t mapped) {
+  const auto* before = v.data();
+  v.reserve(n);
+  if (v.data() != before)
+    prefault(v, mapped);
+}
+
+struct Plane {
+  std::vector<std::int32_t> base;
+  std::vector<std::uint8_t> config;
+  std::vector<std::uint32_t> touched;
+};
+
+/// The tessellator's working memory, kept per thread between calls (at most about
+/// 10 (nx + 1)(ny + 1) + 50 nx ny / 64 + 2 ny nz bytes): fresh pages cost more than the
+/// tessellation's own work on the benchmark machine (doc/surface.md).
+struct Direct_scratch {
+  Plane planes[2];
+  std::vector<std::uint64_t> in[3], out_mask[3];
+  std::vector<std::int16_t> row_value;
+};
+
 class Direct_tessellator {
 public:
-  Direct_tessellator(const image::Label_image& image, const Direct_tessellation_parameters& p)
-      : m_image(image), m_p(p), m_t(internal::lattice_vertex_tables()) {
+  Direct_tessellator(const image::Label_image& image, const Direct_tessellation_parameters& p, Direct_scratch& scratch,
+                     Indexed_triangles& out)
+      : m_image(image), m_p(p), m_t(internal::lattice_vertex_tables()), m_planes(scratch.planes), m_in(scratch.in),
+        m_out_mask(scratch.out_mask), m_row_value(scratch.row_value), m_out(out) {
     const auto& g = image.geometry();
     m_nx = std::int64_t(g.nx());
     m_ny = std::int64_t(g.ny());
@@ -140,21 +171,20 @@ public:
     m_map = internal::Lattice_map(g);
     m_lx = m_nx + 1;
     m_ly = m_ny + 1;
-    m_zero_row.assign(std::size_t(m_nx + 16), 0);
     m_label = p.label;
   }
 
-  Indexed_triangles run(Direct_tessellation_statistics& stats) {
+  void run(Direct_tessellation_statistics& stats) {
     m_stats = &stats;
     const std::uint8_t* data = m_image.data();
-    const std::uint8_t* zero = m_zero_row.data();
     const std::int64_t nx = m_nx;
     // Rows of one value (most of an angiogram): when a row and its -j and -k neighbour rows are each
     // of one value that is not inside, they have no face between them, so the row is skipped without
     // a voxel loop. One min/max pass per row (vectorised by the compiler) finds them.
     // The same pass counts the value changes along the rows: about a third of the boundary faces on a
     // vessel image, so the output is reserved once instead of being grown (and copied) by doubling.
-    std::vector<std::int16_t> row_value(std::size_t(m_ny * m_nz));
+    std::vector<std::int16_t>& row_value = m_row_value;
+    row_value.resize(std::size_t(m_ny * m_nz));
     std::size_t changes = 0;
     std::int64_t jmin = m_ny, jmax = -1; // the rows j that may hold inside voxels
     for (std::size_t r = 0; r < row_value.size(); ++r) {
@@ -181,80 +211,91 @@ public:
     // voxel, and its lattice vertices are at that voxel's j or j + 1.
     m_j0 = jmax >= jmin ? jmin : 0;
     const std::size_t plane_size = std::size_t(m_lx) * std::size_t(jmax >= jmin ? jmax - jmin + 2 : 1);
-    for (auto& plane : m_planes) {
-      plane.base.reserve(plane_size);
-      prefault(plane.base, plane_size);
+    for (int q = 0; q < 2; ++q) {
+      Plane& plane = m_planes[q];
+      reserve_mapped(plane.base, plane_size, plane_size);
       plane.base.assign(plane_size, -1);
       plane.config.assign(plane_size, 0);
+      plane.touched.clear();
     }
     const std::size_t expected_faces = 3 * changes + 64;
-    m_out.triangles.reserve(2 * expected_faces + expected_faces / 8);
-    m_out.points.reserve(expected_faces + expected_faces / 8);
+    m_out.points.clear();
+    m_out.triangles.clear();
+    m_out.labels.clear();
     // Only the estimate is mapped ahead: the margin's pages are touched only if they are used.
-    prefault(m_out.triangles, 2 * expected_faces);
-    prefault(m_out.points, expected_faces);
-    auto row_outside = [&](std::int64_t j, std::int64_t k) {
-      if (j < 0 || k < 0 || j >= m_ny || k >= m_nz)
-        return true; // outside the image: the zero row
-      const int v = row_value[std::size_t(j + m_ny * k)];
-      return v >= 0 && !inside(std::uint8_t(v));
-    };
+    reserve_mapped(m_out.triangles, 2 * expected_faces + expected_faces / 8, 2 * expected_faces);
+    reserve_mapped(m_out.points, expected_faces + expected_faces / 8, expected_faces);
+    // The main loop works on bit masks of the rows, one bit per voxel, 64 voxels a word: `in` (the
+    // voxel is inside) and `out` (outside and of a wanted label, see wanted()). The faces of a row are
+    // then a few word operations (a face along x is a change between neighbour bits, along y or z
+    // between the masks of two rows) and the set bits are visited in increasing i, so the faces are
+    // emitted in the order of a voxel-by-voxel loop (x, y, z at each voxel, the row end last).
+    // Masks are made for one slice at a time, three kept (k - 1, k, k + 1: the 8 voxels around every
+    // lattice vertex of the faces of slice k, so that a new vertex reads its configuration from the
+    // masks, 30 times smaller than the image, instead of the image); a row of one value gets a
+    // constant mask without reading its voxels again. Each row has one zero word of padding.
+    m_words = std::size_t(nx + 63) / 64;
+    m_stride = m_words + 1;
+    const std::size_t words = m_words, stride = m_stride;
+    const std::uint64_t last_word = (nx % 64) == 0 ? ~std::uint64_t(0) : (std::uint64_t(1) << (nx % 64)) - 1;
+    const std::uint64_t out_of_grid = wanted(0) ? ~std::uint64_t(0) : 0; // the grid's outside is label 0
+    for (int s = 0; s < 3; ++s) {
+      m_in[s].assign(stride * std::size_t(m_ny), 0);
+      m_out_mask[s].assign(stride * std::size_t(m_ny), 0);
+    }
+    std::vector<std::uint64_t> zero_in(words, 0), zero_out(words, out_of_grid);
+    zero_out[words - 1] &= last_word;
     for (std::int64_t k = 0; k <= m_nz; ++k) {
       if (k >= 1)
         reset_plane(k + 1); // the buffer of plane k-1 becomes plane k+1
+      if (k == 0 && m_nz > 0)
+        slice_masks(0, row_value, last_word);
+      if (k + 1 < m_nz)
+        slice_masks(k + 1, row_value, last_word);
+      const std::uint64_t* in_k = m_in[k % 3].data();
+      const std::uint64_t* out_k = m_out_mask[k % 3].data();
+      const std::uint64_t* in_km = m_in[(k + 2) % 3].data(); // slice k - 1
+      const std::uint64_t* out_km = m_out_mask[(k + 2) % 3].data();
       for (std::int64_t j = 0; j <= m_ny; ++j) {
         const bool real = j < m_ny && k < m_nz;
-        const std::uint8_t* cur = real ? data + std::size_t(nx) * std::size_t(j + m_ny * k) : zero;
         const bool do_x = real;
         const bool do_y = k < m_nz;
         const bool do_z = j < m_ny;
-        const std::uint8_t* py = (do_y && j > 0) ? data + std::size_t(nx) * std::size_t(j - 1 + m_ny * k) : zero;
-        const std::uint8_t* pz = (do_z && k > 0 && j < m_ny) ? data + std::size_t(nx) * std::size_t(j + m_ny * (k - 1)) : zero;
-        if (row_outside(j, k) && (!do_y || row_outside(j - 1, k)) && (!do_z || row_outside(j, k - 1)))
-          continue; // no voxel of the row or of its -j / -k neighbour rows is inside: no face
-        std::int64_t i = 0;
-        while (i < nx) {
-          if (i + 8 <= nx) {
-            std::uint64_t wc, wy, wz;
-            std::memcpy(&wc, cur + i, 8);
-            std::memcpy(&wy, py + i, 8);
-            std::memcpy(&wz, pz + i, 8);
-            const std::uint8_t b = std::uint8_t(wc & 0xFF);
-            const std::uint8_t left = i > 0 ? cur[i - 1] : 0;
-            if (wc == wy && wc == wz && wc == std::uint64_t(b) * 0x0101010101010101ull && left == b) {
-              if (real && inside(b))
-                stats.inside_voxels += 8;
-              i += 8;
-              continue;
-            }
-          }
-          const std::int64_t end = std::min(nx, i + 8);
-          for (; i < end; ++i) {
-            const std::uint8_t vc = cur[i];
-            const bool ci = inside(vc);
-            if (real && ci)
-              ++stats.inside_voxels;
-            if (do_x) {
-              const std::uint8_t vl = i > 0 ? cur[i - 1] : 0;
-              const bool li = inside(vl);
-              if (li != ci && wanted(li ? vc : vl))
-                face(0, {i - 1, j, k}, li);
-            }
-            if (do_y) {
-              const std::uint8_t vy = py[i];
-              const bool yi = inside(vy);
-              if (yi != ci && wanted(yi ? vc : vy))
-                face(1, {i, j - 1, k}, yi);
-            }
-            if (do_z) {
-              const std::uint8_t vz = pz[i];
-              const bool zi = inside(vz);
-              if (zi != ci && wanted(zi ? vc : vz))
-                face(2, {i, j, k - 1}, zi);
-            }
+        const std::size_t row = std::size_t(j) * stride;
+        const std::uint64_t* ci = real ? in_k + row : zero_in.data();
+        const std::uint64_t* co = real ? out_k + row : zero_out.data();
+        const std::uint64_t* yi = (do_y && j > 0) ? in_k + row - stride : zero_in.data();
+        const std::uint64_t* yo = (do_y && j > 0) ? out_k + row - stride : zero_out.data();
+        const std::uint64_t* zi = (do_z && k > 0) ? in_km + row : zero_in.data();
+        const std::uint64_t* zo = (do_z && k > 0) ? out_km + row : zero_out.data();
+        std::uint64_t carry_in = 0, carry_out = out_of_grid & 1; // the voxel left of i = 0
+        for (std::size_t w = 0; w < words; ++w) {
+          const std::uint64_t cin = ci[w], cout = co[w];
+          if (real)
+            stats.inside_voxels += popcount(cin);
+          // x: lower voxel i - 1 (the left neighbour bits), upper voxel i
+          const std::uint64_t lin = (cin << 1) | carry_in, lout = (cout << 1) | carry_out;
+          carry_in = cin >> 63;
+          carry_out = cout >> 63;
+          const std::uint64_t x_low = do_x ? lin & cout : 0, x_up = do_x ? lout & cin : 0;
+          const std::uint64_t y_low = do_y ? yi[w] & cout : 0, y_up = do_y ? yo[w] & cin : 0;
+          const std::uint64_t z_low = do_z ? zi[w] & cout : 0, z_up = do_z ? zo[w] & cin : 0;
+          const std::uint64_t xf = x_low | x_up, yf = y_low | y_up, zf = z_low | z_up;
+          std::uint64_t any = xf | yf | zf;
+          while (any != 0) {
+            const int b = __builtin_ctzll(any);
+            any &= any - 1;
+            const std::uint64_t bit = std::uint64_t(1) << b;
+            const std::int64_t i = std::int64_t(w * 64) + b;
+            if (xf & bit)
+              face(0, {i - 1, j, k}, (x_low & bit) != 0);
+            if (yf & bit)
+              face(1, {i, j - 1, k}, (y_low & bit) != 0);
+            if (zf & bit)
+              face(2, {i, j, k - 1}, (z_low & bit) != 0);
           }
         }
-        if (do_x && nx > 0 && inside(cur[nx - 1]) && wanted(0))
+        if (do_x && nx > 0 && (ci[words - 1] >> ((nx - 1) % 64) & 1) != 0 && wanted(0))
           face(0, {nx - 1, j, k}, true);
       }
     }
@@ -265,46 +306,105 @@ public:
       m_out.triangles.shrink_to_fit();
       m_out.points.shrink_to_fit();
     }
-    m_out.labels.reserve(m_out.triangles.size());
-    prefault(m_out.labels);
+    reserve_mapped(m_out.labels, m_out.triangles.size(), m_out.triangles.size());
     m_out.labels.assign(m_out.triangles.size(), m_p.face_label);
-    return std::move(m_out);
   }
 
 private:
-  struct Plane {
-    std::vector<std::int32_t> base;
-    std::vector<std::uint8_t> config;
-    std::vector<std::uint32_t> touched;
-  };
 
   bool inside(std::uint8_t v) const { return m_label == 0 ? v != 0 : v == m_label; }
   bool wanted(std::uint8_t outside_value) const {
     return m_p.outside_label < 0 || outside_value == m_p.outside_label;
   }
-  bool voxel_inside(std::int64_t i, std::int64_t j, std::int64_t k) const {
-    if (i < 0 || j < 0 || k < 0 || i >= m_nx || j >= m_ny || k >= m_nz)
-      return false;
-    return inside(m_image.data()[std::size_t(i) + std::size_t(m_nx) * std::size_t(j + m_ny * k)]);
-  }
 
   /// The 8 voxels around lattice vertex V, bit b = voxel V - (1,1,1) + (b & 1, b >> 1 & 1, b >> 2 & 1)
-  /// inside. Away from the image border the 8 values are read from 4 rows without bounds checks.
+  /// inside, read from the row masks of slices V[2] - 1 and V[2] (both among the three kept).
   int configuration(const std::array<std::int64_t, 3>& V) const {
     int c = 0;
-    if (V[0] >= 1 && V[1] >= 1 && V[2] >= 1 && V[0] < m_nx && V[1] < m_ny && V[2] < m_nz) {
-      const std::size_t sx = std::size_t(m_nx), sxy = std::size_t(m_nx) * std::size_t(m_ny);
-      const std::uint8_t* p =
-          m_image.data() + std::size_t(V[0] - 1) + sx * (std::size_t(V[1] - 1) + std::size_t(m_ny) * std::size_t(V[2] - 1));
-      const std::uint8_t* rows[4] = {p, p + sx, p + sxy, p + sxy + sx};
-      for (int r = 0; r < 4; ++r)
-        c |= (int(inside(rows[r][0])) | int(inside(rows[r][1])) << 1) << (2 * r);
-      return c;
+    for (int dz = 0; dz < 2; ++dz) {
+      const std::int64_t s = V[2] - 1 + dz;
+      if (s < 0 || s >= m_nz)
+        continue;
+      const std::uint64_t* slice = m_in[s % 3].data();
+      for (int dy = 0; dy < 2; ++dy) {
+        const std::int64_t j = V[1] - 1 + dy;
+        if (j < 0 || j >= m_ny)
+          continue;
+        const std::uint64_t* row = slice + std::size_t(j) * m_stride;
+        const std::int64_t i0 = V[0] - 1; // in [-1, nx - 1]; bits past nx and the padding word are 0
+        std::uint64_t two;
+        if (i0 < 0) {
+          two = (row[0] & 1) << 1;
+        } else {
+          const std::size_t w = std::size_t(i0) >> 6;
+          const int b = int(i0 & 63);
+          two = row[w] >> b;
+          if (b == 63)
+            two |= (row[w + 1] & 1) << 1;
+        }
+        c |= int(two & 3) << (2 * (dy + 2 * dz));
+      }
     }
-    for (int b = 0; b < 8; ++b)
-      if (voxel_inside(V[0] - 1 + (b & 1), V[1] - 1 + ((b >> 1) & 1), V[2] - 1 + ((b >> 2) & 1)))
-        c |= 1 << b;
     return c;
+  }
+
+  static std::size_t popcount(std::uint64_t x) { // no popcnt instruction in the x86-64 baseline
+    x = x - ((x >> 1) & 0x5555555555555555ull);
+    x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+    x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+    return std::size_t((x * 0x0101010101010101ull) >> 56);
+  }
+
+  /// The `in` / `out` masks of every row of slice k (see run()); bits past nx stay 0.
+  void slice_masks(std::int64_t k, const std::vector<std::int16_t>& row_value, std::uint64_t last_word) {
+    const std::size_t words = m_words;
+    std::uint64_t* in = m_in[k % 3].data();
+    std::uint64_t* out = m_out_mask[k % 3].data();
+    const std::size_t nx = std::size_t(m_nx);
+    for (std::int64_t j = 0; j < m_ny; ++j) {
+      const std::size_t r = std::size_t(j + m_ny * k);
+      std::uint64_t* ri = in + std::size_t(j) * m_stride;
+      std::uint64_t* ro = out + std::size_t(j) * m_stride;
+      const int v = row_value[r];
+      if (v >= 0) { // a row of one value
+        const bool vi = inside(std::uint8_t(v));
+        const std::uint64_t fi = vi ? ~std::uint64_t(0) : 0, fo = !vi && wanted(std::uint8_t(v)) ? ~std::uint64_t(0) : 0;
+        for (std::size_t w = 0; w < words; ++w) {
+          ri[w] = fi;
+          ro[w] = fo;
+        }
+        ri[words - 1] &= last_word;
+        ro[words - 1] &= last_word;
+        continue;
+      }
+      const std::uint8_t* d = m_image.data() + nx * r;
+      for (std::size_t w = 0; w < words; ++w) {
+        const std::size_t i0 = w * 64, n = std::min<std::size_t>(64, nx - i0);
+        std::uint64_t mi = 0, mo = 0;
+        std::size_t q = 0;
+#if defined(__SSE2__)
+        const __m128i label = _mm_set1_epi8(char(m_label)), outside = _mm_set1_epi8(char(m_p.outside_label));
+        for (; q + 16 <= n; q += 16) {
+          const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(d + i0 + q));
+          const std::uint64_t eq = std::uint64_t(unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(x, label))));
+          const std::uint64_t bi = m_label == 0 ? (~eq & 0xFFFFu) : eq; // label 0: every non-zero voxel
+          mi |= bi << q;
+          const std::uint64_t bo = m_p.outside_label < 0
+                                       ? (~bi & 0xFFFFu)
+                                       : std::uint64_t(unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(x, outside))));
+          mo |= bo << q;
+        }
+#endif
+        for (; q < n; ++q) {
+          const std::uint8_t x = d[i0 + q];
+          const bool xi = inside(x);
+          mi |= std::uint64_t(xi) << q;
+          mo |= std::uint64_t(!xi && wanted(x)) << q;
+        }
+        ri[w] = mi;
+        ro[w] = mo;
+      }
+    }
   }
 
   void reset_plane(std::int64_t K) {
@@ -449,10 +549,13 @@ private:
   std::int64_t m_j0 = 0; ///< the first lattice row j of the planes
   int m_label = 0;
   internal::Lattice_map m_map;
-  Plane m_planes[2];
-  std::vector<std::uint8_t> m_zero_row;
+  Plane* m_planes;                 ///< two, in the scratch
+  std::size_t m_words = 0, m_stride = 0;   ///< 64-bit words per row mask, and per row with its padding
+  std::vector<std::uint64_t>* m_in;       ///< three, in the scratch: slice k at k % 3, inside bits of each row
+  std::vector<std::uint64_t>* m_out_mask; ///< three: wanted outside bits of each row
+  std::vector<std::int16_t>& m_row_value; ///< per row: its one value, or -1
   std::unordered_map<std::uint64_t, std::uint32_t> m_midpoints;
-  Indexed_triangles m_out;
+  Indexed_triangles& m_out;
   Direct_tessellation_statistics* m_stats = nullptr;
 };
 
@@ -476,16 +579,28 @@ void validate(const image::Label_image& image, const Direct_tessellation_paramet
 
 } // namespace
 
-Indexed_triangles tessellate_direct(const image::Label_image& image, const Direct_tessellation_parameters& parameters,
-                                    Direct_tessellation_statistics* statistics) {
-  validate(image, parameters);
+void tessellate_direct(const image::Label_image& image, Indexed_triangles& out,
+                       const Direct_tessellation_parameters& parameters, Direct_tessellation_statistics* statistics) {
   Stopwatch clock;
   Direct_tessellation_statistics local;
   Direct_tessellation_statistics& stats = statistics ? *statistics : local;
   stats = {};
-  Direct_tessellator t(image, parameters);
-  Indexed_triangles out = t.run(stats);
+  static thread_local Direct_scratch scratch;
+  try {
+    validate(image, parameters);
+    Direct_tessellator t(image, parameters, scratch, out);
+    t.run(stats);
+  } catch (...) {
+    out = Indexed_triangles{}; // no partial result
+    throw;
+  }
   stats.seconds = clock.seconds();
+}
+
+Indexed_triangles tessellate_direct(const image::Label_image& image, const Direct_tessellation_parameters& parameters,
+                                    Direct_tessellation_statistics* statistics) {
+  Indexed_triangles out;
+  tessellate_direct(image, out, parameters, statistics);
   return out;
 }
 

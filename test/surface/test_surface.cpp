@@ -244,6 +244,11 @@ TEST_CASE("direct tessellation: orientation, labels, pairs, bad input", "[surfac
   p = {};
   p.vertex_shift_voxels = 0.6;
   CHECK_THROWS_AS(tessellate_direct(im, p), Invalid_input);
+  Indexed_triangles reused = tessellate_direct(im); // the output-reusing form leaves no stale result
+  REQUIRE(!reused.triangles.empty());
+  CHECK_THROWS_AS(tessellate_direct(im, reused, p), Invalid_input);
+  CHECK(reused.triangles.empty());
+  CHECK(reused.points.empty());
   // nothing inside: an empty surface, not an error
   p = {};
   p.label = 9;
@@ -254,7 +259,8 @@ namespace {
 /// Random binary images 8^3 .. (8 + size_range - 1)^3 from reproducible seeds: random voxels,
 /// random blobs, random thin structures; each must tessellate into a valid closed manifold.
 void random_direct_tessellations(unsigned first_seed, unsigned count, std::size_t size_range) {
-  std::size_t failures = 0;
+  std::size_t failures = 0, reuse_differs = 0;
+  Indexed_triangles reused; // the output-reusing form, fed images of every size in turn
   for (unsigned seed = first_seed; seed < first_seed + count; ++seed) {
     std::mt19937 rng(seed);
     const std::size_t n = 8 + rng() % size_range;
@@ -295,6 +301,11 @@ void random_direct_tessellations(unsigned first_seed, unsigned count, std::size_
     Direct_tessellation_parameters p;
     p.four_triangles = (seed % 5) == 0;
     const auto soup = tessellate_direct(im, p);
+    tessellate_direct(im, reused, p);
+    if (reused.points != soup.points || reused.triangles != soup.triangles || reused.labels != soup.labels) {
+      ++reuse_differs;
+      UNSCOPED_INFO("seed " << seed << ": the output-reusing form differs");
+    }
     if (soup.triangles.empty())
       continue;
     const auto r = check(soup);
@@ -304,6 +315,7 @@ void random_direct_tessellations(unsigned first_seed, unsigned count, std::size_
     }
   }
   CHECK(failures == 0);
+  CHECK(reuse_differs == 0);
 }
 } // namespace
 

@@ -416,6 +416,7 @@ TEST_CASE("real data: the capped VMTK aorta meshed by TetGen and Mesh_3 (surface
   {
     Mesh3_parameters p;
     p.size = 2.5; // mm (about 15 K tetrahedra: the test stays short)
+    p.parallel = false; // deterministic: the parallel Mesh_3 is not (see the phantom test above)
     Mesh3_statistics s;
     const auto mesh = mesh3_from_surface(aorta, p, &s);
     Check_volume_parameters c;
@@ -438,6 +439,7 @@ TEST_CASE("real data: the capped VMTK aorta meshed by TetGen and Mesh_3 (surface
     p.size = 2.5;
     p.perturb = false;
     p.exude = false;
+    p.parallel = false; // deterministic
     const auto mesh = mesh3_from_image(image, p, &aorta);
     Check_volume_parameters c;
     c.conformity = Conformity_requirement::approximate;

@@ -233,7 +233,8 @@ void bench(std::size_t repeats) {
   for (const auto dims : {std::array<std::size_t, 3>{256, 256, 128}, std::array<std::size_t, 3>{512, 512, 256}}) {
     const auto im = bench_image(dims[0], dims[1], dims[2]);
     const double nvox = double(im.size());
-    double scan = 1e300, byte_scan = 1e300, tess = 1e300, mesh_time = 1e300, mt = 1e300;
+    double scan = 1e300, byte_scan = 1e300, tess = 1e300, tess_reused = 1e300, mesh_time = 1e300, mt = 1e300;
+    surface::Indexed_triangles reused; // the output-reusing form: its storage is kept between the repeats
     std::uint64_t sum = 0;
     std::size_t triangles = 0, mt_triangles = 0;
     for (std::size_t r = 0; r < repeats; ++r) {
@@ -262,6 +263,11 @@ void bench(std::size_t repeats) {
       tess = std::min(tess, c.seconds());
       triangles = soup.triangles.size();
       c.restart();
+      surface::tessellate_direct(im, reused);
+      tess_reused = std::min(tess_reused, c.seconds());
+      if (reused.triangles != soup.triangles || reused.points != soup.points)
+        throw Error("bench surface: the output-reusing tessellation differs from the other");
+      c.restart();
       Surface_mesh m;
       surface::to_mesh(soup, m);
       mesh_time = std::min(mesh_time, c.seconds());
@@ -282,6 +288,9 @@ void bench(std::size_t repeats) {
     std::printf("  direct tessellation to welded triangles: %.4f s, %zu triangles, %.3g triangles/s, %.3g voxels/s, "
                 "ratio to the voxel scan %.3f (target 0.1), to the word scan %.3f\n",
                 tess, triangles, triangles / tess, nvox / tess, byte_scan / tess, scan / tess);
+    std::printf("  the same into reused output storage (no fresh memory): %.4f s, %.3g triangles/s, ratio to the voxel scan "
+                "%.3f, to the word scan %.3f\n",
+                tess_reused, triangles / tess_reused, byte_scan / tess_reused, scan / tess_reused);
     std::printf("  + building the CGAL Surface_mesh: %.4f s (ratio to the voxel scan including it: %.3f)\n", mesh_time,
                 byte_scan / (tess + mesh_time));
     std::printf("  marching tetrahedra (float image, iso 0.5): %.4f s, %zu triangles, %.3g voxels/s, ratio to the voxel scan %.3f\n",

@@ -82,6 +82,13 @@ Indexed_triangles tessellate_direct(const image::Label_image& image,
                                          const Direct_tessellation_parameters& parameters = {},
                                     Direct_tessellation_statistics* statistics = nullptr);
 
+/// \brief Same, written into `out` (cleared first), whose storage is reused: for a caller that
+/// tessellates many images or label pairs, it saves the fresh memory, which costs more than the
+/// tessellation itself on some machines (doc/surface.md). `out` is empty when it throws.
+void tessellate_direct(const image::Label_image& image, Indexed_triangles& out,
+                       const Direct_tessellation_parameters& parameters = {},
+                       Direct_tessellation_statistics* statistics = nullptr);
+
 /// \brief Same, into a mesh (any MutableFaceGraph; tested with Surface_mesh).
 template <class Mesh>
 void tessellate_direct_mesh(const image::Label_image& image, Mesh& mesh,
