@@ -26,8 +26,10 @@ endif()
 if(CGAL_VASC_SANITIZE)
   # CGAL 5.5's heat method swaps a default-constructed Eigen_sparse_matrix whose m_is_symmetric is
   # never initialised (CGAL/Eigen_sparse_matrix.h, the default constructor): UBSan's invalid bool
-  # load inside CGAL, not in this project. Only this unit makes the bool check recoverable, so that
-  # .ci/ubsan.supp can suppress that one function; every other check here, and everywhere else,
-  # stays fatal.
-  set_source_files_properties(src/cut/geodesic_distance.cpp PROPERTIES COMPILE_OPTIONS -fsanitize-recover=bool)
+  # load inside CGAL, not in this project. UBSan suppresses only recoverable checks, so `bool` is
+  # made recoverable (and .ci/ubsan.supp suppresses that one function; UBSAN_OPTIONS halt_on_error=1
+  # still stops at every other bool report). Every unit: the flag on geodesic_distance.cpp alone was
+  # not enough (measured: the report still aborted), likely because the inline swap is a COMDAT and
+  # the copy the linker kept came from another unit instantiating it. Not yet run (a full rebuild).
+  add_compile_options(-fsanitize-recover=bool)
 endif()
