@@ -23,13 +23,3 @@ if(CGAL_VASC_SANITIZE)
   file(GLOB _cgal_vasc_tool_units "${CMAKE_CURRENT_SOURCE_DIR}/tools/vasc/*.cpp")
   set_source_files_properties(${_cgal_vasc_tool_units} PROPERTIES COMPILE_OPTIONS -O0)
 endif()
-if(CGAL_VASC_SANITIZE)
-  # CGAL 5.5's heat method swaps a default-constructed Eigen_sparse_matrix whose m_is_symmetric is
-  # never initialised (CGAL/Eigen_sparse_matrix.h, the default constructor): UBSan's invalid bool
-  # load inside CGAL, not in this project. UBSan suppresses only recoverable checks, so `bool` is
-  # made recoverable (and .ci/ubsan.supp suppresses that one function; UBSAN_OPTIONS halt_on_error=1
-  # still stops at every other bool report). Every unit: the flag on geodesic_distance.cpp alone was
-  # not enough (measured: the report still aborted), likely because the inline swap is a COMDAT and
-  # the copy the linker kept came from another unit instantiating it. Not yet run (a full rebuild).
-  add_compile_options(-fsanitize-recover=bool)
-endif()

@@ -3,6 +3,8 @@
 
 #include <cgal_vasc/core/exceptions.h>
 
+#include <CGAL/Eigen_solver_traits.h>
+#include <CGAL/Eigen_sparse_matrix.h>
 #include <CGAL/Heat_method_3/Surface_mesh_geodesic_distances_3.h>
 
 #include <limits>
@@ -15,9 +17,30 @@ using V = Surface_mesh::Vertex_index;
 using F = Surface_mesh::Face_index;
 
 namespace {
-using Heat_idt = CGAL::Heat_method_3::Surface_mesh_geodesic_distances_3<Surface_mesh,
-                                                                         CGAL::Heat_method_3::Intrinsic_Delaunay>;
-using Heat_direct = CGAL::Heat_method_3::Surface_mesh_geodesic_distances_3<Surface_mesh, CGAL::Heat_method_3::Direct>;
+using Eigen_matrix = CGAL::Eigen_sparse_matrix<double>;
+
+/// CGAL::Eigen_sparse_matrix<double> whose default constructor initialises every member. CGAL 5.5's
+/// default constructor leaves m_is_symmetric indeterminate, and the heat method default-constructs
+/// its member matrices, then swap()s them with built ones: swap copies the indeterminate bool (an
+/// invalid bool load, UBSan; doc/robustness.md). Here the default is an empty 0x0 matrix built from
+/// an empty Eigen matrix (not symmetric, nothing pending): it behaves as CGAL's default (a 0x0
+/// matrix with no triplets) for every operation. Every other constructor is CGAL's.
+struct Initialised_matrix : Eigen_matrix {
+  using Eigen_matrix::Eigen_matrix;
+  Initialised_matrix() : Eigen_matrix(Eigen_matrix::EigenType()) {}
+  Initialised_matrix(const Eigen_matrix& m) : Eigen_matrix(m) {} // results of CGAL's operator* and +
+};
+
+/// The heat method's default solver (CGAL's: SimplicialLDLT on Eigen_sparse_matrix<double>), with the
+/// initialised matrix type.
+struct Heat_solver : CGAL::Eigen_solver_traits<Eigen::SimplicialLDLT<Eigen_matrix::EigenType>> {
+  using Matrix = Initialised_matrix;
+};
+
+using Heat_idt = CGAL::Heat_method_3::Surface_mesh_geodesic_distances_3<
+    Surface_mesh, CGAL::Heat_method_3::Intrinsic_Delaunay, CGAL::Default, Heat_solver>;
+using Heat_direct = CGAL::Heat_method_3::Surface_mesh_geodesic_distances_3<Surface_mesh, CGAL::Heat_method_3::Direct,
+                                                                           CGAL::Default, Heat_solver>;
 } // namespace
 
 /// One connected component copied into its own mesh, with its heat method solver.

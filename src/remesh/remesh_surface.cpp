@@ -1357,7 +1357,8 @@ Remesh_result remesh_once(const Labelled_surface<Surface_mesh>& input, const fea
   std::map<std::pair<std::size_t, std::size_t>, int> endpoint_pairs;
   for (const auto& line : fs.lines)
     if (!line.closed) {
-      auto k = std::minmax(std::size_t(line.vertices.front()), std::size_t(line.vertices.back()));
+      const std::pair<std::size_t, std::size_t> k = // a copy: std::minmax returns references to its temporaries
+          std::minmax(std::size_t(line.vertices.front()), std::size_t(line.vertices.back()));
       ++endpoint_pairs[{k.first, k.second}];
     }
   std::vector<std::vector<int>> line_chain(fs.lines.size());
@@ -1369,7 +1370,8 @@ Remesh_result remesh_once(const Labelled_surface<Surface_mesh>& input, const fea
     std::size_t min_seg = 1;
     if (line.closed || line.vertices.front() == line.vertices.back()) min_seg = 3;
     else {
-      auto k = std::minmax(std::size_t(line.vertices.front()), std::size_t(line.vertices.back()));
+      const std::pair<std::size_t, std::size_t> k = // a copy: std::minmax returns references to its temporaries
+          std::minmax(std::size_t(line.vertices.front()), std::size_t(line.vertices.back()));
       if (endpoint_pairs[{k.first, k.second}] > 1) min_seg = 2;
     }
     const std::vector<Point_3> pts = discretise_polyline(poly, size, min_seg);
