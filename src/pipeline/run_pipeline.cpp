@@ -145,8 +145,11 @@ Run_result run_pipeline(const Pipeline_config& config, const Run_options& option
   fs::create_directories(out, ec);
   if (ec)
     throw Io_error("cannot create the output folder '" + out.string() + "': " + ec.message());
-  for (int i = 0; i < stage_count; ++i)
-    result.stages.push_back({stage_name(Stage(i))});
+  for (int i = 0; i < stage_count; ++i) {
+    Stage_record record;
+    record.name = stage_name(Stage(i));
+    result.stages.push_back(record);
+  }
   auto path_of = [&](Stage s) { return out / stage_file(s); };
   auto runs = [&](Stage s) { return int(s) >= int(options.from) && int(s) <= int(options.to); };
   // --from STAGE reads the file of the stage that feeds it (required) and, for the report, the
