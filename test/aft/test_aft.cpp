@@ -41,6 +41,24 @@ double tet_volume_sum(const volume::Volume_mesh& vm) {
   return s;
 }
 
+// Parameters under which the front accepts nothing (every candidate below quality 0.999), with
+// the star fill before retreating off and one retreat allowed: the stall strategies are forced. The
+// cavity filler returns garbage (one tetrahedron on the first four points) and counts its calls in
+// `calls`: the mesher must verify and refuse it.
+Aft_parameters stall_with_garbage_filler(int& calls) {
+  Aft_parameters prm;
+  prm.min_quality = {0.999, 0.999, 0.999, 0.999};
+  prm.star_fill_max_faces = 0;
+  prm.max_retreats = 1;
+  prm.cavity_filler = [&calls](const Cavity&, Cavity_fill& fill) {
+    ++calls;
+    fill.new_points.clear();
+    fill.tetrahedra = {{0, 1, 2, 3}};
+    return true;
+  };
+  return prm;
+}
+
 // The judge: exact positivity + face pairing (a rigorous tiling certificate), boundary faces equal to
 // the input triangles with their labels, volume sum equal to the enclosed volume.
 void require_valid(const Surface_mesh& surface, const volume::Volume_mesh& vm) {
@@ -225,16 +243,8 @@ TEST_CASE("aft: the star fill and the cavity-filler hook are exercised and verif
   Aft_statistics st;
   require_valid(s, advancing_front_mesh(s, {}, &st));
   // A filler returning garbage is refused by the exact verification (never trusted).
-  Aft_parameters prm;
-  prm.min_quality = {0.999, 0.999, 0.999, 0.999}; // nothing passes: force the stall strategies
-  prm.star_fill_max_faces = 0;
-  prm.max_retreats = 1;
   int calls = 0;
-  prm.cavity_filler = [&](const Cavity&, Cavity_fill& fill) {
-    ++calls;
-    fill.tetrahedra = {{0, 1, 2, 3}};
-    return true;
-  };
+  Aft_parameters prm = stall_with_garbage_filler(calls);
   Aft_statistics st2;
   const auto vm = advancing_front_mesh(s, prm, &st2); // the star fill saves it
   require_valid(s, vm);
@@ -306,17 +316,8 @@ TEST_CASE("aft: the TetGen cavity filler fills Schoenhardt's polyhedron (no tetr
   REQUIRE(CGAL::is_closed(sm));
   REQUIRE(CGAL::Polygon_mesh_processing::volume(sm) == Approx(7.0));
   face_labels(sm);
-  Aft_parameters prm;
-  prm.min_quality = {0.999, 0.999, 0.999, 0.999}; // nothing passes: force the stall strategies
-  prm.star_fill_max_faces = 0;
-  prm.max_retreats = 1;
   int calls = 0;
-  prm.cavity_filler = [&](const Cavity&, Cavity_fill& f) {
-    ++calls;
-    f.new_points.clear();
-    f.tetrahedra = {{0, 1, 2, 3}};
-    return true;
-  };
+  Aft_parameters prm = stall_with_garbage_filler(calls);
   CHECK_THROWS_AS(advancing_front_mesh(sm, prm), Algorithm_failure);
   CHECK(calls > 0);
   prm.cavity_filler = tetgen_cavity_filler();

@@ -5,6 +5,7 @@
 #include <cgal_vasc/core/cpu_time.h>
 #include <cgal_vasc/aft/advancing_front_mesh.h>
 #include <cgal_vasc/aft/test_surfaces.h>
+#include <cgal_vasc/aft/tetgen_cavity_filler.h>
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/io/surface_io.h>
 #include <cgal_vasc/volume/check_volume_mesh.h>
@@ -13,7 +14,6 @@
 #include <cgal_vasc/volume/volume_quality.h>
 #if defined(CGAL_VASC_HAVE_TETGEN)
 #include <cgal_vasc/volume/tetgen_mesher.h>
-#include <cgal_vasc/aft/tetgen_cavity_filler.h>
 #endif
 
 #include <CGAL/Polygon_mesh_processing/orientation.h>
@@ -43,7 +43,7 @@ struct Bench_options {
   int worst = 8;
   double optimise_below = -1, insert_below = -1;
   bool only_aft = false;
-  bool tetgen_cavity_fill = false;
+  bool no_tetgen_cavity_fill = false; // the default of vasc volume --mesher aft: aft::tool_cavity_filler
 };
 
 cgal_vasc::Labelled_surface<> bench_surface(const Bench_options& o) {
@@ -134,13 +134,8 @@ void run_bench(const Bench_options& o) {
   prm.improve_passes = o.improve_passes;
   if (o.optimise_below >= 0) prm.improve_optimise_below_deg = o.optimise_below;
   if (o.insert_below >= 0) prm.improve_insert_below_deg = o.insert_below;
-  if (o.tetgen_cavity_fill) {
-#if defined(CGAL_VASC_HAVE_TETGEN)
-    prm.cavity_filler = aft::tetgen_cavity_filler();
-#else
-    throw Invalid_input("vasc bench aft: --tetgen-cavity-fill needs TetGen (built without CGAL_VASC_WITH_TETGEN)");
-#endif
-  }
+  const aft::Tool_cavity_filler last_resort = aft::tool_cavity_filler(o.no_tetgen_cavity_fill);
+  prm.cavity_filler = last_resort.filler; // counted in aft's time
   aft::Aft_statistics st;
   // With --repeat N each mesher runs N times and the fastest run counts (the machine is shared).
   volume::Volume_mesh vm;
@@ -183,6 +178,8 @@ void run_bench(const Bench_options& o) {
   std::printf("surface %s level %d: %zu boundary faces, mean boundary edge %.4g mm, target size %.4g mm, cores %u, "
               "load average %.1f\n", o.surface.c_str(), o.level, static_cast<std::size_t>(surface.number_of_faces()),
               st.mean_boundary_edge_mm, target_size, std::thread::hardware_concurrency(), load[0]);
+  std::printf("aft's last-resort cavity filler: %s (%zu cavity fills, %zu tetrahedra)\n", last_resort.name.c_str(),
+              st.cavity_fills, st.tetrahedra_by_cavity_filler);
   std::printf("bound of the input triangles on their tetrahedron's min dihedral (best apex, pattern search): "
               "min %.3g deg, %zu faces with a bound below 10 deg\n", min_bound, bound_below_10);
   std::vector<Mesher_figures> rows;
@@ -319,8 +316,7 @@ void setup_bench_aft(CLI::App& app) {
   app.add_option("--optimise-below", o->optimise_below, "aft: max-min smoothing of points whose worst tetrahedron is below this, degrees (default: the library's)");
   app.add_option("--insert-below", o->insert_below, "aft: sliver removal by point insertion below this, degrees (0: off; default: the library's)");
   app.add_flag("--only-aft", o->only_aft, "run our mesher only (no TetGen, no Mesh_3)");
-  app.add_flag("--tetgen-cavity-fill", o->tetgen_cavity_fill,
-               "aft: TetGen -pY as the last-resort cavity filler (constrained Delaunay of a cavity the star fill cannot fill; counted in aft's time)");
+  app.add_flag("--no-tetgen-cavity-fill", o->no_tetgen_cavity_fill, cgal_vasc::aft::tool_cavity_filler_flag_help());
   app.add_option("--worst", o->worst, "list this many of our worst tetrahedra (what forces them)");
   app.add_flag("--reorient", o->reorient, "reverse an inward-oriented surface file (VMTK's STL)");
   app.add_flag("!--no-mesh3", o->mesh3, "skip CGAL Mesh_3 (serial, surface form, same size)");

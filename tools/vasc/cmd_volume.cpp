@@ -18,8 +18,8 @@
 #include <cgal_vasc/volume/mesh3_mesher.h>
 #include <cgal_vasc/volume/test_surfaces.h>
 #include <cgal_vasc/volume/volume_quality.h>
-#ifdef CGAL_VASC_HAVE_TETGEN
 #include <cgal_vasc/aft/tetgen_cavity_filler.h>
+#ifdef CGAL_VASC_HAVE_TETGEN
 #include <cgal_vasc/volume/tetgen_mesher.h>
 #endif
 
@@ -343,15 +343,10 @@ void volume_command(const Volume_cli& o) {
     ap.size_mm = size;
     ap.improve_passes = o.improve_passes;
     ap.check_input = false; // done above
-#ifdef CGAL_VASC_HAVE_TETGEN
-    // Last resort for a cavity neither our star fill nor the retreats could fill: TetGen -pY on
-    // the cavity (its result verified exactly by the mesher), as `vasc bench aft --tetgen-cavity-fill`.
-    if (!o.no_tetgen_cavity_fill)
-      ap.cavity_filler = aft::tetgen_cavity_filler();
-    const char* filler = o.no_tetgen_cavity_fill ? "none (--no-tetgen-cavity-fill)" : "TetGen -pY";
-#else
-    const char* filler = "none (built without TetGen)";
-#endif
+    // Last resort for a cavity neither our star fill nor the retreats could fill (TetGen -pY on the
+    // cavity, its result verified exactly by the mesher): the same default as `vasc bench aft`.
+    const aft::Tool_cavity_filler last_resort = aft::tool_cavity_filler(o.no_tetgen_cavity_fill);
+    ap.cavity_filler = last_resort.filler;
     std::string note;
     mesh = run_limited(
         [&]() {
@@ -366,7 +361,7 @@ void volume_command(const Volume_cli& o) {
           return m;
         },
         o.time_limit, !o.in_process, "the advancing-front mesher", &peak, &note);
-    summary = "advancing front: boundary = the input triangles; " + note + "; cavity filler: " + filler;
+    summary = "advancing front: boundary = the input triangles; " + note + "; cavity filler: " + last_resort.name;
     cp.conformity = Conformity_requirement::identical;
   }
   const double mesh_seconds = mesh_clock.seconds();
@@ -507,9 +502,7 @@ void setup_volume(CLI::App& app) {
   // aft
   app.add_option("--improve-passes", o->improve_passes, "aft: quality improvement passes (swaps + smoothing)")
       ->capture_default_str();
-  app.add_flag("--no-tetgen-cavity-fill", o->no_tetgen_cavity_fill,
-               "aft: no TetGen -pY on a cavity our star fill and retreats could not fill (the last resort; the "
-               "mesher may then fail)");
+  app.add_flag("--no-tetgen-cavity-fill", o->no_tetgen_cavity_fill, aft::tool_cavity_filler_flag_help());
   // output
   app.add_flag("--ascii", o->ascii, "write ASCII (.vtu, .msh 4.1) instead of binary");
   app.add_option("--msh-version", o->msh_version, "Gmsh format: 41 or 22")->capture_default_str();

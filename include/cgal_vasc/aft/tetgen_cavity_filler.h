@@ -5,10 +5,15 @@
 /// (positive tetrahedra tiling the cavity, no front point inside) and refuses a wrong one.
 /// Header only, because TetGen is the separate AGPL target `cgal_vasc_tetgen`: include it only
 /// where CGAL_VASC_HAVE_TETGEN is defined and that target is linked (the tools, the tests).
+/// `tool_cavity_filler` (available in every build) is the one place where the tools (`vasc volume
+/// --mesher aft`, `vasc bench aft`) decide their default filler.
 #pragma once
 
-#if defined(CGAL_VASC_HAVE_TETGEN)
 #include <cgal_vasc/aft/advancing_front_mesh.h>
+
+#include <string>
+
+#if defined(CGAL_VASC_HAVE_TETGEN)
 #include <cgal_vasc/core/exceptions.h>
 #include <cgal_vasc/volume/tetgen_mesher.h>
 
@@ -65,3 +70,32 @@ inline Cavity_filler tetgen_cavity_filler() {
 
 } // namespace cgal_vasc::aft
 #endif
+
+namespace cgal_vasc::aft {
+
+/// \brief The tools' last-resort cavity filler and how they name it in their reports.
+struct Tool_cavity_filler {
+  Cavity_filler filler; ///< empty: no last resort (the mesher fails where the star fill cannot fill)
+  std::string name;     ///< e.g. "TetGen -pY", "none (--no-tetgen-cavity-fill)"
+};
+
+/// \brief The default of `vasc volume --mesher aft` and `vasc bench aft` (one decision for both):
+/// TetGen -pY on a cavity the star fill and the retreats could not fill, when vasc is built with
+/// TetGen and the user did not refuse it (`--no-tetgen-cavity-fill`, `refused`).
+inline Tool_cavity_filler tool_cavity_filler(bool refused) {
+#if defined(CGAL_VASC_HAVE_TETGEN)
+  if (!refused) return {tetgen_cavity_filler(), "TetGen -pY"};
+  return {Cavity_filler(), "none (--no-tetgen-cavity-fill)"};
+#else
+  (void)refused;
+  return {Cavity_filler(), "none (built without TetGen)"};
+#endif
+}
+
+/// \brief The help text of the tools' `--no-tetgen-cavity-fill` flag.
+inline const char* tool_cavity_filler_flag_help() {
+  return "aft: no TetGen -pY on a cavity our star fill and retreats could not fill (the last resort, on by "
+         "default when vasc is built with TetGen; without it such a stall fails the run)";
+}
+
+} // namespace cgal_vasc::aft
