@@ -80,31 +80,41 @@ bool mesh3_parallel_available() {
 #endif
 }
 
+namespace {
+// The part both forms share: statistics, serial or parallel (when TBB is there and asked for),
+// the time and one log line. `mesh_it` meshes, serial or parallel as the statistics say, and fills them.
+template <class Mesh_it>
+Volume_mesh run_mesh3(const char* form, const Mesh3_parameters& p, Mesh3_statistics* statistics, Logger& logger,
+                      Mesh_it mesh_it) {
+  Mesh3_statistics s;
+  s.form = form;
+  s.tbb_available = mesh3_parallel_available();
+  s.parallel = p.parallel && s.tbb_available;
+  const Stopwatch clock;
+  Volume_mesh mesh = mesh_it(s);
+  s.seconds = clock.seconds();
+  logger.info("mesh3 (" + s.form + " form): " + std::to_string(mesh.tetrahedra.size()) + " tetrahedra, " +
+              std::to_string(mesh.boundary_faces.size()) + " boundary faces in " + std::to_string(s.seconds) + " s (" +
+              (s.parallel ? "parallel" : "serial") + ")");
+  if (statistics)
+    *statistics = s;
+  return mesh;
+}
+} // namespace
+
 Volume_mesh mesh3_from_surface(const Labelled_surface<>& surface, const Mesh3_parameters& p, Mesh3_statistics* statistics,
                                Logger& logger) {
   internal::validate(p);
   const Surface_mesh& m = surface.mesh;
   if (m.number_of_faces() == 0 || !CGAL::is_triangle_mesh(m) || !CGAL::is_closed(m))
     throw Invalid_input("mesh3_from_surface: the surface must be a closed triangle mesh");
-  Mesh3_statistics s;
-  s.form = "surface";
-  s.tbb_available = mesh3_parallel_available();
-  s.parallel = p.parallel && s.tbb_available;
-  const Stopwatch clock;
-  Volume_mesh mesh;
+  return run_mesh3("surface", p, statistics, logger, [&](Mesh3_statistics& s) {
 #ifdef CGAL_VASC_MESH3_PARALLEL
-  mesh = s.parallel ? internal::mesh3_surface_parallel(surface, p, s, logger)
-                    : internal::mesh3_surface_serial(surface, p, s, logger);
-#else
-  mesh = internal::mesh3_surface_serial(surface, p, s, logger);
+    if (s.parallel)
+      return internal::mesh3_surface_parallel(surface, p, s, logger);
 #endif
-  s.seconds = clock.seconds();
-  logger.info("mesh3: " + std::to_string(mesh.tetrahedra.size()) + " tetrahedra, " +
-              std::to_string(mesh.boundary_faces.size()) + " boundary faces in " + std::to_string(s.seconds) + " s (" +
-              (s.parallel ? "parallel" : "serial") + ")");
-  if (statistics)
-    *statistics = s;
-  return mesh;
+    return internal::mesh3_surface_serial(surface, p, s, logger);
+  });
 }
 
 Volume_mesh mesh3_from_image(const image::Label_image& labels, const Mesh3_parameters& p,
@@ -115,24 +125,13 @@ Volume_mesh mesh3_from_image(const image::Label_image& labels, const Mesh3_param
   labels.geometry().validate("mesh3_from_image label image");
   if (std::none_of(labels.values().begin(), labels.values().end(), [](std::uint8_t v) { return v != 0; }))
     throw Invalid_input("mesh3_from_image: the label image has no labelled voxel");
-  Mesh3_statistics s;
-  s.form = "image";
-  s.tbb_available = mesh3_parallel_available();
-  s.parallel = p.parallel && s.tbb_available;
-  const Stopwatch clock;
-  Volume_mesh mesh;
+  return run_mesh3("image", p, statistics, logger, [&](Mesh3_statistics& s) {
 #ifdef CGAL_VASC_MESH3_PARALLEL
-  mesh = s.parallel ? internal::mesh3_image_parallel(labels, p, label_source, s, logger)
-                    : internal::mesh3_image_serial(labels, p, label_source, s, logger);
-#else
-  mesh = internal::mesh3_image_serial(labels, p, label_source, s, logger);
+    if (s.parallel)
+      return internal::mesh3_image_parallel(labels, p, label_source, s, logger);
 #endif
-  s.seconds = clock.seconds();
-  logger.info("mesh3: " + std::to_string(mesh.tetrahedra.size()) + " tetrahedra from the image in " +
-              std::to_string(s.seconds) + " s (" + (s.parallel ? "parallel" : "serial") + ")");
-  if (statistics)
-    *statistics = s;
-  return mesh;
+    return internal::mesh3_image_serial(labels, p, label_source, s, logger);
+  });
 }
 
 } // namespace cgal_vasc::volume
