@@ -48,6 +48,16 @@ std::string Aft_statistics::summary() const {
   s << "swaps 2-3 " << swaps_2_3 << ", 3-2 " << swaps_3_2 << ", 4-4 " << swaps_4_4 << ", 5-6 " << swaps_5_6
     << ", 6-8/7-10 " << swaps_6_8_7_10 << ", smoothing moves " << smoothing_moves << ", max-min optimised points "
     << optimised_points << ", inserted points " << inserted_points << "\n";
+  for (std::size_t i = 0; i < improve_pass_log.size(); ++i) {
+    const Improve_pass_record& r = improve_pass_log[i];
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "improve pass %zu: swaps %zu/%zu tried (%.3f s), moves %zu/%zu (%.3f s), inserted %zu/%zu (%.3f s); "
+                  "min dihedral %.4g, mean %.4g deg, slivers %zu (%zu with a boundary point)\n",
+                  i, r.swaps, r.swap_tries, r.cpu_swap, r.moves, r.smooth_tries, r.cpu_smooth, r.inserted, r.insert_tries,
+                  r.cpu_insert, r.min_dihedral_deg, r.mean_min_dihedral_deg, r.slivers, r.slivers_at_boundary);
+    s << line;
+  }
   s << std::setprecision(4) << "min dihedral " << min_dihedral_before_improve_deg << " -> "
     << min_dihedral_deg << " deg, max dihedral " << max_dihedral_deg << " deg\n";
   s << std::fixed << std::setprecision(3) << "time: input check " << seconds_input_check << " s, front " << seconds_front << " s, improve " << seconds_improve << " s, total "

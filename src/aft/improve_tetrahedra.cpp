@@ -3,6 +3,7 @@
 // a swap replaces a set of tetrahedra by another with the same outer faces, and only interior
 // (movable) points move.
 #include <cgal_vasc/aft/internal/aft_internal.h>
+#include <cgal_vasc/core/cpu_time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -43,11 +44,26 @@ public:
     double before = 180;
     for (std::size_t t = 0; t < m_T.size(); ++t) before = std::min(before, m_q[t] = quality(m_T[t]));
     m_vstamp.assign(m_P.size(), 1);
+    m_st.improve_pass_log.clear();
+    m_st.improve_pass_log.push_back(mesh_record());
     for (int pass = 0; pass < m_prm.improve_passes; ++pass) {
-      const std::size_t swaps = swap_pass();
-      const std::size_t moves = smooth_pass();
-      const std::size_t inserted = m_prm.improve_insert_below_deg > 0 ? insert_pass() : 0;
-      if (swaps == 0 && moves == 0 && inserted == 0) break;
+      Improve_pass_record rec;
+      Cpu_stopwatch clock;
+      rec.swaps = swap_pass(rec.swap_tries);
+      rec.cpu_swap = clock.seconds();
+      clock.restart();
+      rec.moves = smooth_pass(rec.smooth_tries);
+      rec.cpu_smooth = clock.seconds();
+      clock.restart();
+      rec.inserted = m_prm.improve_insert_below_deg > 0 ? insert_pass(rec.insert_tries) : 0;
+      rec.cpu_insert = clock.seconds();
+      const Improve_pass_record after = mesh_record();
+      rec.min_dihedral_deg = after.min_dihedral_deg;
+      rec.mean_min_dihedral_deg = after.mean_min_dihedral_deg;
+      rec.slivers = after.slivers;
+      rec.slivers_at_boundary = after.slivers_at_boundary;
+      m_st.improve_pass_log.push_back(rec);
+      if (rec.swaps == 0 && rec.moves == 0 && rec.inserted == 0) break;
     }
     // A cavity replaced by a star may have swallowed every tetrahedron of an interior point:
     // drop such points (boundary points, the first ones and never movable, always stay in order).
@@ -93,6 +109,59 @@ private:
     Point_3 apex;
   };
   std::map<std::array<u32, 3>, Apex_entry> m_apex_cache;
+  // Scratch storage reused across calls (no allocation per trial).
+  std::vector<u32> m_ring_tets, m_two;
+  std::vector<Tet> m_fan;
+  // Edges whose removal was tried in this swap pass and cannot improve (speed, same result): within
+  // a pass the CSR is the pass start's and a ring with a replaced (touched) tetrahedron is skipped,
+  // so trying such an edge again from another of its tetrahedra gives the same nothing. Unordered:
+  // try_edge(u, v) and try_edge(v, u) build the same candidate tetrahedra, vertex for vertex.
+  // Open addressing over (min << 32 | max); all-ones is the empty slot.
+  std::vector<std::uint64_t> m_failed_edges;
+  std::size_t m_failed_mask = 0;
+  static std::uint64_t edge_key(u32 u, u32 v) {
+    return u < v ? (static_cast<std::uint64_t>(u) << 32 | v) : (static_cast<std::uint64_t>(v) << 32 | u);
+  }
+  static std::size_t edge_hash(std::uint64_t k) { return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20); }
+  void reset_failed_edges(std::size_t expected) {
+    std::size_t n = 1024;
+    while (n < 2 * expected) n *= 2;
+    m_failed_edges.assign(n, ~std::uint64_t(0));
+    m_failed_mask = n - 1;
+  }
+  bool edge_failed(std::uint64_t k) const {
+    for (std::size_t i = edge_hash(k) & m_failed_mask;; i = (i + 1) & m_failed_mask) {
+      if (m_failed_edges[i] == k) return true;
+      if (m_failed_edges[i] == ~std::uint64_t(0)) return false;
+    }
+  }
+  void mark_edge_failed(std::uint64_t k) {
+    std::size_t i = edge_hash(k) & m_failed_mask;
+    while (m_failed_edges[i] != ~std::uint64_t(0)) {
+      if (m_failed_edges[i] == k) return;
+      i = (i + 1) & m_failed_mask;
+    }
+    m_failed_edges[i] = k;
+  }
+
+  // The mesh's figures from the kept qualities (per-tetrahedron min dihedral, degrees).
+  Improve_pass_record mesh_record() const {
+    Improve_pass_record r;
+    r.min_dihedral_deg = 180;
+    double sum = 0;
+    for (std::size_t t = 0; t < m_T.size(); ++t) {
+      const double q = m_q[t];
+      r.min_dihedral_deg = std::min(r.min_dihedral_deg, q);
+      sum += q;
+      if (q < 10) {
+        ++r.slivers;
+        const Tet& T = m_T[t];
+        if (!m_movable[T[0]] || !m_movable[T[1]] || !m_movable[T[2]] || !m_movable[T[3]]) ++r.slivers_at_boundary;
+      }
+    }
+    r.mean_min_dihedral_deg = m_T.empty() ? 0 : sum / m_T.size();
+    return r;
+  }
 
   bool tet_dirty(const Tet& t, std::uint64_t since) const {
     return m_vstamp[t[0]] > since || m_vstamp[t[1]] > since || m_vstamp[t[2]] > since || m_vstamp[t[3]] > since;
@@ -147,11 +216,13 @@ private:
   };
 
   void try_edge(u32 u, u32 v, Op& best) {
-    std::vector<u32> ring_tets;
+    const std::uint64_t key = edge_key(u, v);
+    if (edge_failed(key)) return;
+    std::vector<u32>& ring_tets = m_ring_tets;
     const u32 e[2] = {u, v};
     tets_with(e, 2, ring_tets);
     const std::size_t k = ring_tets.size();
-    if (k < 3 || k > 7) return;
+    if (k < 3 || k > 7) return mark_edge_failed(key);
     double old_min = 180;
     u32 from[7], to[7];
     for (std::size_t i = 0; i < k; ++i) {
@@ -183,20 +254,22 @@ private:
       const u32 cur = ring[i - 1];
       std::size_t j = 0;
       while (j < k && from[j] != cur) ++j;
-      if (j == k) return;
+      if (j == k) return mark_edge_failed(key);
       if (i == k) {
-        if (to[j] != ring[0]) return;
+        if (to[j] != ring[0]) return mark_edge_failed(key);
       } else {
         ring[i] = to[j];
       }
     }
     for (std::size_t i = 0; i < k; ++i)
       for (std::size_t j = i + 1; j < k; ++j)
-        if (ring[i] == ring[j]) return;
+        if (ring[i] == ring[j]) return mark_edge_failed(key);
     // Fans from each ring vertex; for each triangle (r_i, r_j, r_k) in ring order:
     // (r_i, r_j, r_k, v) and (r_i, r_k, r_j, u) positive.
+    bool any_ok = false;
     for (std::size_t apex = 0; apex < (k == 3 ? 1 : k); ++apex) {
-      std::vector<Tet> nt;
+      std::vector<Tet>& nt = m_fan;
+      nt.clear();
       double new_min = 180;
       bool ok = true;
       for (std::size_t s = 1; s + 1 < k && ok; ++s) {
@@ -209,6 +282,7 @@ private:
         nt.push_back(t2);
       }
       if (!ok) continue;
+      any_ok = true;
       const double gain = new_min - old_min;
       if (gain > best.gain) {
         best.gain = gain;
@@ -217,6 +291,7 @@ private:
         best.kind = k == 3 ? 32 : (k == 4 ? 44 : (k == 5 ? 56 : 100 + static_cast<int>(k)));
       }
     }
+    if (!any_ok) mark_edge_failed(key);
   }
 
   void try_face(u32 t, int opposite, Op& best) {
@@ -224,7 +299,7 @@ private:
     const Tet& T = m_T[t];
     const u32 a = T[inward[opposite][0]], b = T[inward[opposite][1]], c = T[inward[opposite][2]];
     const u32 d = T[opposite];
-    std::vector<u32> two;
+    std::vector<u32>& two = m_two;
     const u32 f[3] = {a, b, c};
     tets_with(f, 3, two);
     if (two.size() != 2) return;
@@ -246,7 +321,7 @@ private:
     }
   }
 
-  std::size_t swap_pass() {
+  std::size_t swap_pass(std::size_t& tries) {
     m_csr.build(m_P.size(), m_T);
     m_touched.assign(m_T.size(), 0);
     const std::uint64_t since = m_swap_since;
@@ -255,12 +330,17 @@ private:
     for (u32 t = 0; t < m_T.size(); ++t)
       if (m_q[t] < m_prm.improve_target_dihedral_deg && tet_dirty(m_T[t], since)) order.push_back({m_q[t], t});
     std::sort(order.begin(), order.end());
+    tries = order.size();
+    reset_failed_edges(6 * order.size());
     std::size_t done = 0;
     static constexpr int edges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+    Op best;
     for (const auto& [q, t] : order) {
       if (m_touched[t]) continue;
-      Op best;
       best.gain = 1e-9;
+      best.kind = 0;
+      best.old_tets.clear();
+      best.new_tets.clear();
       for (const auto& e : edges) try_edge(m_T[t][e[0]], m_T[t][e[1]], best);
       for (int i = 0; i < 4; ++i) try_face(t, i, best);
       if (best.kind == 0) continue;
@@ -303,7 +383,7 @@ private:
   // positive (exact) and the star's worst tetrahedron is better than the cavity's. Positive
   // tetrahedra with the cavity's boundary tile the cavity exactly (doc/aft.md): the boundary
   // faces are cavity faces and stay as they are.
-  std::size_t insert_pass() {
+  std::size_t insert_pass(std::size_t& tries) {
     m_csr.build(m_P.size(), m_T);
     const std::size_t n_old = m_T.size();
     m_touched.assign(n_old, 0);
@@ -313,6 +393,7 @@ private:
     for (u32 t = 0; t < n_old; ++t)
       if (m_q[t] < m_prm.improve_insert_below_deg && tet_dirty(m_T[t], since)) order.push_back({m_q[t], t});
     std::sort(order.begin(), order.end());
+    tries = order.size();
     static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
     std::vector<u32> cavity, best_cavity;
     std::vector<std::array<u32, 3>> shell, best_shell;
@@ -415,7 +496,7 @@ private:
     return done;
   }
 
-  std::size_t smooth_pass() {
+  std::size_t smooth_pass(std::size_t& tries) {
     m_csr.build(m_P.size(), m_T);
     const std::uint64_t since = m_smooth_since;
     m_smooth_since = m_clock;
@@ -427,6 +508,7 @@ private:
       double old_min = 180;
       for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) old_min = std::min(old_min, m_q[*it]);
       if (old_min >= m_prm.improve_target_dihedral_deg + 10) continue;
+      ++tries;
       nbrs.clear();
       for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it)
         for (u32 w : m_T[*it])

@@ -123,6 +123,19 @@ struct Aft_parameters {
   bool check_input = true;
 };
 
+/// \brief One pass of the quality improvement (swaps, then smoothing, then sliver insertion) and
+/// the mesh after it, measured (doc/aft.md, session 8). Entry 0 of Aft_statistics::improve_pass_log
+/// is the mesh the front left (no operations).
+struct Improve_pass_record {
+  std::size_t swaps = 0, moves = 0, inserted = 0;              ///< operations taken
+  std::size_t swap_tries = 0, smooth_tries = 0, insert_tries = 0; ///< tetrahedra / points examined
+  double cpu_swap = 0, cpu_smooth = 0, cpu_insert = 0;        ///< thread CPU seconds of each step
+  double min_dihedral_deg = 0;       ///< smallest per-tetrahedron min dihedral after the pass
+  double mean_min_dihedral_deg = 0;  ///< mean over tetrahedra of their min dihedral
+  std::size_t slivers = 0;           ///< tetrahedra with a min dihedral below 10 degrees
+  std::size_t slivers_at_boundary = 0; ///< of them, with a boundary point
+};
+
 /// \brief What the mesher did.
 struct Aft_statistics {
   std::size_t tetrahedra = 0, points = 0, interior_points = 0, boundary_faces = 0;
@@ -139,6 +152,7 @@ struct Aft_statistics {
   std::size_t swaps_6_8_7_10 = 0;      ///< edge removal with 6 or 7 tetrahedra around the edge
   std::size_t optimised_points = 0;    ///< interior points moved by the max-min dihedral search
   std::size_t inserted_points = 0;     ///< sliver removal: points inserted at a face's best apex
+  std::vector<Improve_pass_record> improve_pass_log; ///< the front's mesh, then one entry per pass run
   double min_dihedral_before_improve_deg = 0, min_dihedral_deg = 0, max_dihedral_deg = 0;
   double seconds_input_check = 0, seconds_front = 0, seconds_improve = 0, seconds_total = 0;
   std::string summary() const; ///< multi-line human-readable report

@@ -26,7 +26,7 @@
 namespace cgal_vasc::aft {
 
 /// \brief A Cavity_filler running TetGen -pY (no quality switches, no volume bound: the fewest
-/// tetrahedra; in this process, no time limit) on the cavity. Returns false when the cavity is not
+/// tetrahedra; in a forked child, 60 s limit: a TetGen crash is a refused fill) on the cavity. Returns false when the cavity is not
 /// a closed 2-manifold surface (a pinched front component) or TetGen refuses it.
 inline Cavity_filler tetgen_cavity_filler() {
   return [](const Cavity& cavity, Cavity_fill& fill) -> bool {
@@ -41,7 +41,12 @@ inline Cavity_filler tetgen_cavity_filler() {
     tp.keep_surface = true;
     tp.max_radius_edge_ratio = 0;
     tp.min_dihedral_angle = 0;
-    tp.isolate = false;
+    // In a forked child: TetGen 1.5 can abort (assertion in addsteiner4recoversegment) or crash on
+    // a cavity; in this process that killed the caller (the capped cylinder and Y of vasc bench
+    // aft, level 4, session 8). A crash or a timeout is now a refused fill (the mesher goes on with
+    // its other strategies). The child's CPU time is not in the caller's thread CPU time.
+    tp.isolate = true;
+    tp.time_limit = 60.0;
     volume::Volume_mesh vm;
     try {
       vm = volume::tetgen_mesh(s, tp);
