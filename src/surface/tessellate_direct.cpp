@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
-#include <set>
+#include <algorithm>
 #include <unordered_map>
 
 #if defined(__SSE2__)
@@ -608,20 +608,41 @@ std::map<std::pair<int, int>, Indexed_triangles>
 tessellate_label_pairs(const image::Label_image& image, const Direct_tessellation_parameters& parameters) {
   if (image.empty())
     throw Invalid_input("label-pair tessellation: the image is empty");
-  // Which pairs touch: scan the faces once.
-  std::set<std::pair<int, int>> pairs;
+  // Which pairs touch: one pass over the voxels in memory order, each compared with its +x, +y
+  // and +z neighbour, plus the grid's six sides (label 0 outside); a 256 x 256 table of seen pairs.
   const auto& g = image.geometry();
-  const std::int64_t n[3] = {std::int64_t(g.nx()), std::int64_t(g.ny()), std::int64_t(g.nz())};
-  for (std::int64_t k = -1; k < n[2]; ++k)
-    for (std::int64_t j = -1; j < n[1]; ++j)
-      for (std::int64_t i = -1; i < n[0]; ++i) {
-        const int a = image.value_or({i, j, k}, 0);
-        const int nb[3] = {image.value_or({i + 1, j, k}, 0), image.value_or({i, j + 1, k}, 0),
-                           image.value_or({i, j, k + 1}, 0)};
-        for (int b : nb)
-          if (a != b)
-            pairs.emplace(std::min(a, b), std::max(a, b));
+  const std::size_t nx = g.nx(), ny = g.ny(), nz = g.nz();
+  const std::uint8_t* v = image.values().data();
+  std::vector<char> touch(256 * 256, 0);
+  auto note = [&](int a, int b) {
+    if (a != b)
+      touch[std::size_t(std::min(a, b)) * 256 + std::size_t(std::max(a, b))] = 1;
+  };
+  const std::size_t sx = 1, sy = nx, sz = nx * ny;
+  for (std::size_t k = 0; k < nz; ++k)
+    for (std::size_t j = 0; j < ny; ++j) {
+      const std::uint8_t* row = v + k * sz + j * sy;
+      const bool last_y = j + 1 == ny, last_z = k + 1 == nz;
+      const bool side = j == 0 || k == 0 || last_y || last_z;
+      note(row[0], 0); // -x side
+      note(row[nx - 1], 0); // +x side
+      for (std::size_t i = 0; i < nx; ++i) {
+        const int a = row[i];
+        if (i + 1 < nx)
+          note(a, row[i + sx]);
+        if (!last_y)
+          note(a, row[i + sy]);
+        if (!last_z)
+          note(a, row[i + sz]);
+        if (side) // the -y, +y, -z, +z sides
+          note(a, 0);
       }
+    }
+  std::vector<std::pair<int, int>> pairs;
+  for (int a = 0; a < 256; ++a)
+    for (int b = a + 1; b < 256; ++b)
+      if (touch[std::size_t(a) * 256 + std::size_t(b)])
+        pairs.emplace_back(a, b);
   std::map<std::pair<int, int>, Indexed_triangles> out;
   for (const auto& [a, b] : pairs) {
     if (a == 0)

@@ -7,7 +7,9 @@
 
 #include <cmath>
 #include <functional>
+#include <map>
 #include <random>
+#include <set>
 
 using namespace cgal_vasc;
 using namespace cgal_vasc::surface;
@@ -318,6 +320,75 @@ void random_direct_tessellations(unsigned first_seed, unsigned count, std::size_
   CHECK(reuse_differs == 0);
 }
 } // namespace
+
+TEST_CASE("label pairs: 300 random images of up to 5 labels, pairs found as by a face scan", "[surface][random]") {
+  std::size_t differs = 0;
+  for (unsigned seed = 1; seed <= 300; ++seed) {
+    std::mt19937 rng(seed);
+    const std::size_t n = 3 + rng() % 9;
+    Label_image im = make_image(n, n + rng() % 3, std::max<std::size_t>(1, n - rng() % 3),
+                                [](double, double, double) { return false; });
+    const int labels = 1 + int(rng() % 5);
+    const double density = double(rng() % 1000) / 1000.0;
+    std::bernoulli_distribution filled(density);
+    for (auto& x : im.values())
+      x = filled(rng) ? std::uint8_t(1 + rng() % unsigned(labels)) : std::uint8_t(0);
+    // Reference: every voxel face of the grid and of its one-voxel border, read with value_or.
+    std::set<std::pair<int, int>> expected;
+    std::map<std::pair<int, int>, std::size_t> face_count;
+    const std::int64_t d[3] = {std::int64_t(im.dims()[0]), std::int64_t(im.dims()[1]), std::int64_t(im.dims()[2])};
+    for (std::int64_t k = -1; k < d[2]; ++k)
+      for (std::int64_t j = -1; j < d[1]; ++j)
+        for (std::int64_t i = -1; i < d[0]; ++i) {
+          const int a = im.value_or({i, j, k}, 0);
+          for (int b : {int(im.value_or({i + 1, j, k}, 0)), int(im.value_or({i, j + 1, k}, 0)),
+                        int(im.value_or({i, j, k + 1}, 0))})
+            if (a != b) {
+              expected.emplace(std::min(a, b), std::max(a, b));
+              ++face_count[{std::min(a, b), std::max(a, b)}];
+            }
+        }
+    const auto pairs = tessellate_label_pairs(im);
+    std::set<std::pair<int, int>> got;
+    // Every triangle of the surface of (a, b) lies on a voxel face with a on the side it points
+    // away from and b on the side it points to; together they cover each such face.
+    bool faces_agree = true;
+    for (const auto& [ab, soup] : pairs) {
+      got.insert(ab);
+      std::set<std::array<std::int64_t, 4>> covered; // axis, lower voxel
+      for (const auto& t : soup.triangles) {
+        const auto &p0 = soup.points[t[0]], &p1 = soup.points[t[1]], &p2 = soup.points[t[2]];
+        const double u[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+        const double w[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+        const double nrm[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+        int axis = 0;
+        for (int c = 1; c < 3; ++c)
+          if (std::abs(nrm[c]) > std::abs(nrm[axis]))
+            axis = c;
+        std::int64_t low[3];
+        for (int c = 0; c < 3; ++c) {
+          const double centroid = (p0[c] + p1[c] + p2[c]) / 3;
+          low[c] = c == axis ? std::int64_t(std::floor(centroid)) : std::int64_t(std::lround(centroid));
+        }
+        std::int64_t high[3] = {low[0], low[1], low[2]};
+        ++high[axis];
+        const int from = im.value_or({low[0], low[1], low[2]}, 0), to = im.value_or({high[0], high[1], high[2]}, 0);
+        const bool up = nrm[axis] > 0; // points from the lower voxel to the higher one
+        if ((up ? std::make_pair(from, to) : std::make_pair(to, from)) != ab)
+          faces_agree = false;
+        covered.insert({axis, low[0], low[1], low[2]});
+      }
+      if (covered.size() != face_count[ab])
+        faces_agree = false;
+    }
+    if (got != expected || !faces_agree) {
+      ++differs;
+      FAIL_CHECK("seed " << seed << ": " << got.size() << " pairs, expected " << expected.size()
+                         << (faces_agree ? "" : "; the triangles do not cover exactly the faces of their pair"));
+    }
+  }
+  CHECK(differs == 0);
+}
 
 TEST_CASE("direct tessellation: 1,200 random binary images give valid closed manifolds", "[surface][random]") {
   random_direct_tessellations(1, 1200, 5);
