@@ -46,6 +46,15 @@ void require_valid_surface(const Surface_mesh& m) {
   REQUIRE(PMP::is_outward_oriented(m));
   REQUIRE_FALSE(PMP::does_self_intersect(m));
 }
+/// The check of a mesher that approximates the input surface (Mesh_3): boundary within `tolerance`
+/// mm of it, everything else as for a conforming mesh.
+Volume_check_report check_approximating(const Volume_mesh& mesh, const Surface_mesh& input, double tolerance) {
+  Check_volume_parameters c;
+  c.conformity = Conformity_requirement::approximate;
+  c.approximation_tolerance = tolerance;
+  return check_volume_mesh(mesh, input, c);
+}
+
 } // namespace
 
 TEST_CASE("test surfaces: closed, outward, labelled, volumes near the analytic ones", "[volume]") {
@@ -247,10 +256,7 @@ TEST_CASE("mesh3 surface form: valid, labelled, planar caps, serial and parallel
     const Volume_mesh mesh = mesh3_from_surface(cylinder, p, &s);
     CHECK(s.parallel == parallel);
     CHECK(s.protected_polylines == 2); // the two cap rims
-    Check_volume_parameters c;
-    c.conformity = Conformity_requirement::approximate;
-    c.approximation_tolerance = 0.1;
-    const auto r = check_volume_mesh(mesh, cylinder.mesh, c);
+    const auto r = check_approximating(mesh, cylinder.mesh, 0.1);
     INFO(to_text(r));
     CHECK(r.passed());
     CHECK(r.faces_per_label.size() == 3);
@@ -269,10 +275,7 @@ TEST_CASE("mesh3 surface form: valid, labelled, planar caps, serial and parallel
   p.lloyd = true;
   p.optimiser_time_limit = 5.0;
   const auto mesh = mesh3_from_surface(sphere, p);
-  Check_volume_parameters c;
-  c.conformity = Conformity_requirement::approximate;
-  c.approximation_tolerance = 0.1;
-  const auto r = check_volume_mesh(mesh, sphere.mesh, c);
+  const auto r = check_approximating(mesh, sphere.mesh, 0.1);
   INFO(to_text(r));
   CHECK(r.passed());
   CHECK(volume_quality(mesh).min_dihedral > 1.0);
@@ -293,10 +296,7 @@ TEST_CASE("mesh3 image form: placement kept, regions, labels from the surface", 
   Mesh3_parameters p;
   p.size = 0.5;
   const auto mesh = mesh3_from_image(image, p, &sphere);
-  Check_volume_parameters c;
-  c.conformity = Conformity_requirement::approximate;
-  c.approximation_tolerance = 0.3; // voxel-scale approximation of the surface
-  const auto r = check_volume_mesh(mesh, sphere.mesh, c);
+  const auto r = check_approximating(mesh, sphere.mesh, 0.3); // voxel-scale approximation of the surface
   INFO(to_text(r));
   CHECK(r.passed());
   CHECK(r.cells_volume == Approx(4.0 / 3.0 * pi * 8.0).epsilon(0.05));
@@ -344,10 +344,7 @@ TEST_CASE("mesh3 both forms on every phantom (sphere, capped cylinder, capped Y)
       // under the enclosed volume in 1 run of 5 (the bound below); the serial one gives one mesh.
       p.parallel = false;
       const Volume_mesh mesh = from_image ? mesh3_from_image(image, p, &surface) : mesh3_from_surface(surface, p);
-      Check_volume_parameters c;
-      c.conformity = Conformity_requirement::approximate;
-      c.approximation_tolerance = 0.5 * size;
-      const auto r = check_volume_mesh(mesh, surface.mesh, c);
+      const auto r = check_approximating(mesh, surface.mesh, 0.5 * size);
       INFO(to_text(r));
       CHECK(r.passed());
       CHECK(r.inverted_tetrahedra == 0);
@@ -419,10 +416,7 @@ TEST_CASE("real data: the capped VMTK aorta meshed by TetGen and Mesh_3 (surface
     p.parallel = false; // deterministic: the parallel Mesh_3 is not (see the phantom test above)
     Mesh3_statistics s;
     const auto mesh = mesh3_from_surface(aorta, p, &s);
-    Check_volume_parameters c;
-    c.conformity = Conformity_requirement::approximate;
-    c.approximation_tolerance = 1.25; // size / 2
-    const auto r = check_volume_mesh(mesh, aorta.mesh, c);
+    const auto r = check_approximating(mesh, aorta.mesh, 1.25); // size / 2
     INFO(to_text(r));
     CHECK(r.passed());
     CHECK(r.inverted_tetrahedra == 0);
@@ -441,10 +435,7 @@ TEST_CASE("real data: the capped VMTK aorta meshed by TetGen and Mesh_3 (surface
     p.exude = false;
     p.parallel = false; // deterministic
     const auto mesh = mesh3_from_image(image, p, &aorta);
-    Check_volume_parameters c;
-    c.conformity = Conformity_requirement::approximate;
-    c.approximation_tolerance = 1.25; // size / 2
-    const auto r = check_volume_mesh(mesh, aorta.mesh, c);
+    const auto r = check_approximating(mesh, aorta.mesh, 1.25); // size / 2
     INFO(to_text(r));
     CHECK(r.passed());
     CHECK(r.inverted_tetrahedra == 0);
