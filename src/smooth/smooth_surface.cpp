@@ -6,6 +6,8 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <utility>
 
@@ -108,6 +110,7 @@ struct Step_scratch {
   std::size_t interactions = 0, vertices_with_interactions = 0;
   std::vector<std::uint32_t> items;           // a build's list entries (chunk-local)
   std::vector<std::uint32_t> near;            // a grid scan's points inside (Point_grid::collect)
+  std::size_t sweep_tested = 0, sweep_kept = 0; // pairs the list sweep tested / kept (trace)
   void begin_step() { // the per-step outputs (the stamps are kept: stamp_exclusions sizes them)
     fast_next.clear();
     drift2_next = 0;
@@ -211,10 +214,11 @@ struct Point_grid {
     return b + (b->x <= v);
   }
   // Appends to out the ids of the points within sqrt(max_l2) of (px, py, pz), d2 != 0, by the
-  // positions stored in the grid (exact when they are the current ones), not stamped with g;
+  // positions stored in the grid (exact when they are the current ones), for which keep(id) holds;
   // branch-free over the scanned points, the stamps read for the points inside only.
-  void collect(double px, double py, double pz, double max_l2, const std::uint32_t* stamp, std::uint32_t g,
-               std::vector<std::uint32_t>& buffer, std::vector<std::uint32_t>& out) const {
+  template <class Keep>
+  void collect(double px, double py, double pz, double max_l2, Keep&& keep, std::vector<std::uint32_t>& buffer,
+               std::vector<std::uint32_t>& out) const {
     std::size_t count = 0;
     scan_runs(px, py, pz, std::sqrt(max_l2) + 1e-300, [&](const Sorted_point* b, const Sorted_point* e) {
       if (buffer.size() < count + std::size_t(e - b))
@@ -228,7 +232,7 @@ struct Point_grid {
       }
     });
     for (std::size_t q = 0; q < count; ++q)
-      if (stamp[buffer[q]] != g)
+      if (keep(buffer[q]))
         out.push_back(buffer[q]);
   }
   // Calls f(point) for every grid point whose (grid) position may be within R of (px, py, pz): the
@@ -292,12 +296,30 @@ inline double dist2(const double* x, std::size_t i, std::size_t j) {
 // not read at all while r_i <= g_i - 2 tau (g_i: the distance to its nearest member at the build).
 class Sphere_finder {
 public:
+  // CGAL_VASC_SMOOTH_TRACE=1: thread CPU seconds of the search's set-up parts on stderr at the end.
+  ~Sphere_finder() {
+    if (std::getenv("CGAL_VASC_SMOOTH_TRACE"))
+      std::fprintf(stderr,
+                   "smooth trace: set-up %.3f s (rings %.3f, first-step grid %.3f, builds %zu: prelude %.3f, grid %.3f, "
+                   "pair sweep %.3f, large-radius queries %.3f (%zu vertices), CSR %.3f, gaps %.3f); sweep tested %zu "
+                   "pairs, kept %zu\n",
+                   m_build_seconds + m_t[0], m_t[0], m_t[1], m_builds, m_t[2], m_t[3], m_t[4], m_t[5], m_big.size(),
+                   m_t[6], m_t[7], m_scratch[0].sweep_tested, m_scratch[0].sweep_kept);
+  }
   Sphere_finder(const Smoothing_arrays& a, int rings, double skin, bool brute_force, Chunk_runner& runner,
                 std::vector<Step_scratch>& scratch)
-      : m_a(a), m_n(a.size()), m_skin(skin), m_tau(0.25 * skin), m_brute(brute_force), m_runner(runner),
-        m_scratch(scratch) {
-    build_exclusion_lists(rings);
+      : m_a(a), m_n(a.size()), m_rings(rings), m_skin(skin), m_tau(0.25 * skin), m_brute(brute_force),
+        m_runner(runner), m_scratch(scratch) {
+    // 1 or 2 rings on a symmetric 1-ring (every mesh edge seen from both ends): "j within 2 rings
+    // of i" is "j = i, j in N(i), or N(i) and N(j) share a vertex", decided per candidate pair on
+    // sorted rows; no per-vertex exclusion list. Otherwise (and for all pairs, the tests' oracle)
+    // the rings of every vertex are listed by BFS and stamped.
+    const double t0 = thread_cpu_seconds();
+    m_pred = !brute_force && rings <= 2 && sort_rings_if_symmetric();
+    if (!m_pred)
+      build_exclusion_lists(rings);
     m_fast_flag.assign(m_n, 0);
+    m_t[0] += thread_cpu_seconds() - t0;
   }
   bool feels(std::size_t i) const { return m_a.mode[i] == 0 || m_a.mode[i] == 2; }
 
@@ -416,35 +438,46 @@ public:
       if (d2 < max_l2 && d2 != 0)
         out.push_back(j);
     };
-    stamp_exclusions(i, sc);
-    const std::uint32_t g = sc.generation;
-    const std::uint32_t* stamp = sc.stamp.data();
-    if (m_brute) {
-      for (std::uint32_t j = 0; j < m_n; ++j)
-        if (stamp[j] != g)
-          take(j);
-      return; // already sorted
+    if (m_pred)
+      gather_fresh_with(i, x, max_l2, sc, [&](std::uint32_t j) { return !within_rings(std::uint32_t(i), j); });
+    else {
+      stamp_exclusions(i, sc);
+      const std::uint32_t g = sc.generation;
+      const std::uint32_t* stamp = sc.stamp.data();
+      if (m_brute) {
+        for (std::uint32_t j = 0; j < m_n; ++j)
+          if (stamp[j] != g)
+            take(j);
+        return; // already sorted
+      }
+      gather_fresh_with(i, x, max_l2, sc, [&](std::uint32_t j) { return stamp[j] != g; });
     }
-    if (!m_oneshot)
-      ++sc.requeries;
-    const double r = std::sqrt(max_l2);
-    if (m_oneshot) // the grid holds the current positions
-      m_grid.collect(x[3 * i], x[3 * i + 1], x[3 * i + 2], max_l2, stamp, g, sc.near, out);
-    else
-      m_grid.scan(x[3 * i], x[3 * i + 1], x[3 * i + 2], r + m_drift + 1e-300, [&](const Sorted_point& p) {
-        if (stamp[p.id] != g)
-          take(p.id);
-      });
-    if (m_fast_grid_used) // a grid of the fast set at the current positions
-      m_fast_grid.collect(x[3 * i], x[3 * i + 1], x[3 * i + 2], max_l2, stamp, g, sc.near, out);
-    else
-      for (auto j : m_fast)
-        if (stamp[j] != g)
-          take(j);
     if (out.size() > 1) {
       std::sort(out.begin(), out.end());
       out.erase(std::unique(out.begin(), out.end()), out.end());
     }
+  }
+  // The grid search of gather_fresh, keep(j): j is not within the excluded rings of i.
+  template <class Keep>
+  void gather_fresh_with(std::size_t i, const double* x, double max_l2, Step_scratch& sc, Keep&& keep) const {
+    auto& out = sc.active;
+    auto take = [&](std::uint32_t j) {
+      const double d2 = dist2(x, i, j);
+      if (d2 < max_l2 && d2 != 0 && keep(j))
+        out.push_back(j);
+    };
+    if (!m_oneshot)
+      ++sc.requeries;
+    const double r = std::sqrt(max_l2);
+    if (m_oneshot) // the grid holds the current positions
+      m_grid.collect(x[3 * i], x[3 * i + 1], x[3 * i + 2], max_l2, keep, sc.near, out);
+    else
+      m_grid.scan(x[3 * i], x[3 * i + 1], x[3 * i + 2], r + m_drift + 1e-300, [&](const Sorted_point& p) { take(p.id); });
+    if (m_fast_grid_used) // a grid of the fast set at the current positions
+      m_fast_grid.collect(x[3 * i], x[3 * i + 1], x[3 * i + 2], max_l2, keep, sc.near, out);
+    else
+      for (auto j : m_fast)
+        take(j);
   }
   // True when gather(i) cannot return anything without looking (no candidate, conforming, slow).
   bool surely_empty(std::size_t i, double max_l2, Step_scratch& sc) const {
@@ -505,9 +538,107 @@ private:
     for (auto k = m_ex_offsets[i]; k < m_ex_offsets[i + 1]; ++k)
       sc.stamp[m_ex[k]] = sc.generation;
   }
-  bool excluded(std::size_t i, std::uint32_t j) const { // (only for the few pairs of the reverse queries)
+  bool excluded(std::size_t i, std::uint32_t j) const {
+    if (m_pred)
+      return within_rings(std::uint32_t(i), j);
     const auto b = m_ex.begin() + m_ex_offsets[i], e = m_ex.begin() + m_ex_offsets[i + 1];
     return std::find(b, e, j) != e;
+  }
+  // j within m_rings (1 or 2) rings of i, on the sorted symmetric 1-ring rows (m_pred).
+  bool within_rings(std::uint32_t i, std::uint32_t j) const {
+    if (i == j)
+      return true;
+    if (m_narrow[i] & m_narrow[j]) { // both rows fit in 8 lanes: branch-free SSE2 comparisons
+      const __m128i* pa = reinterpret_cast<const __m128i*>(m_pad.data() + 8 * std::size_t(i));
+      const __m128i a0 = _mm_loadu_si128(pa), a1 = _mm_loadu_si128(pa + 1);
+      const __m128i sj = _mm_set1_epi32(int(j));
+      __m128i hit = _mm_or_si128(_mm_cmpeq_epi32(a0, sj), _mm_cmpeq_epi32(a1, sj));
+      if (m_rings == 2) {
+        const __m128i* pb = reinterpret_cast<const __m128i*>(m_pad.data() + 8 * std::size_t(j));
+        const __m128i pad = _mm_set1_epi32(-1);
+        __m128i b0 = _mm_loadu_si128(pb), b1 = _mm_loadu_si128(pb + 1);
+        b0 = _mm_add_epi32(b0, _mm_cmpeq_epi32(b0, pad)); // j's padding -> 0xFFFFFFFE: never equal to i's
+        b1 = _mm_add_epi32(b1, _mm_cmpeq_epi32(b1, pad));
+        for (int r = 0; r < 4; ++r) { // every lane of b against every lane of a: 4 rotations
+          hit = _mm_or_si128(hit, _mm_or_si128(_mm_cmpeq_epi32(a0, b0), _mm_cmpeq_epi32(a0, b1)));
+          hit = _mm_or_si128(hit, _mm_or_si128(_mm_cmpeq_epi32(a1, b0), _mm_cmpeq_epi32(a1, b1)));
+          b0 = _mm_shuffle_epi32(b0, _MM_SHUFFLE(0, 3, 2, 1));
+          b1 = _mm_shuffle_epi32(b1, _MM_SHUFFLE(0, 3, 2, 1));
+        }
+      }
+      return _mm_movemask_epi8(hit) != 0;
+    }
+    const std::uint32_t *a, *ae, *b, *be;
+    row(i, a, ae);
+    bool hit = false;
+    for (const std::uint32_t* p = a; p != ae; ++p)
+      hit |= *p == j;
+    if (hit || m_rings == 1)
+      return hit;
+    row(j, b, be);
+    while (a != ae && b != be) { // merge of two sorted rows
+      const std::uint32_t u = *a, v = *b;
+      if (u == v)
+        return true;
+      a += u < v;
+      b += v < u;
+    }
+    return false;
+  }
+  // The sorted 1-ring row of i: its 8 lanes (without the padding) or, wider, m_wide.
+  void row(std::uint32_t i, const std::uint32_t*& b, const std::uint32_t*& e) const {
+    const std::uint32_t deg = m_a.ring_offsets[i + 1] - m_a.ring_offsets[i];
+    if (m_narrow[i]) {
+      b = m_pad.data() + 8 * std::size_t(i);
+    } else {
+      b = m_wide.data() + m_wide_at[i];
+    }
+    e = b + deg;
+  }
+  // Sorted copies of the 1-ring rows; false (and nothing kept) unless every j in N(i) has i in N(j).
+  bool sort_rings_if_symmetric() {
+    const auto& a = m_a;
+    if (m_n >= 0xFFFFFFFEu) // (the padding values below must not be vertex ids)
+      return false;
+    // Rows of at most 8 neighbours as 8 lanes padded with 0xFFFFFFFF (larger than any vertex id,
+    // so a padded row stays sorted); wider rows (rare) in m_wide.
+    m_pad.assign(8 * m_n, 0xFFFFFFFFu);
+    m_narrow.assign(m_n, 0);
+    m_wide.clear();
+    m_wide_at.clear();
+    for (std::size_t i = 0; i < m_n; ++i) {
+      const auto b = a.ring.begin() + a.ring_offsets[i], e = a.ring.begin() + a.ring_offsets[i + 1];
+      std::uint32_t* out;
+      if (e - b <= 8) {
+        m_narrow[i] = 1;
+        out = m_pad.data() + 8 * i;
+      } else {
+        if (m_wide_at.empty())
+          m_wide_at.assign(m_n, 0);
+        m_wide_at[i] = static_cast<std::uint32_t>(m_wide.size());
+        m_wide.resize(m_wide.size() + std::size_t(e - b));
+        out = m_wide.data() + m_wide_at[i];
+      }
+      std::copy(b, e, out);
+      std::sort(out, out + (e - b));
+    }
+    for (std::size_t i = 0; i < m_n; ++i) {
+      const std::uint32_t *b, *e;
+      row(std::uint32_t(i), b, e);
+      for (const std::uint32_t* p = b; p != e; ++p) {
+        const std::uint32_t j = *p;
+        const std::uint32_t *jb, *je;
+        if (j < m_n)
+          row(j, jb, je);
+        if (j >= m_n || !std::binary_search(jb, je, std::uint32_t(i))) {
+          m_pad.clear();
+          m_narrow.clear();
+          m_wide.clear();
+          return false;
+        }
+      }
+    }
+    return true;
   }
   // The `rings`-ring of every vertex that feels the term (BFS over the 1-ring CSR, in BFS order), once.
   void build_exclusion_lists(int rings) {
@@ -596,6 +727,7 @@ private:
     if (count > 0)
       m_grid.build(x, m_n, sum / double(count)); // cells of the mean sphere radius
     m_build_seconds += thread_cpu_seconds() - t0;
+    m_t[1] += thread_cpu_seconds() - t0;
   }
   // Full build at positions x: r^b_i, the grid, the lists (vertices visited in cell order, so that
   // the cells they scan are still in cache), the fast set emptied.
@@ -641,8 +773,220 @@ private:
     m_oneshot = false;
     m_fast_grid_used = false;
     ++m_builds;
+    m_t[2] += thread_cpu_seconds() - t0;
     if (n_q > 0) {
-      m_grid.build(x, m_n, sum_q / double(n_q)); // cells of the mean search radius
+      if (m_pred)
+        build_lists_by_sweep(x, sum_q / double(n_q));
+      else
+        build_lists_by_queries(x, sum_q / double(n_q));
+    }
+    m_build_seconds += thread_cpu_seconds() - t0;
+  }
+
+  // The lists by a sweep over the grid's rows, which are made at least as wide as the largest
+  // search radius R_i = r^b_i + s the sweep serves: each unordered pair of points in a row, or in
+  // a row and one of its four "forward" neighbours (+y; -y+z; +z; +y+z), with |x^b_i - x^b_j| in x
+  // at most that radius (a sliding window in each row, whose points are sorted by x) is tested
+  // once, kept when |x^b_i - x^b_j| < R_i or < R_j, and only the kept pairs are tested for "within
+  // the excluded rings" (within_rings: no per-vertex exclusion list). A vertex whose R_i exceeds
+  // twice the mean (the slivers of an iso-surface) is not served by the sweep (it would widen every
+  // row): its list is one grid query. So L_i = {j not within the rings : |x^b_i - x^b_j| < R_i}, the
+  // same sets as the per-vertex queries (same d2, same R_i^2). Lists in CSR by a stable counting
+  // sort of the pairs, which are produced in row order (chunks of rows concatenated in order), so
+  // they do not depend on the number of threads; g_i from the lists.
+  void build_lists_by_sweep(const double* x, double mean_q) {
+    const double cap = 2 * mean_q;
+    double w = 0;
+    m_big.clear();
+    for (std::size_t i = 0; i < m_n; ++i)
+      if (feels(i)) {
+        const double R = m_rb[i] + m_skin;
+        if (R <= cap)
+          w = std::max(w, R);
+        else
+          m_big.push_back(static_cast<std::uint32_t>(i));
+      }
+    if (w == 0)
+      w = mean_q;
+    const double W = w * (1 + 1e-9); // the window's half-width (>= every R_i it serves)
+    double tp = thread_cpu_seconds();
+    auto lap = [&](int k) {
+      const double t = thread_cpu_seconds();
+      m_t[k] += t - tp;
+      tp = t;
+    };
+    m_grid.build(x, m_n, W * (1 + 1e-9));
+    if (!m_grid.prune) { // a capped row count: rows are not slabs, the sweep's neighbour rows do not hold
+      build_lists_by_queries(x, mean_q);
+      return;
+    }
+    lap(3);
+    if (std::getenv("CGAL_VASC_SMOOTH_TRACE"))
+      std::fprintf(stderr, "smooth trace: sweep W %.4g, mean R %.4g, row width %.4g, rows %zu x %zu, %zu large\n", W,
+                   mean_q, 1.0 / m_grid.inv_h, m_grid.dims[1], m_grid.dims[2], m_big.size());
+    const Sorted_point* sp = m_grid.sorted.data();
+    const std::size_t np = m_grid.sorted.size();
+    m_sweep_r2.resize(np);
+    for (std::size_t t = 0; t < np; ++t) {
+      const std::uint32_t id = sp[t].id;
+      const double R = m_rb[id] + m_skin;
+      m_sweep_r2[t] = feels(id) && R <= cap ? R * R : -1.0;
+    }
+    const double* r2 = m_sweep_r2.data();
+    const std::size_t ny = m_grid.dims[1], nz = m_grid.dims[2], rows = ny * nz;
+    const double h = 1.0 / m_grid.inv_h, lo_y = m_grid.lo[1], lo_z = m_grid.lo[2];
+    const double reach = W + 1e-7 * h, reach2 = reach * reach; // row skip: slack for the row coordinates
+    const std::uint32_t* row_start = m_grid.row_start.data();
+    m_runner.run(rows, [&](std::size_t c, std::size_t row_b, std::size_t row_e) {
+      auto& sc = m_scratch[c];
+      auto& items = sc.items; // pairs (i, j): j goes into L_i
+      std::size_t used = 0;
+      // Sized once from the previous build (or 6 entries per vertex): no repeated regrowth.
+      const std::size_t guess = (m_pairs_hint ? m_pairs_hint : 10 * m_n) * 5 / 4 / m_runner.chunks() + 1024;
+      if (items.size() < guess)
+        items.resize(guess);
+      auto& buf = sc.near;
+      for (std::size_t row = row_b; row < row_e; ++row) {
+        const std::uint32_t b0 = row_start[row], b1 = row_start[row + 1];
+        if (b0 == b1)
+          continue;
+        const std::size_t e = row / ny, d = row % ny;
+        // The forward rows that exist: (dy, dz) in (+1, 0), (-1, +1), (0, +1), (+1, +1).
+        struct Forward {
+          std::uint32_t lo, hi, end;
+          int dy, dz;
+        } fw[4];
+        int nf = 0;
+        auto add = [&](int dy, int dz) {
+          const std::ptrdiff_t dd = std::ptrdiff_t(d) + dy, ee = std::ptrdiff_t(e) + dz;
+          if (dd < 0 || dd >= std::ptrdiff_t(ny) || ee >= std::ptrdiff_t(nz))
+            return;
+          const std::size_t r = std::size_t(ee) * ny + std::size_t(dd);
+          if (row_start[r] != row_start[r + 1])
+            fw[nf++] = {row_start[r], row_start[r], row_start[r + 1], dy, dz};
+        };
+        add(1, 0);
+        add(-1, 1);
+        add(0, 1);
+        add(1, 1);
+        const double y0 = lo_y + double(d) * h, y1 = y0 + h, z1 = lo_z + double(e + 1) * h;
+        std::uint32_t own_hi = b0;
+        for (std::uint32_t a = b0; a < b1; ++a) {
+          const double xa = sp[a].x, ya = sp[a].y, za = sp[a].z, r2a = r2[a];
+          std::size_t count = 0;
+          auto test = [&](std::uint32_t from, std::uint32_t to) {
+            if (buf.size() < count + (to - from))
+              buf.resize(2 * (count + (to - from)) + 64);
+            std::uint32_t* o = buf.data();
+            sc.sweep_tested += to - from;
+            for (std::uint32_t t = from; t < to; ++t) {
+              const double dx = sp[t].x - xa, dy = sp[t].y - ya, dz = sp[t].z - za;
+              const double d2 = dx * dx + dy * dy + dz * dz;
+              o[count] = t;
+              count += std::size_t((d2 < r2a) | (d2 < r2[t]));
+            }
+          };
+          while (own_hi < b1 && sp[own_hi].x <= xa + W)
+            ++own_hi;
+          test(a + 1, std::max(own_hi, a + 1));
+          for (int f = 0; f < nf; ++f) {
+            Forward& q = fw[f];
+            while (q.lo < q.end && sp[q.lo].x < xa - W)
+              ++q.lo;
+            if (q.hi < q.lo)
+              q.hi = q.lo;
+            while (q.hi < q.end && sp[q.hi].x <= xa + W)
+              ++q.hi;
+            if (q.lo == q.hi)
+              continue;
+            const double gy = q.dy > 0 ? std::max(0.0, y1 - ya) : q.dy < 0 ? std::max(0.0, ya - y0) : 0.0;
+            const double gz = q.dz > 0 ? std::max(0.0, z1 - za) : 0.0;
+            if (gy * gy + gz * gz > reach2)
+              continue; // this point is further than W from that row's slab
+            test(q.lo, q.hi);
+          }
+          // Branch-free emission (whether a pair is within the rings is unpredictable).
+          const std::uint32_t i = sp[a].id;
+          if (items.size() < used + 4 * count)
+            items.resize(2 * (used + 4 * count) + 1024);
+          std::uint32_t* o = items.data();
+          sc.sweep_kept += count;
+          for (std::size_t k = 0; k < count; ++k) {
+            const std::uint32_t t = buf[k], j = sp[t].id;
+            const double dx = sp[t].x - xa, dy = sp[t].y - ya, dz = sp[t].z - za;
+            const double d2 = dx * dx + dy * dy + dz * dz;
+            const std::size_t keep = !within_rings(i, j);
+            o[used] = i;
+            o[used + 1] = j;
+            used += 2 * (keep & std::size_t(d2 < r2a));
+            o[used] = j;
+            o[used + 1] = i;
+            used += 2 * (keep & std::size_t(d2 < r2[t]));
+          }
+        }
+      }
+      items.resize(used);
+    });
+    lap(4);
+    // The vertices with a large radius: one query each (chunks of them, concatenated in order).
+    m_big_parts.resize(m_runner.chunks());
+    m_runner.run(m_big.size(), [&](std::size_t c, std::size_t b, std::size_t e) {
+      auto& out = m_big_parts[c];
+      out.clear();
+      for (std::size_t k = b; k < e; ++k) {
+        const std::uint32_t i = m_big[k];
+        const double R = m_rb[i] + m_skin, R2 = R * R;
+        const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+        m_grid.scan(xi, yi, zi, R, [&](const Sorted_point& p) {
+          const double dx = p.x - xi, dy = p.y - yi, dz = p.z - zi;
+          const double d2 = dx * dx + dy * dy + dz * dz;
+          if (d2 < R2 && !within_rings(i, p.id)) {
+            out.push_back(i);
+            out.push_back(p.id);
+          }
+        });
+      }
+    });
+    lap(5);
+    // CSR: a stable counting sort of the pairs by i (chunks in order, then the large vertices).
+    m_count.assign(m_n + 1, 0);
+    auto count_pairs = [&](const std::vector<std::uint32_t>& v) {
+      for (std::size_t k = 0; k < v.size(); k += 2)
+        ++m_count[v[k] + 1];
+    };
+    for (std::size_t c = 0; c < m_runner.chunks(); ++c) {
+      count_pairs(m_scratch[c].items);
+      count_pairs(m_big_parts[c]);
+    }
+    for (std::size_t i = 0; i < m_n; ++i)
+      m_count[i + 1] += m_count[i];
+    m_items.resize(m_count[m_n]);
+    m_pairs_hint = 2 * m_items.size();
+    for (std::size_t i = 0; i < m_n; ++i)
+      m_first[i] = m_last[i] = m_count[i];
+    auto scatter = [&](const std::vector<std::uint32_t>& v) {
+      for (std::size_t k = 0; k < v.size(); k += 2)
+        m_items[m_last[v[k]]++] = v[k + 1];
+    };
+    for (std::size_t c = 0; c < m_runner.chunks(); ++c)
+      scatter(m_scratch[c].items);
+    for (std::size_t c = 0; c < m_runner.chunks(); ++c)
+      scatter(m_big_parts[c]);
+    lap(6);
+    // The gap bound's g_i: the nearest list member at the build.
+    m_runner.run(m_n, [&](std::size_t, std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        double g2 = std::numeric_limits<double>::infinity();
+        for (auto k = m_first[i]; k < m_last[i]; ++k)
+          g2 = std::min(g2, dist2(x, i, m_items[k]));
+        m_gap[i] = std::sqrt(g2);
+      }
+    });
+    lap(7);
+  }
+  // The lists by one grid query per vertex (exclusions by stamps: rings > 2 or an asymmetric ring).
+  void build_lists_by_queries(const double* x, double mean_q) {
+      m_grid.build(x, m_n, mean_q); // cells of the mean search radius
       const Sorted_point* sp = m_grid.sorted.data();
       // Pieces of the cell order in parallel, each into its own item list (chunk-local m_first,
       // m_last), concatenated in chunk order: the same lists as one serial pass.
@@ -653,7 +997,8 @@ private:
         const std::size_t i = sp[s].id;
         if (!feels(i))
           continue; // fixed and rim vertices do not feel the sphere term
-        stamp_exclusions(i, sc);
+        if (!m_pred)
+          stamp_exclusions(i, sc);
         const std::uint32_t* stamp = sc.stamp.data();
         const std::uint32_t generation = sc.generation;
         m_first[i] = static_cast<std::uint32_t>(sc.items.size());
@@ -677,7 +1022,7 @@ private:
         });
         for (std::size_t q = 0; q < count; ++q) {
           const std::uint32_t j = inside[q];
-          if (stamp[j] != generation) {
+          if (m_pred ? !within_rings(std::uint32_t(i), j) : stamp[j] != generation) {
             sc.items.push_back(j);
             g2 = std::min(g2, dist2(x, i, j));
           }
@@ -703,12 +1048,21 @@ private:
           m_items.insert(m_items.end(), m_scratch[c].items.begin(), m_scratch[c].items.end());
         total += part;
       }
-    }
-    m_build_seconds += thread_cpu_seconds() - t0;
   }
 
   const Smoothing_arrays& m_a;
   std::size_t m_n;
+  int m_rings;
+  bool m_pred = false;                        // exclusions by within_rings (no m_ex)
+  // The 1-ring, rows sorted (m_pred): rows of <= 8 as 8 lanes padded with 0xFFFFFFFF (m_narrow),
+  // the others in m_wide from m_wide_at[i].
+  std::vector<std::uint32_t> m_pad, m_wide, m_wide_at;
+  std::vector<std::uint8_t> m_narrow;
+  std::vector<std::uint32_t> m_count;         // list sizes at a build
+  std::vector<double> m_sweep_r2;             // (r^b + s)^2 per sorted grid point; -1: no list from the sweep
+  std::size_t m_pairs_hint = 0;               // pair entries of the previous build
+  std::vector<std::uint32_t> m_big;           // vertices whose lists are one query each (radius > 2 x mean)
+  std::vector<std::vector<std::uint32_t>> m_big_parts;
   double m_skin, m_tau, m_tau2 = 0;
   bool m_brute;
   Chunk_runner& m_runner;
@@ -736,6 +1090,7 @@ private:
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> m_extra_parts;
   std::size_t m_builds = 0, m_requeries = 0, m_requeries_step = 0, m_fast_max = 0;
   double m_build_seconds = 0;
+  double m_t[8] = {0, 0, 0, 0, 0, 0, 0, 0}; // the trace's parts (see the destructor)
 };
 
 // One Jacobi step: out = x + c dx(x) (+ |c| s R(x)), with constraints.
