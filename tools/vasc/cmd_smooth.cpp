@@ -20,6 +20,7 @@
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Surface_mesh.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -184,6 +185,83 @@ struct Timing {
   double process = 1e300; // best process CPU time (all threads)
 };
 
+// The vertices renumbered along a Morton (Z-order) curve of cells of twice the mean edge length:
+// new_of[old] = new. Stencil rows keep their entry order (mapped to the new ids), so every
+// per-vertex stencil sum is the same arithmetic in the same order.
+std::vector<std::uint32_t> morton_order(const smooth::Smoothing_arrays& a) {
+  const std::size_t n = a.size();
+  double lo[3] = {1e300, 1e300, 1e300}, sum = 0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int d = 0; d < 3; ++d)
+      lo[d] = std::min(lo[d], a.xyz[3 * i + d]);
+    for (auto k = a.ring_offsets[i]; k < a.ring_offsets[i + 1]; ++k) {
+      const std::size_t j = a.ring[k];
+      double l2 = 0;
+      for (int d = 0; d < 3; ++d)
+        l2 += (a.xyz[3 * j + d] - a.xyz[3 * i + d]) * (a.xyz[3 * j + d] - a.xyz[3 * i + d]);
+      sum += std::sqrt(l2);
+      ++count;
+    }
+  }
+  const double inv = count ? double(count) / (2 * sum) : 1.0;
+  auto spread = [](std::uint64_t v) { // 21 bits -> every third bit
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t c[3];
+    for (int d = 0; d < 3; ++d)
+      c[d] = std::uint64_t(std::min(2097151.0, std::max(0.0, (a.xyz[3 * i + d] - lo[d]) * inv)));
+    key[i] = {spread(c[0]) | spread(c[1]) << 1 | spread(c[2]) << 2, std::uint32_t(i)};
+  }
+  std::sort(key.begin(), key.end());
+  std::vector<std::uint32_t> new_of(n);
+  for (std::size_t k = 0; k < n; ++k)
+    new_of[key[k].second] = std::uint32_t(k);
+  return new_of;
+}
+
+// a renumbered by new_of (positions, both CSRs, modes, axes).
+smooth::Smoothing_arrays renumbered(const smooth::Smoothing_arrays& a, const std::vector<std::uint32_t>& new_of) {
+  const std::size_t n = a.size();
+  std::vector<std::uint32_t> old_of(n);
+  for (std::size_t i = 0; i < n; ++i)
+    old_of[new_of[i]] = std::uint32_t(i);
+  smooth::Smoothing_arrays b;
+  b.xyz.resize(3 * n);
+  b.axis.resize(3 * n);
+  b.mode.resize(n);
+  auto csr = [&](const std::vector<std::uint32_t>& off, const std::vector<std::uint32_t>& v,
+                 std::vector<std::uint32_t>& boff, std::vector<std::uint32_t>& bv) {
+    boff.assign(n + 1, 0);
+    bv.resize(v.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = old_of[k];
+      boff[k + 1] = boff[k] + (off[i + 1] - off[i]);
+      for (auto e = off[i]; e < off[i + 1]; ++e)
+        bv[boff[k] + (e - off[i])] = new_of[v[e]];
+    }
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = old_of[k];
+    for (int d = 0; d < 3; ++d) {
+      b.xyz[3 * k + d] = a.xyz[3 * i + d];
+      b.axis[3 * k + d] = a.axis[3 * i + d];
+    }
+    b.mode[k] = a.mode[i];
+  }
+  csr(a.ring_offsets, a.ring, b.ring_offsets, b.ring);
+  csr(a.stencil_offsets, a.stencil, b.stencil_offsets, b.stencil);
+  return b;
+}
+
 void bench_one(const std::string& name, const Surface_mesh& input, const Bench_options& o) {
   std::cout << "== " << name << ": " << num_vertices(input) << " vertices, " << num_faces(input) << " triangles, "
             << o.iterations << " iterations (x2 steps)\n";
@@ -264,6 +342,47 @@ void bench_one(const std::string& name, const Surface_mesh& input, const Bench_o
   std::cout << "  (vertices x iterations per second: ours " << std::scientific << std::setprecision(3)
             << double(base.size()) * o.iterations / t_full << ", reference "
             << double(base.size()) * o.iterations / t_ref << ")\n";
+  // Morton renumbering for the whole run (arrays permuted in and positions permuted back out, both
+  // inside the timed part): the 1/d loop keeps every sum's order, so its result must be the same
+  // bits; the sphere term sums its neighbours in index order, so there it may differ by rounding.
+  {
+    auto morton = [&](smooth::Sphere_term sph, std::vector<double>& result) {
+      smooth::Smoothing_parameters p;
+      p.sphere = sph;
+      p.iterations = o.iterations;
+      p.sphere_skin_rel = o.skin;
+      return best_of([] {}, [&] {
+        const auto new_of = morton_order(base);
+        auto b = renumbered(base, new_of);
+        smooth::Smoothing_statistics st;
+        smooth::smooth_arrays(b, p, st);
+        result.resize(base.xyz.size());
+        for (std::size_t i = 0; i < base.size(); ++i)
+          for (int d = 0; d < 3; ++d)
+            result[3 * i + d] = b.xyz[3 * new_of[i] + d];
+      }).cpu;
+    };
+    std::vector<double> plain_inv, r_inv, r_full;
+    a = base;
+    {
+      smooth::Smoothing_parameters p;
+      p.sphere = smooth::Sphere_term::off;
+      p.iterations = o.iterations;
+      smooth::Smoothing_statistics st;
+      smooth::smooth_arrays(a, p, st);
+      plain_inv = a.xyz;
+    }
+    const double t_m_inv = morton(smooth::Sphere_term::off, r_inv);
+    const double t_m_full = morton(smooth::Sphere_term::repulsion, r_full);
+    double dmax = 0;
+    for (std::size_t k = 0; k < r_full.size(); ++k)
+      dmax = std::max(dmax, std::abs(r_full[k] - serial_result[k]));
+    line("ours: 1/d weights, Morton-renumbered run", t_m_inv);
+    line("ours: defaults, Morton-renumbered run", t_m_full);
+    std::cout << "  Morton renumbering: 1/d result " << (r_inv == plain_inv ? "identical" : "DIFFERENT")
+              << " to the plain run; defaults: largest coordinate difference " << std::scientific
+              << std::setprecision(3) << dmax << " (mesh units)\n";
+  }
   if (o.improve) {
     Surface_mesh smoothed = input;
     (void)smooth::smooth_surface(smoothed, defaults);
