@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <map>
 #include <cstdio>
+#include <sys/resource.h>
 #include <cstdlib>
 #include <ctime>
 #include <iostream>
@@ -29,6 +30,15 @@
 #include <thread>
 
 namespace {
+
+// CPU seconds of the children this process has waited for: the last-resort TetGen filler runs in
+// forked children, whose time is the mesher's too.
+double waited_children_cpu_seconds() {
+  rusage u{};
+  if (getrusage(RUSAGE_CHILDREN, &u) != 0)
+    return 0;
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 // Timed in CPU seconds of the calling thread (thread_cpu_seconds, core/cpu_time.h): both meshers
 // run in this thread, and it is the figure that other work on a shared machine disturbs least.
@@ -135,15 +145,15 @@ void run_bench(const Bench_options& o) {
   if (o.optimise_below >= 0) prm.improve_optimise_below_deg = o.optimise_below;
   if (o.insert_below >= 0) prm.improve_insert_below_deg = o.insert_below;
   const aft::Tool_cavity_filler last_resort = aft::tool_cavity_filler(o.no_tetgen_cavity_fill);
-  prm.cavity_filler = last_resort.filler; // counted in aft's time
+  prm.cavity_filler = last_resort.filler; // counted in aft's time (its forked children's CPU too)
   aft::Aft_statistics st;
   // With --repeat N each mesher runs N times and the fastest run counts (the machine is shared).
   volume::Volume_mesh vm;
   double aft_cpu = 1e300, aft_wall = 1e300;
   for (int r = 0; r < std::max(1, o.repeat); ++r) {
-    const double cpu0 = thread_cpu_seconds();
+    const double cpu0 = thread_cpu_seconds() + waited_children_cpu_seconds();
     vm = aft::advancing_front_mesh(surface, prm, &st, vasc::logger());
-    aft_cpu = std::min(aft_cpu, thread_cpu_seconds() - cpu0);
+    aft_cpu = std::min(aft_cpu, thread_cpu_seconds() + waited_children_cpu_seconds() - cpu0);
     aft_wall = std::min(aft_wall, st.seconds_total);
   }
   volume::Check_volume_parameters cp;

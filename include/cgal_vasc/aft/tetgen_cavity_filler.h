@@ -44,7 +44,7 @@ inline Cavity_filler tetgen_cavity_filler() {
     // In a forked child: TetGen 1.5 can abort (assertion in addsteiner4recoversegment) or crash on
     // a cavity; in this process that killed the caller (the capped cylinder and Y of vasc bench
     // aft, level 4, session 8). A crash or a timeout is now a refused fill (the mesher goes on with
-    // its other strategies). The child's CPU time is not in the caller's thread CPU time.
+    // its other strategies). The child's CPU time is not in the caller's thread CPU time (vasc bench aft adds it).
     tp.isolate = true;
     tp.time_limit = 60.0;
     volume::Volume_mesh vm;
