@@ -11,7 +11,11 @@
 #include <CGAL/Random.h>
 #include <CGAL/make_surface_mesh.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <stdexcept>
 
 namespace cgal_vasc::test {
 
@@ -38,6 +42,37 @@ Surface_mesh open_tube(double r, double z0, double z1, int n_theta, int n_z) {
       }
     }
   return m;
+}
+
+// The same surface with its vertices sorted by coordinates and its faces by their vertex triples
+// (each rotated to start at its smallest index): the order no longer depends on memory addresses.
+// CGAL's Surface_mesher keeps its facets in handle-ordered sets and the complex is read out in the
+// triangulation's memory order, so two calls in one process gave the same points with faces in a
+// different order (and the heat method's sums, hence the geodesic cuts, differed in the last
+// bits); the first call in a process can also give other points (refinement ties broken by
+// address): a test that needs one surface twice must build it once and copy it.
+Surface_mesh canonical_order(const Surface_mesh& m) {
+  using V = Surface_mesh::Vertex_index;
+  std::vector<V> vs(m.vertices().begin(), m.vertices().end());
+  auto xyz = [&](V v) { return std::array<double, 3>{m.point(v).x(), m.point(v).y(), m.point(v).z()}; };
+  std::sort(vs.begin(), vs.end(), [&](V a, V b) { return xyz(a) < xyz(b); });
+  std::vector<std::uint32_t> rank(m.num_vertices());
+  for (std::size_t i = 0; i < vs.size(); ++i) rank[vs[i].idx()] = static_cast<std::uint32_t>(i);
+  std::vector<std::array<std::uint32_t, 3>> faces;
+  for (auto f : m.faces()) {
+    std::array<std::uint32_t, 3> t{};
+    int k = 0;
+    for (V v : CGAL::vertices_around_face(m.halfedge(f), m)) t[k++] = rank[v.idx()];
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    faces.push_back(t);
+  }
+  std::sort(faces.begin(), faces.end());
+  Surface_mesh out;
+  for (V v : vs) out.add_vertex(m.point(v));
+  for (const auto& t : faces)
+    if (out.add_face(V(t[0]), V(t[1]), V(t[2])) == Surface_mesh::null_face())
+      throw std::runtime_error("canonical_order: the surface is not a 2-manifold");
+  return out;
 }
 
 namespace {
@@ -82,7 +117,7 @@ Surface_mesh mesh_oracle(const F& f, const GT::Sphere_3& bound, double edge) {
   CGAL::facets_in_complex_2_to_triangle_mesh(c2t3, m);
   if (!PMP::is_outward_oriented(m))
     PMP::reverse_face_orientations(m);
-  return m;
+  return canonical_order(m);
 }
 } // namespace
 

@@ -33,6 +33,10 @@ Surface_mesh mesh_implicit(const std::function<double(const Point_3&)>& f, const
 std::vector<Vessel_segment> y_segments(double trunk_length, double branch_length, double r_trunk, double r_branch,
                                        double angle_deg);
 
+/// The same surface with vertices sorted by coordinates and faces by vertex triples: an order that
+/// does not depend on memory addresses (the phantoms above are returned in it).
+Surface_mesh canonical_order(const Surface_mesh& m);
+
 /// Exact-predicate checks.
 double enclosed_volume(const Surface_mesh& mesh);
 

@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <iostream>
 
 #include <fstream>
@@ -31,10 +32,11 @@ using namespace cgal_vasc;
 
 namespace {
 /// The capsule-union Y phantom cut by geodesic contours 4 radii from its three tips and capped.
-Labelled_surface<Surface_mesh> capped_y() {
+/// `phantom`: the uncut surface (built here when empty).
+Labelled_surface<Surface_mesh> capped_y(const Surface_mesh& phantom = Surface_mesh()) {
   const auto segs = test::y_segments(14.0, 14.0, 2.0, 1.6, 35.0);
   Labelled_surface<Surface_mesh> s;
-  s.mesh = test::capsule_union(segs, 0.25);
+  s.mesh = phantom.is_empty() ? test::capsule_union(segs, 0.25) : phantom;
   for (const auto& seg : segs) {
     const Vector_3 ax = seg.axis();
     const Vector_3 perp = CGAL::cross_product(ax, Vector_3(0, 1, 0));
@@ -46,6 +48,40 @@ Labelled_surface<Surface_mesh> capped_y() {
   return s;
 }
 } // namespace
+
+TEST_CASE("cut and cap give the same surface bit for bit when run again in the same process", "[cut][determinism]") {
+  // Three geodesic cuts (heat method, contour extraction, snapping) and the caps (constrained
+  // Delaunay refinement) of one surface, three times in one process with other allocations in
+  // between: the same points, in the same order, and the same faces each time. (The surface is
+  // built once: CGAL's Surface_mesher behind the phantom is the part that is not reproducible in
+  // one process, test/cut/cut_phantoms.cpp.)
+  const Surface_mesh phantom = test::capsule_union(test::y_segments(14.0, 14.0, 2.0, 1.6, 35.0), 0.25);
+  auto fingerprint = [](Labelled_surface<Surface_mesh> s) {
+    const auto labels = face_labels(s.mesh);
+    std::vector<double> out;
+    for (auto v : s.mesh.vertices()) {
+      const Point_3& p = s.mesh.point(v);
+      out.insert(out.end(), {p.x(), p.y(), p.z()});
+    }
+    for (auto f : s.mesh.faces()) {
+      for (auto v : CGAL::vertices_around_face(s.mesh.halfedge(f), s.mesh)) out.push_back(double(v.idx()));
+      out.push_back(double(labels[f]));
+    }
+    return out;
+  };
+  const auto first = fingerprint(capped_y(phantom));
+  REQUIRE(first.size() > 10000);
+  for (int run = 1; run < 3; ++run) {
+    std::vector<std::vector<char>> noise; // other allocations between the runs move every later block
+    for (int k = 0; k < 50 * run; ++k) noise.emplace_back(777 * (k + 1));
+    const auto again = fingerprint(capped_y(phantom));
+    REQUIRE(again.size() == first.size());
+    CHECK(std::memcmp(again.data(), first.data(), first.size() * sizeof(double)) == 0);
+  }
+  // The phantom builder returns its surface in the address-independent order (a fixed point of it).
+  const Surface_mesh reordered = test::canonical_order(phantom);
+  CHECK(std::equal(reordered.points().begin(), reordered.points().end(), phantom.points().begin()));
+}
 
 TEST_CASE("labels survive smoothing and improvement after capping", "[cut][smooth][improve]") {
   using F = Surface_mesh::Face_index;
