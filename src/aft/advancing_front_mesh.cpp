@@ -74,13 +74,6 @@ constexpr u32 none = 0xffffffffu;
 constexpr int max_level = 3;
 constexpr double grid_cell_rel = 1.5; // grid cell / mean boundary edge
 
-inline std::array<u32, 3> sorted3(u32 a, u32 b, u32 c) {
-  if (a > b) std::swap(a, b);
-  if (b > c) std::swap(b, c);
-  if (a > b) std::swap(a, b);
-  return {a, b, c};
-}
-
 // Same cyclic orientation of two triangles over the same vertex set?
 inline bool same_orientation(const u32* x, const u32* y) {
   for (int s = 0; s < 3; ++s)
@@ -88,85 +81,6 @@ inline bool same_orientation(const u32* x, const u32* y) {
       return x[1] == y[(s + 1) % 3];
   return false;
 }
-
-// Open-addressing hash table (linear probing, backward-shift deletion): sorted triple -> u32.
-class Triple_map {
-public:
-  Triple_map() { m_slots.assign(1024, Slot{}); }
-  u32 find(const std::array<u32, 3>& k) const {
-    std::size_t i = slot_of(k);
-    while (true) {
-      const Slot& s = m_slots[i];
-      if (s.k[0] == none) return none;
-      if (same(s.k, k)) return s.value;
-      i = (i + 1) & (m_slots.size() - 1);
-    }
-  }
-  void insert(const std::array<u32, 3>& k, u32 value) {
-    if (2 * (m_size + 1) > m_slots.size()) grow();
-    std::size_t i = slot_of(k);
-    while (m_slots[i].k[0] != none) {
-      if (same(m_slots[i].k, k)) { m_slots[i].value = value; return; }
-      i = (i + 1) & (m_slots.size() - 1);
-    }
-    m_slots[i].k = k;
-    m_slots[i].value = value;
-    ++m_size;
-  }
-  // Erases k only when it maps to `value`.
-  void erase_if(const std::array<u32, 3>& k, u32 value) {
-    if (find(k) == value) erase(k);
-  }
-  void erase(const std::array<u32, 3>& k) {
-    const std::size_t mask = m_slots.size() - 1;
-    std::size_t i = slot_of(k);
-    while (true) {
-      if (m_slots[i].k[0] == none) return;
-      if (same(m_slots[i].k, k)) break;
-      i = (i + 1) & mask;
-    }
-    --m_size;
-    std::size_t j = i;
-    while (true) {
-      j = (j + 1) & mask;
-      if (m_slots[j].k[0] == none) break;
-      const std::size_t h = slot_of(m_slots[j].k);
-      // Can slot j move into the hole at i? Only if its home h is not cyclically in (i, j].
-      const bool in_range = (i <= j) ? (h > i && h <= j) : (h > i || h <= j);
-      if (!in_range) {
-        m_slots[i] = m_slots[j];
-        i = j;
-      }
-    }
-    m_slots[i] = Slot{};
-  }
-
-private:
-  static bool same(const std::array<u32, 3>& x, const std::array<u32, 3>& y) { // (std::array == calls memcmp)
-    return x[0] == y[0] && x[1] == y[1] && x[2] == y[2];
-  }
-  struct Slot {
-    std::array<u32, 3> k{none, none, none};
-    u32 value = none;
-  };
-  std::size_t slot_of(const std::array<u32, 3>& k) const {
-    u64 h = k[0] * 0x9E3779B97F4A7C15ull;
-    h ^= (h >> 29) + k[1] * 0xBF58476D1CE4E5B9ull;
-    h ^= (h >> 31) + k[2] * 0x94D049BB133111EBull;
-    h ^= h >> 32;
-    return static_cast<std::size_t>(h) & (m_slots.size() - 1);
-  }
-  void grow() {
-    std::vector<Slot> old;
-    old.swap(m_slots);
-    m_slots.assign(old.size() * 2, Slot{});
-    m_size = 0;
-    for (const Slot& s : old)
-      if (s.k[0] != none) insert(s.k, s.value);
-  }
-  std::vector<Slot> m_slots;
-  std::size_t m_size = 0;
-};
 
 // Conservative float bounds of a double (the float box always contains the double box).
 inline float float_down(double x) {
@@ -290,6 +204,9 @@ private:
 
 struct Front_face {
   u32 v[3];
+  // Links of the per-point lists of front faces: next[k] continues the list of point v[k]
+  // (an entry is face << 2 | corner; none ends the list).
+  u32 next[3] = {0xffffffffu, 0xffffffffu, 0xffffffffu};
   u32 gen = 0;
   float key = 0;
   std::uint8_t alive = 0, level = 0;
@@ -430,13 +347,18 @@ private:
   std::vector<Front_face> m_faces;
   std::vector<u32> m_free_faces;
   std::size_t m_front_size = 0;
-  Triple_map m_map;   // sorted vertex triple -> front face
-  Triple_map m_edges; // directed edge (a, b, 0) -> a front face containing it (the latest added)
+  // Per-point lists of the front faces containing the point (latest added first), linked through
+  // Front_face::next: m_vfaces[v] is the first entry (face << 2 | corner of v), none when empty.
+  // They find a face by its vertices and a face by a directed edge (cache-local: the lists of
+  // the points being worked on are short and recently touched; session 9, replacing two hash
+  // tables over the whole front).
+  std::vector<u32> m_vfaces;
   std::priority_queue<Heap_entry> m_heap;
   Grid<Point_entry> m_point_grid; // active front points (m_pfront > 0), one cell each
   Grid<Face_entry> m_face_grid;   // front faces, in every cell their box overlaps
 
   std::vector<u32> m_face_stamp;
+  std::vector<u32> m_point_stamp; // component(): points visited (same clock as m_face_stamp)
   u32 m_stamp = 0;
   std::vector<Face_entry> m_near_faces; // gather() results, copies (contiguous scans)
   std::vector<Point_entry> m_near_points;
@@ -469,6 +391,7 @@ private:
     const u32 id = static_cast<u32>(pts.size());
     pts.push_back(p);
     m_pfront.push_back(0);
+    m_vfaces.push_back(none);
     m_vhead.push_back(none);
     m_pretreat.push_back(0);
     return id;
@@ -494,6 +417,28 @@ private:
     }
   }
 
+  // The front face over the vertex set {a, b, c} (any orientation), none if there is none.
+  u32 find_face(u32 a, u32 b, u32 c) const {
+    for (u32 e = m_vfaces[a]; e != none;) {
+      const Front_face& f = m_faces[e >> 2];
+      const int k = static_cast<int>(e & 3);
+      const u32 x = f.v[k == 2 ? 0 : k + 1], y = f.v[k == 0 ? 2 : k - 1];
+      if ((x == b && y == c) || (x == c && y == b)) return e >> 2;
+      e = f.next[k];
+    }
+    return none;
+  }
+  // A front face containing the directed edge (w, u) (the latest added), none if there is none.
+  u32 find_edge(u32 w, u32 u) const {
+    for (u32 e = m_vfaces[w]; e != none;) {
+      const Front_face& f = m_faces[e >> 2];
+      const int k = static_cast<int>(e & 3);
+      if (f.v[k == 2 ? 0 : k + 1] == u) return e >> 2;
+      e = f.next[k];
+    }
+    return none;
+  }
+
   u32 add_face(u32 a, u32 b, u32 c, int level) {
     u32 id;
     if (!m_free_faces.empty()) {
@@ -510,10 +455,10 @@ private:
     f.level = static_cast<std::uint8_t>(level);
     f.gen++;
     f.key = face_key(f.v);
-    m_map.insert(sorted3(a, b, c), id);
-    m_edges.insert({a, b, 0}, id);
-    m_edges.insert({b, c, 0}, id);
-    m_edges.insert({c, a, 0}, id);
+    for (int k = 0; k < 3; ++k) {
+      f.next[k] = m_vfaces[f.v[k]];
+      m_vfaces[f.v[k]] = id << 2 | static_cast<u32>(k);
+    }
     front_point_added(a); front_point_added(b); front_point_added(c);
     ++m_front_size;
     double lo[3], hi[3];
@@ -530,8 +475,12 @@ private:
     CGAL_assertion(f.alive);
     f.alive = 0;
     f.gen++;
-    m_map.erase(sorted3(f.v[0], f.v[1], f.v[2]));
-    for (int k = 0; k < 3; ++k) m_edges.erase_if({f.v[k], f.v[(k + 1) % 3], 0}, id);
+    for (int k = 0; k < 3; ++k) {
+      const u32 me = id << 2 | static_cast<u32>(k);
+      u32* link = &m_vfaces[f.v[k]];
+      while (*link != me) link = &m_faces[*link >> 2].next[*link & 3];
+      *link = f.next[k];
+    }
     double lo[3], hi[3];
     face_box(f.v, lo, hi);
     m_face_grid.erase(lo, hi, id);
@@ -570,6 +519,7 @@ private:
     ++m_stamp;
     if (m_stamp == 0) {
       std::fill(m_face_stamp.begin(), m_face_stamp.end(), 0);
+      std::fill(m_point_stamp.begin(), m_point_stamp.end(), 0);
       m_stamp = 1;
     }
   }
@@ -615,7 +565,7 @@ private:
     closes[0] = closes[1] = closes[2] = none;
     if (!is_new) {
       for (int i = 0; i < 3; ++i) {
-        const u32 e = m_map.find(sorted3(nf[i][0], nf[i][1], nf[i][2]));
+        const u32 e = find_face(nf[i][0], nf[i][1], nf[i][2]);
         if (e != none) {
           if (same_orientation(m_faces[e].v, nf[i])) return Candidate_refusal::wrong_closure;
           closes[i] = e;
@@ -766,23 +716,24 @@ private:
     // where the boundary has needles (an edge much shorter than the other two, e.g. VMTK's aorta,
     // angles down to 0.02 degrees) the only tetrahedron that fits between a small face and a needle
     // neighbour is the one closing that neighbour, whose apex lies far outside the search radius.
-    // (Every front face on the edge: the directed-edge map keeps one face per edge and can miss
-    // one where the front is non-manifold; the grid cell of the edge's midpoint holds them all.)
+    // (Every front face on the edge, from w's list of front faces: where the front is non-manifold
+    // an edge can be in more than one. The candidates are sorted below, so their order here does
+    // not matter.)
     for (int i = 0; i < 3; ++i) {
       const u32 u = fv_of(a, b, c, i), w = fv_of(a, b, c, i + 1);
-      const Point_3 mid = CGAL::midpoint(pts[u], pts[w]);
-      const double m3[3] = {mid.x(), mid.y(), mid.z()};
-      m_face_grid.visit(m3, m3, [&](const Face_entry& F) {
-        int k = 0;
-        while (k < 3 && F.v[k] != w) ++k;
-        if (k == 3 || F.v[(k + 1) % 3] != u) return; // not containing the directed edge (w, u)
+      for (u32 e = m_vfaces[w]; e != none;) {
+        const Front_face& F = m_faces[e >> 2];
+        const int k = static_cast<int>(e & 3);
+        e = F.next[k];
+        if (F.v[(k + 1) % 3] != u) continue; // not containing the directed edge (w, u)
         const u32 x = F.v[(k + 2) % 3];
-        if (x == a || x == b || x == c || CGAL::squared_distance(pts[x], ideal) <= R2) return;
-        for (const Candidate& q : m_candidates)
-          if (q.point == x) return;
+        if (x == a || x == b || x == c || CGAL::squared_distance(pts[x], ideal) <= R2) continue;
+        bool seen = false;
+        for (const Candidate& q : m_candidates) seen = seen || q.point == x;
+        if (seen) continue;
         const double quality = internal::mean_ratio(A, B, C, pts[x]);
         if (quality > 0) m_candidates.push_back({quality, quality, x, pts[x]});
-      });
+      }
     }
     const int n_heights = degenerate ? 0 : (level == 0 ? 1 : (level == 1 ? 2 : 3));
     const double heights[3] = {1.0, 0.6, 0.35};
@@ -808,7 +759,7 @@ private:
       const u32 v[3] = {a, b, c};
       for (int i = 0; i < 3; ++i) {
         const u32 u = v[i], w = v[(i + 1) % 3];
-        const u32 e = m_edges.find({w, u, 0});
+        const u32 e = find_edge(w, u);
         if (e == none) continue;
         const u32* fv = m_faces[e].v;
         const u32 x = fv[0] != u && fv[0] != w ? fv[0] : (fv[1] != u && fv[1] != w ? fv[1] : fv[2]);
@@ -867,24 +818,31 @@ private:
     return false;
   }
 
-  // Faces of the front component (vertex-connected) containing face `fid`.
-  std::vector<u32> component(u32 fid) {
-    std::vector<u32> parent(pts.size());
-    for (u32 i = 0; i < parent.size(); ++i) parent[i] = i;
-    auto find = [&](u32 x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    for (const Front_face& f : m_faces)
-      if (f.alive) {
-        const u32 r0 = find(f.v[0]);
-        parent[find(f.v[1])] = r0;
-        parent[find(f.v[2])] = r0;
+  // Faces of the front component (vertex-connected) containing face `fid`, in increasing id order:
+  // a breadth-first walk over the per-point face lists (work in the size of the component, not of
+  // the front). With `limit`, stops once more than `limit` faces are found and returns limit + 1
+  // of them (unsorted): the caller only needs to know that the component is larger.
+  std::vector<u32> component(u32 fid, std::size_t limit = std::numeric_limits<std::size_t>::max()) {
+    next_stamp();
+    if (m_point_stamp.size() < pts.size()) m_point_stamp.resize(pts.size(), 0);
+    std::vector<u32> out{fid};
+    m_face_stamp[fid] = m_stamp;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      const u32 f = out[i];
+      for (int k = 0; k < 3; ++k) {
+        const u32 v = m_faces[f].v[k];
+        if (m_point_stamp[v] == m_stamp) continue;
+        m_point_stamp[v] = m_stamp;
+        for (u32 e = m_vfaces[v]; e != none; e = m_faces[e >> 2].next[e & 3]) {
+          const u32 g = e >> 2;
+          if (m_face_stamp[g] == m_stamp) continue;
+          m_face_stamp[g] = m_stamp;
+          out.push_back(g);
+          if (out.size() > limit) return out;
+        }
       }
-    const u32 root = find(m_faces[fid].v[0]);
-    std::vector<u32> out;
-    for (u32 i = 0; i < m_faces.size(); ++i)
-      if (m_faces[i].alive && find(m_faces[i].v[0]) == root) out.push_back(i);
+    }
+    std::sort(out.begin(), out.end());
     return out;
   }
 
@@ -991,7 +949,7 @@ private:
         u32 closes[3];
         const u32 nf[3][3] = {{v[0], v[1], centre}, {v[1], v[2], centre}, {v[2], v[0], centre}};
         for (int i = 0; i < 3; ++i) {
-          const u32 e = m_map.find(sorted3(nf[i][0], nf[i][1], nf[i][2]));
+          const u32 e = find_face(nf[i][0], nf[i][1], nf[i][2]);
           closes[i] = (e != none && !same_orientation(m_faces[e].v, nf[i])) ? e : none;
         }
         commit(f, centre, closes);
@@ -1078,7 +1036,7 @@ private:
         const Tet& T = tets[t];
         const u32 of[4][3] = {{T[0], T[2], T[1]}, {T[0], T[1], T[3]}, {T[1], T[2], T[3]}, {T[0], T[3], T[2]}};
         for (int i = 0; i < 4; ++i) {
-          const u32 e = m_map.find(sorted3(of[i][0], of[i][1], of[i][2]));
+          const u32 e = find_face(of[i][0], of[i][1], of[i][2]);
           if (e != none && same_orientation(m_faces[e].v, of[i]))
             remove_face(e); // the unmeshed region beyond merges with this tetrahedron
           else
@@ -1131,7 +1089,8 @@ private:
       for (u32 v : {f.v[0], f.v[1], f.v[2]})
         std::fprintf(stderr, "trace   point %u %.17g %.17g %.17g\n", v, pts[v].x(), pts[v].y(), pts[v].z());
     }
-    std::vector<u32> comp = component(fid);
+    // (Only a component of at most 8 x star_fill_max_faces faces is used below.)
+    std::vector<u32> comp = component(fid, 8 * static_cast<std::size_t>(m_prm.star_fill_max_faces));
     if (comp.size() <= static_cast<std::size_t>(m_prm.star_fill_max_faces)) {
       if (star_fill(comp)) return;
       if (filler_fill(comp)) return;

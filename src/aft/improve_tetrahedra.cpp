@@ -47,21 +47,27 @@ public:
     m_st.improve_pass_log.clear();
     m_st.improve_pass_log.push_back(mesh_record());
     for (int pass = 0; pass < m_prm.improve_passes; ++pass) {
-      Improve_pass_record rec;
+      std::size_t swap_tries = 0, smooth_tries = 0, insert_tries = 0;
       Cpu_stopwatch clock;
-      rec.swaps = swap_pass(rec.swap_tries);
-      rec.cpu_swap = clock.seconds();
+      const std::size_t swaps = swap_pass(swap_tries);
+      const double cpu_swap = clock.seconds();
       clock.restart();
-      rec.moves = smooth_pass(rec.smooth_tries);
-      rec.cpu_smooth = clock.seconds();
+      const std::size_t moves = smooth_pass(smooth_tries);
+      const double cpu_smooth = clock.seconds();
       clock.restart();
-      rec.inserted = m_prm.improve_insert_below_deg > 0 ? insert_pass(rec.insert_tries) : 0;
-      rec.cpu_insert = clock.seconds();
-      const Improve_pass_record after = mesh_record();
-      rec.min_dihedral_deg = after.min_dihedral_deg;
-      rec.mean_min_dihedral_deg = after.mean_min_dihedral_deg;
-      rec.slivers = after.slivers;
-      rec.slivers_at_boundary = after.slivers_at_boundary;
+      const std::size_t inserted = m_prm.improve_insert_below_deg > 0 ? insert_pass(insert_tries) : 0;
+      const double cpu_insert = clock.seconds();
+      // The mesh after the pass, then what the pass did.
+      Improve_pass_record rec = mesh_record();
+      rec.swaps = swaps;
+      rec.swap_tries = swap_tries;
+      rec.cpu_swap = cpu_swap;
+      rec.moves = moves;
+      rec.smooth_tries = smooth_tries;
+      rec.cpu_smooth = cpu_smooth;
+      rec.inserted = inserted;
+      rec.insert_tries = insert_tries;
+      rec.cpu_insert = cpu_insert;
       m_st.improve_pass_log.push_back(rec);
       if (rec.swaps == 0 && rec.moves == 0 && rec.inserted == 0) break;
     }
