@@ -103,6 +103,8 @@ struct Face_entry {
     return !(hi[0] < qlo[0] || lo[0] > qhi[0] || hi[1] < qlo[1] || lo[1] > qhi[1] || hi[2] < qlo[2] ||
              lo[2] > qhi[2]);
   }
+  std::array<double, 3> dlo() const { return {lo[0], lo[1], lo[2]}; }
+  std::array<double, 3> dhi() const { return {hi[0], hi[1], hi[2]}; }
   // Same test against a query box rounded outward to floats (no conversion per entry; a superset
   // of the faces overlapping the double box, so a scan that tests every face it sees decides the same).
   bool overlaps(const float* qlo, const float* qhi) const {
@@ -185,7 +187,31 @@ public:
     return false;
   }
 
+  // Like any, for entries inserted with their float box (lo, hi members): f sees each entry
+  // overlapping the float query box (qlo, qhi) once, in the first cell of the scan that holds it
+  // (the corner max(a, the entry's first cell) of the two cell ranges), in the order `any` with a
+  // deduplication stamp would see it, without touching memory outside the cells.
+  template <class F>
+  bool any_once(const double* lo, const double* hi, const float* qlo, const float* qhi, F&& f) const {
+    int a[3], b[3];
+    range(lo, hi, a, b);
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x)
+          for (const Entry& e : m_cells[index(x, y, z)]) {
+            if (!e.overlaps(qlo, qhi)) continue;
+            if ((x != a[0] && x != first(e.lo[0], 0)) || (y != a[1] && y != first(e.lo[1], 1)) ||
+                (z != a[2] && z != first(e.lo[2], 2)))
+              continue; // seen in an earlier cell of this scan
+            if (f(e)) return true;
+          }
+    return false;
+  }
+
 private:
+  int first(float lo, int k) const {
+    return clampi(static_cast<int>(std::floor((static_cast<double>(lo) - m_lo[k]) * m_inv)), k);
+  }
   void range(const double* lo, const double* hi, int* a, int* b) const {
     for (int k = 0; k < 3; ++k) {
       a[k] = clampi(static_cast<int>(std::floor((lo[k] - m_lo[k]) * m_inv)), k);
@@ -360,7 +386,6 @@ private:
   std::vector<u32> m_face_stamp;
   std::vector<u32> m_point_stamp; // component(): points visited (same clock as m_face_stamp)
   u32 m_stamp = 0;
-  std::vector<Face_entry> m_near_faces; // gather() results, copies (contiguous scans)
   std::vector<Point_entry> m_near_points;
   std::vector<Candidate> m_candidates;
   std::size_t m_retreats_allowed = 0;
@@ -465,7 +490,8 @@ private:
     face_box(f.v, lo, hi);
     Face_entry e{id, {a, b, c}, {}, {}};
     for (int k = 0; k < 3; ++k) e.lo[k] = float_down(lo[k]), e.hi[k] = float_up(hi[k]);
-    m_face_grid.insert(lo, hi, e);
+    // In the cells of its float box (what Grid::any_once reads back from the entry).
+    m_face_grid.insert(e.dlo().data(), e.dhi().data(), e);
     m_heap.push({f.key * (level > 0 ? 4.0f : 1.0f), id, f.gen});
     return id;
   }
@@ -483,7 +509,9 @@ private:
     }
     double lo[3], hi[3];
     face_box(f.v, lo, hi);
-    m_face_grid.erase(lo, hi, id);
+    Face_entry e{id, {}, {}, {}};
+    for (int k = 0; k < 3; ++k) e.lo[k] = float_down(lo[k]), e.hi[k] = float_up(hi[k]);
+    m_face_grid.erase(e.dlo().data(), e.dhi().data(), id);
     for (int k = 0; k < 3; ++k) front_point_removed(f.v[k]);
     --m_front_size;
     m_free_faces.push_back(id);
@@ -523,16 +551,9 @@ private:
       m_stamp = 1;
     }
   }
-  // Active front points in the box (and, with `faces`, the front faces whose box overlaps it).
-  void gather(const double* lo, const double* hi, bool faces = true) {
-    m_near_faces.clear();
+  // Active front points in the box.
+  void gather(const double* lo, const double* hi) {
     m_near_points.clear();
-    next_stamp();
-    if (faces) m_face_grid.visit(lo, hi, [&](const Face_entry& e) {
-      if (!e.overlaps(lo, hi) || m_face_stamp[e.id] == m_stamp) return;
-      m_face_stamp[e.id] = m_stamp;
-      m_near_faces.push_back(e);
-    });
     m_point_grid.visit(lo, hi, [&](const Point_entry& e) {
       if (e.inside(lo, hi)) m_near_points.push_back(e);
     });
@@ -619,13 +640,10 @@ private:
     // Front faces: exact intersection with the new faces; distance margin of a new point.
     // (A query of the face grid per candidate: the candidate's box is much smaller than the
     // search box of the face, and most faces take their first valid candidate.)
-    next_stamp();
     Candidate_refusal refusal = Candidate_refusal::accepted;
     float qlo[3], qhi[3];
     for (int k = 0; k < 3; ++k) qlo[k] = float_down(flo[k]), qhi[k] = float_up(fhi[k]);
-    m_face_grid.any(flo, fhi, [&](const Face_entry& F) {
-      if (!F.overlaps(qlo, qhi) || m_face_stamp[F.id] == m_stamp) return false;
-      m_face_stamp[F.id] = m_stamp;
+    m_face_grid.any_once(flo, fhi, qlo, qhi, [&](const Face_entry& F) {
       const u32 e = F.id;
       if (e == fid || e == closes[0] || e == closes[1] || e == closes[2]) return false;
       const Point_3 &x = pts[F.v[0]], &y = pts[F.v[1]], &z = pts[F.v[2]];
@@ -699,7 +717,7 @@ private:
       lo[k] = std::min({A[k], B[k], C[k], ideal[k] - R}) - margin;
       hi[k] = std::max({A[k], B[k], C[k], ideal[k] + R}) + margin;
     }
-    gather(lo, hi, false);
+    gather(lo, hi);
     m_candidates.clear();
     const double R2 = R * R;
     for (const Point_entry& qe : m_near_points) {
