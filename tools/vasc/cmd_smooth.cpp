@@ -171,6 +171,7 @@ struct Bench_options {
   bool improve = true;
   double skin = smooth::Smoothing_parameters{}.sphere_skin_rel;
   int threads = 2; // the parallel run of the defaults (wall time)
+  bool morton = false; // also time a Morton-renumbered run (session 8: no gain; kept as a measurement)
 };
 
 double process_cpu_seconds() { // every thread of the process (the parallel run)
@@ -345,7 +346,8 @@ void bench_one(const std::string& name, const Surface_mesh& input, const Bench_o
   // Morton renumbering for the whole run (arrays permuted in and positions permuted back out, both
   // inside the timed part): the 1/d loop keeps every sum's order, so its result must be the same
   // bits; the sphere term sums its neighbours in index order, so there it may differ by rounding.
-  {
+  // Measured in session 8 (doc/smooth.md): no gain, slower on the ball; only with --morton.
+  if (o.morton) {
     auto morton = [&](smooth::Sphere_term sph, std::vector<double>& result) {
       smooth::Smoothing_parameters p;
       p.sphere = sph;
@@ -426,6 +428,8 @@ void setup_bench_smooth(CLI::App& app) {
                  "Verlet skin of the sphere search, relative to the mean edge length (performance only)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_flag("--morton", o->morton,
+               "also time a run with the vertices renumbered along a Morton curve (a measured negative result, doc/smooth.md)");
   app.add_option("--threads", o->threads,
                  "threads of the parallel run of the defaults (timed in wall time beside the serial runs)")
       ->capture_default_str()
