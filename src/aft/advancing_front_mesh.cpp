@@ -1,6 +1,7 @@
 // The advancing-front tetrahedral mesher (see include/cgal_vasc/aft/advancing_front_mesh.h, doc/aft.md).
 #include <cgal_vasc/aft/advancing_front_mesh.h>
 #include <cgal_vasc/aft/internal/aft_internal.h>
+#include <cgal_vasc/core/cpu_time.h>
 #include <cgal_vasc/core/exceptions.h>
 
 #include <CGAL/Polygon_mesh_processing/orientation.h>
@@ -15,6 +16,8 @@
 #include <limits>
 #include <queue>
 #include <sstream>
+#include <exception>
+#include <thread>
 
 namespace cgal_vasc::aft {
 
@@ -60,6 +63,16 @@ std::string Aft_statistics::summary() const {
   }
   s << std::setprecision(4) << "min dihedral " << min_dihedral_before_improve_deg << " -> "
     << min_dihedral_deg << " deg, max dihedral " << max_dihedral_deg << " deg\n";
+  if (region_tetrahedra + seam_tetrahedra > 0) {
+    char line[300];
+    std::snprintf(line, sizeof line,
+                  "two regions (%d thread%s): %zu tetrahedra by the regions, %zu by the seam (%.1f %%), seam front %zu faces; "
+                  "regions %.3f s wall, seam %.3f s wall, other threads' cpu %.3f s\n",
+                  threads_used, threads_used == 1 ? "" : "s", region_tetrahedra, seam_tetrahedra,
+                  100.0 * static_cast<double>(seam_tetrahedra) / static_cast<double>(region_tetrahedra + seam_tetrahedra),
+                  seam_front_faces, seconds_regions, seconds_seam, cpu_seconds_other_threads);
+    s << line;
+  }
   s << std::fixed << std::setprecision(3) << "time: input check " << seconds_input_check << " s, front " << seconds_front << " s, improve " << seconds_improve << " s, total "
     << seconds_total << " s";
   return s.str();
@@ -392,6 +405,15 @@ private:
   bool m_trace = std::getenv("CGAL_VASC_AFT_TRACE") != nullptr;
   double m_cos2_min_wedge = 1; // cos^2 of min_wedge_deg
   bool m_final = false;        // filling the cavities left around deferred faces (no more deferral)
+  // Phase 1 of the two-region path (regions = 2; doc/aft.md, session 9): this copy commits only
+  // tetrahedra whose four vertices lie strictly on its side of the slab: coordinate m_region_axis
+  // below (side -1) or above (side +1) m_region_limit. side 0: no restriction (the serial path).
+  int m_region_axis = 0, m_region_side = 0;
+  double m_region_limit = 0, m_region_margin = 0; // the slab's half-width (m)
+  bool m_region_deferred = false; // set by try_face: the face is left to the seam phase
+  bool in_region(const Point_3& p) const {
+    return m_region_side < 0 ? p[m_region_axis] < m_region_limit : p[m_region_axis] > m_region_limit;
+  }
 
   double size_at(const Point_3& p) const {
     if (m_prm.size_field) {
@@ -712,6 +734,12 @@ private:
     // Margins (heuristic) of a degenerate face: relative to its altitude (its own vertices are that close).
     const double h_margin = degenerate ? 0.1 * shortest : h;
     const double margin = m_prm.margin_rel[level] * h_margin;
+    // In a region, validate's distance margin must stay below the slab's width 2m (so the other
+    // region's points and faces, all farther than 2m, could not have changed its verdict).
+    if (m_region_side != 0 && !(margin < 2 * m_region_margin)) {
+      m_region_deferred = true;
+      return false;
+    }
     double lo[3], hi[3];
     for (int k = 0; k < 3; ++k) {
       lo[k] = std::min({A[k], B[k], C[k], ideal[k] - R}) - margin;
@@ -805,6 +833,12 @@ private:
         ++m_st.refusals[static_cast<int>(Candidate_refusal::beyond_neighbour)];
         if (m_trace && level == max_level) std::fprintf(stderr, "trace face %u cand %u q %.3g: beyond_neighbour\n", fid, cand.point, cand.quality);
         continue;
+      }
+      // In a region: the best remaining candidate leaves the half-space: the face is left to the
+      // seam (taking a worse candidate inside would bend the mesh towards the slab).
+      if (m_region_side != 0 && !in_region(cand.position)) {
+        m_region_deferred = true;
+        return false;
       }
       u32 p = cand.point;
       const bool is_new = p == none;
@@ -1247,8 +1281,14 @@ public:
       Front_face& f = m_faces[e.face];
       if (!f.alive || f.gen != e.gen) continue;
       if (++steps > 1000000 + 20 * (tets.size() + m_faces.size())) stalled(e.face, "step limit");
+      // In a region, a face with a vertex outside the half-space is left to the seam (it stays in
+      // the front, an obstacle like any other, but leaves the heap).
+      if (m_region_side != 0 && !(in_region(pts[f.v[0]]) && in_region(pts[f.v[1]]) && in_region(pts[f.v[2]])))
+        continue;
       const int level = f.level;
+      m_region_deferred = false;
       if (try_face(e.face, level)) continue;
+      if (m_region_deferred) continue;
       if (level < max_level) {
         Front_face& f = m_faces[e.face]; // try_face may have grown m_faces
         f.level = static_cast<std::uint8_t>(level + 1);
@@ -1256,12 +1296,63 @@ public:
         m_heap.push({f.key * static_cast<float>(std::pow(4.0, level + 1)), e.face, f.gen});
         continue;
       }
+      if (m_region_side != 0) continue; // a stall in a region: no retreat, no fill; left to the seam
       handle_stall(e.face);
     }
   }
 
-  void init(const std::vector<Point_3>& boundary_points, const std::vector<std::array<u32, 3>>& boundary,
-            double mean_edge) {
+  // Phase 1 restriction (see m_region_side).
+  void set_region(int axis, int side, double limit, double margin) {
+    m_region_axis = axis;
+    m_region_side = side;
+    m_region_limit = limit;
+    m_region_margin = margin;
+  }
+  std::size_t front_size() const { return m_front_size; }
+
+  // The merge of the two-region path: this (fresh) mesher takes the boundary points, then A's new
+  // points, then B's (renumbered after A's), A's tetrahedra then B's, and as its front the faces
+  // bounding the unmeshed part of the union:
+  //  - A's or B's own faces (a face with a new point, or a new face on boundary points);
+  //  - an input face only when both left it in their front (one that A consumed has every vertex on
+  //    A's side, and B still holds it as an untouched input face: dropped, and vice versa).
+  // Everything in id order of A, then of B: deterministic.
+  void init_merged(const Mesher& A, const Mesher& B, const std::vector<Point_3>& boundary_points, std::size_t n_boundary_faces,
+                   double mean_edge) {
+    init_grids(boundary_points, mean_edge);
+    for (const Point_3& p : boundary_points) add_point(p);
+    n_boundary_points = boundary_points.size();
+    const u32 nb = static_cast<u32>(n_boundary_points);
+    for (std::size_t i = nb; i < A.pts.size(); ++i) add_point(A.pts[i]);
+    const u32 b_offset = static_cast<u32>(A.pts.size()) - nb;
+    for (std::size_t i = nb; i < B.pts.size(); ++i) add_point(B.pts[i]);
+    auto b_index = [&](u32 v) { return v < nb ? v : v + b_offset; };
+    for (std::size_t t = 0; t < A.tets.size(); ++t)
+      if (A.talive[t]) add_tet(A.tets[t][0], A.tets[t][1], A.tets[t][2], A.tets[t][3]);
+    for (std::size_t t = 0; t < B.tets.size(); ++t)
+      if (B.talive[t])
+        add_tet(b_index(B.tets[t][0]), b_index(B.tets[t][1]), b_index(B.tets[t][2]), b_index(B.tets[t][3]));
+    auto all_in = [](const Mesher& M, const u32* v) {
+      return M.in_region(M.pts[v[0]]) && M.in_region(M.pts[v[1]]) && M.in_region(M.pts[v[2]]);
+    };
+    for (const Front_face& f : A.m_faces) {
+      if (!f.alive) continue;
+      const bool on_boundary_points = f.v[0] < nb && f.v[1] < nb && f.v[2] < nb;
+      if (on_boundary_points && B.m_map.find(sorted3(f.v[0], f.v[1], f.v[2])) == none && all_in(B, f.v))
+        continue; // an input face B consumed
+      add_face(f.v[0], f.v[1], f.v[2], 0);
+    }
+    for (const Front_face& f : B.m_faces) {
+      if (!f.alive) continue;
+      const bool on_boundary_points = f.v[0] < nb && f.v[1] < nb && f.v[2] < nb;
+      if (on_boundary_points && A.m_map.find(sorted3(f.v[0], f.v[1], f.v[2])) != none) continue; // added from A
+      if (on_boundary_points && all_in(A, f.v)) continue;                                    // an input face A consumed
+      add_face(b_index(f.v[0]), b_index(f.v[1]), b_index(f.v[2]), 0);
+    }
+    m_retreats_allowed = m_prm.max_retreats > 0 ? static_cast<std::size_t>(m_prm.max_retreats) : 100 + n_boundary_faces / 4;
+  }
+
+  void init_grids(const std::vector<Point_3>& boundary_points, double mean_edge) {
     m_h0 = m_prm.size_mm > 0 ? m_prm.size_mm : mean_edge;
     const double cw = std::cos(m_prm.min_wedge_deg * 0.017453292519943295);
     m_cos2_min_wedge = cw * cw;
@@ -1273,6 +1364,10 @@ public:
     const double cell = std::max(grid_cell_rel * mean_edge, 1e-12);
     m_point_grid.init(lo, hi, cell, 4 * max_cells);
     m_face_grid.init(lo, hi, cell, 4 * max_cells);
+  }
+  void init(const std::vector<Point_3>& boundary_points, const std::vector<std::array<u32, 3>>& boundary,
+            double mean_edge) {
+    init_grids(boundary_points, mean_edge);
     for (const Point_3& p : boundary_points) add_point(p);
     n_boundary_points = boundary_points.size();
     // Front = boundary triangles reversed (normals into the domain).
@@ -1281,6 +1376,111 @@ public:
                                                 : 100 + boundary.size() / 4;
   }
 };
+
+// The two-region path (Aft_parameters::regions = 2; doc/aft.md, session 9).
+//
+// Split: the plane perpendicular to the longest axis of the boundary's bounding box through the
+// median of the boundary points along it (nth_element on a copy: deterministic); the slab around
+// it has half-width m = region_margin_rel x the size. Copy A of the mesher may commit only
+// tetrahedra with all four vertices at x < split - m, copy B only at x > split + m (x = the axis).
+//
+// Why A's tetrahedra stay valid beside B's (and vice versa), though A never sees B's work: B's
+// tetrahedra, new points and new faces lie at x > split + m, A's at x < split - m, so they are
+// disjoint from A's (a closed tetrahedron is the hull of its vertices), and every B item is more
+// than 2m from every A item. A's exact tests (face intersection, point inside, wrong closure)
+// concern only items that meet A's tetrahedron, which no B item does; the faces B consumed are
+// input faces still in A's front, at x > split + m: obstacles A respects and cannot meet. A's
+// distance margins (too_close) reach at most `margin` from A's new items, and try_face defers a
+// face whose margin is not below 2m, so B's items could not have changed A's verdicts either: A
+// decides as it would against the union's front. The union of A's and B's tetrahedra is then a
+// set of positive, non-overlapping tetrahedra inside the domain, and the faces bounding its
+// unmeshed rest (Mesher::init_merged) are a valid front for the serial mesher, which finishes the
+// seam with every strategy (retreats into A's and B's tetrahedra included). The final
+// verify_tiling checks the result exactly anyway.
+//
+// Determinism: A and B share nothing mutable (each has its own statistics, summed afterwards) and
+// read the same const parameters, so their results do not depend on the thread count or timing;
+// the merge numbers A's items before B's.
+void mesh_two_regions(Mesher& merged, const std::vector<Point_3>& bpts, const std::vector<std::array<u32, 3>>& bfaces,
+                      double mean_edge, const Aft_parameters& prm, Aft_statistics& st) {
+  Stopwatch clock;
+  const Kernel::Iso_cuboid_3 box = CGAL::bounding_box(bpts.begin(), bpts.end());
+  int axis = 0;
+  for (int k = 1; k < 3; ++k)
+    if (box.max()[k] - box.min()[k] > box.max()[axis] - box.min()[axis]) axis = k;
+  std::vector<double> xs;
+  xs.reserve(bpts.size());
+  for (const Point_3& p : bpts) xs.push_back(p[axis]);
+  const std::size_t mid = xs.size() / 2;
+  std::nth_element(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(mid), xs.end());
+  const double split = xs[mid];
+  double h = prm.size_mm > 0 ? prm.size_mm : mean_edge;
+  if (prm.size_field) {
+    h = 0;
+    for (const Point_3& p : bpts) {
+      const double v = prm.size_field(p);
+      if (v > 0 && std::isfinite(v)) h = std::max(h, v);
+    }
+    if (!(h > 0)) h = mean_edge; // the mesher itself reports the bad size
+  }
+  const double m = prm.region_margin_rel * h;
+  Aft_statistics sa, sb;
+  Mesher A(prm, sa), B(prm, sb);
+  auto run = [&](Mesher& M, int side) {
+    M.init(bpts, bfaces, mean_edge);
+    M.set_region(axis, side, split + side * m, m);
+    M.advance();
+  };
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const int threads = prm.threads > 0 ? prm.threads : static_cast<int>(std::min(2u, hw));
+  if (threads >= 2) {
+    std::exception_ptr error_a, error_b;
+    double cpu_a = 0;
+    std::thread worker([&] {
+      try {
+        const double c0 = thread_cpu_seconds();
+        run(A, -1);
+        cpu_a = thread_cpu_seconds() - c0;
+      } catch (...) {
+        error_a = std::current_exception();
+      }
+    });
+    try {
+      run(B, +1);
+    } catch (...) {
+      error_b = std::current_exception();
+    }
+    worker.join();
+    if (error_a) std::rethrow_exception(error_a);
+    if (error_b) std::rethrow_exception(error_b);
+    st.cpu_seconds_other_threads = cpu_a;
+    st.threads_used = 2;
+  } else {
+    run(A, -1);
+    run(B, +1);
+    st.threads_used = 1;
+  }
+  st.seconds_regions = clock.seconds();
+  clock.restart();
+  merged.init_merged(A, B, bpts, bfaces.size(), mean_edge);
+  const std::size_t n_region = merged.tets.size();
+  st.seam_front_faces = merged.front_size();
+  for (const Aft_statistics* r : {&sa, &sb}) {
+    st.tetrahedra_by_front += r->tetrahedra_by_front;
+    st.postponed_faces += r->postponed_faces;
+    for (std::size_t k = 0; k < st.refusals.size(); ++k) st.refusals[k] += r->refusals[k];
+  }
+  merged.mesh_front();
+  std::size_t region_alive = 0, alive = 0;
+  for (std::size_t t = 0; t < merged.tets.size(); ++t)
+    if (merged.talive[t]) {
+      ++alive;
+      if (t < n_region) ++region_alive;
+    }
+  st.region_tetrahedra = region_alive;
+  st.seam_tetrahedra = alive - region_alive;
+  st.seconds_seam = clock.seconds();
+}
 
 } // namespace
 
@@ -1314,6 +1514,9 @@ void check_parameters(const Aft_parameters& p) {
   }
   if (!(p.new_point_factor > 0)) bad("new_point_factor must be > 0");
   if (p.improve_passes < 0) bad("improve_passes must be >= 0");
+  if (p.regions != 1 && p.regions != 2) bad("regions must be 1 (serial) or 2 (two regions, then the seam)");
+  if (!(p.region_margin_rel > 0) || !std::isfinite(p.region_margin_rel)) bad("region_margin_rel must be > 0");
+  if (p.threads < 0) bad("threads must be >= 0 (0 = automatic)");
 }
 } // namespace
 
@@ -1389,8 +1592,12 @@ volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_
   logger.verbose("aft: " + std::to_string(bfaces.size()) + " boundary faces, mean edge " + std::to_string(mean_edge) + " mm");
   Stopwatch phase;
   Mesher mesher(parameters, st);
-  mesher.init(bpts, bfaces, mean_edge);
-  mesher.mesh_front();
+  if (parameters.regions == 1) {
+    mesher.init(bpts, bfaces, mean_edge);
+    mesher.mesh_front();
+  } else {
+    mesh_two_regions(mesher, bpts, bfaces, mean_edge, parameters, st);
+  }
   st.seconds_front = phase.seconds();
 
   // Compact: alive tetrahedra, used points (boundary points first, in input order).

@@ -202,6 +202,67 @@ TEST_CASE("aft: the same input and options give the same mesh bit for bit", "[af
   REQUIRE(std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(a.points[0])) == 0);
 }
 
+// Session 9: the two-region path. Each region's copy of the mesher advances alone (no retreat, no
+// fill), the serial mesher finishes the seam; the mesh must pass the same judge, and must not depend
+// on the thread count (threads = 1 runs the regions one after the other).
+TEST_CASE("aft: two regions give valid meshes, the same bit for bit on 1 and 2 threads", "[aft][regions]") {
+  struct Case {
+    const char* name;
+    Surface_mesh mesh;
+  };
+  std::vector<Case> cases;
+  {
+    Surface_mesh sphere = make_icosphere(10.0, 3);
+    cases.push_back({"sphere", sphere});
+    cases.push_back({"capped cylinder", make_capped_cylinder(2.0, 10.0, 24)});
+    cases.push_back({"capped Y", volume::make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24).mesh});
+    cases.push_back({"random blob", make_random_surface(Random_surface_kind::blob, 7, 1)});
+  }
+  for (const Case& c : cases) {
+    INFO(c.name);
+    Aft_parameters prm;
+    prm.regions = 2;
+    prm.threads = 1;
+    Aft_statistics s1, s2;
+    const auto a = advancing_front_mesh(c.mesh, prm, &s1);
+    prm.threads = 2;
+    const auto b = advancing_front_mesh(c.mesh, prm, &s2);
+    INFO(s1.summary());
+    require_valid(c.mesh, a);
+    CHECK(s1.threads_used == 1);
+    CHECK(s2.threads_used == 2);
+    // Both phases did work: the regions made tetrahedra and the seam was left to the serial path.
+    CHECK(s1.region_tetrahedra > 0);
+    CHECK(s1.seam_tetrahedra > 0);
+    CHECK(s1.seam_front_faces > 0);
+    REQUIRE(a.points.size() == b.points.size());
+    REQUIRE(a.tetrahedra == b.tetrahedra);
+    REQUIRE(std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(a.points[0])) == 0);
+    CHECK(s1.region_tetrahedra == s2.region_tetrahedra);
+    CHECK(s1.seam_tetrahedra == s2.seam_tetrahedra);
+  }
+  // The serial path is the default, and regions = 1 is it.
+  const Surface_mesh s = make_icosphere(10.0, 2);
+  Aft_parameters one;
+  one.regions = 1;
+  one.threads = 2; // ignored with one region
+  Aft_statistics st;
+  const auto x = advancing_front_mesh(s), y = advancing_front_mesh(s, one, &st);
+  CHECK(st.region_tetrahedra + st.seam_tetrahedra == 0);
+  REQUIRE(x.tetrahedra == y.tetrahedra);
+  REQUIRE(std::memcmp(x.points.data(), y.points.data(), x.points.size() * sizeof(x.points[0])) == 0);
+  // Bad options are refused with a clear message.
+  Aft_parameters bad;
+  bad.regions = 3;
+  CHECK_THROWS_AS(advancing_front_mesh(s, bad), Invalid_input);
+  bad.regions = 2;
+  bad.region_margin_rel = 0;
+  CHECK_THROWS_AS(advancing_front_mesh(s, bad), Invalid_input);
+  bad.region_margin_rel = 2.5;
+  bad.threads = -1;
+  CHECK_THROWS_AS(advancing_front_mesh(s, bad), Invalid_input);
+}
+
 TEST_CASE("aft: a size function smaller than the boundary edges refines the interior", "[aft]") {
   const Surface_mesh s = make_icosphere(5.0, 2);
   Aft_parameters coarse, graded;
@@ -401,6 +462,38 @@ TEST_CASE("real data: the capped VMTK aorta meshes by advancing front (issue 9's
   // on this surface reaches 0.0117 degrees (vasc bench aft --surface ..., doc/aft.md).
   CHECK(st.min_dihedral_deg > 0.0117);
   WARN("capped VMTK aorta by aft: " << st.summary());
+}
+
+// Session 9: the same surface through the two-region path (two threads when the machine has them).
+TEST_CASE("real data: the capped VMTK aorta meshes by two regions and the seam", "[aft][real-data][regions]") {
+  Labelled_surface<> s = io::read_surface(test::shared_data("vmtk-aorta-mra/aorta-surface.stl"));
+  if (!CGAL::Polygon_mesh_processing::is_outward_oriented(s.mesh))
+    CGAL::Polygon_mesh_processing::reverse_face_orientations(s.mesh);
+  const auto ends = cut::cut_vessel_ends(s, 1.0);
+  REQUIRE(ends.cut >= 3);
+  REQUIRE(cut::cap_holes(s).capped == ends.cut);
+  cut::order_cap_labels(s);
+  std::map<int, int> input_labels;
+  {
+    auto [lab, has] = s.mesh.property_map<Surface_mesh::Face_index, int>(face_label_property);
+    REQUIRE(has);
+    for (auto f : s.mesh.faces()) ++input_labels[lab[f]];
+  }
+  Aft_parameters prm;
+  prm.regions = 2;
+  Aft_statistics st;
+  const auto vm = advancing_front_mesh(s.mesh, prm, &st);
+  INFO(st.summary());
+  require_valid(s.mesh, vm);
+  std::map<int, int> output_labels;
+  for (int l : vm.boundary_labels) ++output_labels[l];
+  CHECK(output_labels == input_labels);
+  CHECK(vm.tetrahedra.size() > 100000);
+  // Most of the volume is meshed by the regions (the seam share was 6.5 % at +-3 h in the session 8
+  // estimate; the slab here is +-2.5 h, plus the faces the regions deferred).
+  CHECK(st.seam_tetrahedra < st.region_tetrahedra / 4);
+  CHECK(st.min_dihedral_deg > 0.0117); // TetGen -pq1.414 -Y's minimum on this surface
+  WARN("capped VMTK aorta by aft, two regions: " << st.summary());
 }
 
 #if defined(CGAL_VASC_HAVE_TETGEN)

@@ -54,6 +54,8 @@ struct Bench_options {
   double optimise_below = -1, insert_below = -1;
   bool only_aft = false;
   bool no_tetgen_cavity_fill = false; // the default of vasc volume --mesher aft: aft::tool_cavity_filler
+  int regions = 1, threads = 0;        // aft's two-region path (session 9)
+  double region_margin = -1;           // slab half-width / size (default: the library's)
 };
 
 cgal_vasc::Labelled_surface<> bench_surface(const Bench_options& o) {
@@ -142,6 +144,9 @@ void run_bench(const Bench_options& o) {
   aft::Aft_parameters prm;
   prm.size_mm = o.size_mm;
   prm.improve_passes = o.improve_passes;
+  prm.regions = o.regions;
+  prm.threads = o.threads;
+  if (o.region_margin > 0) prm.region_margin_rel = o.region_margin;
   if (o.optimise_below >= 0) prm.improve_optimise_below_deg = o.optimise_below;
   if (o.insert_below >= 0) prm.improve_insert_below_deg = o.insert_below;
   const aft::Tool_cavity_filler last_resort = aft::tool_cavity_filler(o.no_tetgen_cavity_fill);
@@ -153,7 +158,8 @@ void run_bench(const Bench_options& o) {
   for (int r = 0; r < std::max(1, o.repeat); ++r) {
     const double cpu0 = thread_cpu_seconds() + waited_children_cpu_seconds();
     vm = aft::advancing_front_mesh(surface, prm, &st, vasc::logger());
-    aft_cpu = std::min(aft_cpu, thread_cpu_seconds() + waited_children_cpu_seconds() - cpu0);
+    // With two threads the other region's CPU seconds (its own thread) count too.
+    aft_cpu = std::min(aft_cpu, thread_cpu_seconds() + waited_children_cpu_seconds() - cpu0 + st.cpu_seconds_other_threads);
     aft_wall = std::min(aft_wall, st.seconds_total);
   }
   volume::Check_volume_parameters cp;
@@ -301,9 +307,10 @@ void run_bench(const Bench_options& o) {
                 r.low[4], r.low[5]);
   if (rows.size() > 1)
     for (std::size_t i = 1; i < rows.size(); ++i)
-      std::printf("aft/%s speed ratio (tets/s) %.3f wall, %.3f cpu\n", rows[i].name.c_str(),
-                  (rows[0].tets / rows[0].wall) / (rows[i].tets / rows[i].wall),
-                  (rows[0].tets / rows[0].cpu) / (rows[i].tets / rows[i].cpu));
+      std::printf("aft/%s speed ratio (tets/s) %.3f wall, %.3f cpu (aft: %d region%s on %d thread%s; %s serial)\n",
+                  rows[i].name.c_str(), (rows[0].tets / rows[0].wall) / (rows[i].tets / rows[i].wall),
+                  (rows[0].tets / rows[0].cpu) / (rows[i].tets / rows[i].cpu), prm.regions, prm.regions == 1 ? "" : "s",
+                  st.threads_used, st.threads_used == 1 ? "" : "s", rows[i].name.rfind("mesh3", 0) == 0 ? "Mesh_3 run" : "TetGen is");
   std::cout << st.summary() << "\n";
   if (o.histogram) {
     const std::size_t bins = rows[0].q.dihedral_histogram.size();
@@ -334,6 +341,9 @@ void setup_bench_aft(CLI::App& app) {
   app.add_option("--level", o->level, "Surface resolution: icosphere subdivisions, or cylinder points around / 12");
   app.add_option("--size", o->size_mm, "Target edge length in mm (0 = mean boundary edge length)");
   app.add_option("--improve-passes", o->improve_passes, "Quality improvement passes (swaps + smoothing)");
+  app.add_option("--aft-regions", o->regions, "aft: 1 = serial front; 2 = two regions advanced independently, then the seam (doc/aft.md, session 9)");
+  app.add_option("--threads", o->threads, "aft with --aft-regions 2: regions run at once (0 = automatic, 1 = one after the other: the same mesh)");
+  app.add_option("--region-margin", o->region_margin, "aft with --aft-regions 2: half-width of the slab between the regions, relative to the size");
   app.add_option("--repeat", o->repeat, "Runs of each mesher; the fastest (wall and CPU seconds separately) is reported");
   app.callback([o] { run_bench(*o); });
 }

@@ -216,6 +216,7 @@ struct Volume_cli {
   // aft
   int improve_passes = 4;
   bool no_tetgen_cavity_fill = false;
+  int aft_regions = 1, aft_threads = 0;
   // common
   double time_limit = 600.0;
   bool in_process = false;
@@ -342,6 +343,8 @@ void volume_command(const Volume_cli& o) {
     aft::Aft_parameters ap;
     ap.size_mm = size;
     ap.improve_passes = o.improve_passes;
+    ap.regions = o.aft_regions;
+    ap.threads = o.aft_threads;
     ap.check_input = false; // done above
     // Last resort for a cavity neither our star fill nor the retreats could fill (TetGen -pY on the
     // cavity, its result verified exactly by the mesher): the same default as `vasc bench aft`.
@@ -357,6 +360,9 @@ void volume_command(const Volume_cli& o) {
           s << st.retreats << " retreats, " << st.star_fills << " star fills (" << st.tetrahedra_by_star_fill
             << " tetrahedra), " << st.cavity_fills << " cavity fills by the last-resort filler ("
             << st.tetrahedra_by_cavity_filler << " tetrahedra)";
+          if (ap.regions > 1)
+            s << "; two regions on " << st.threads_used << " thread" << (st.threads_used == 1 ? "" : "s") << " ("
+              << st.region_tetrahedra << " tetrahedra by the regions, " << st.seam_tetrahedra << " by the seam)";
           note = s.str();
           return m;
         },
@@ -503,6 +509,11 @@ void setup_volume(CLI::App& app) {
   app.add_option("--improve-passes", o->improve_passes, "aft: quality improvement passes (swaps + smoothing)")
       ->capture_default_str();
   app.add_flag("--no-tetgen-cavity-fill", o->no_tetgen_cavity_fill, aft::tool_cavity_filler_flag_help());
+  app.add_option("--aft-regions", o->aft_regions,
+                 "aft: 1 = serial front; 2 = two regions advanced independently, then the seam (same mesh for any --threads)")
+      ->capture_default_str();
+  app.add_option("--threads", o->aft_threads, "aft with --aft-regions 2: regions run at once (0 = automatic, 1 = one after the other)")
+      ->capture_default_str();
   // output
   app.add_flag("--ascii", o->ascii, "write ASCII (.vtu, .msh 4.1) instead of binary");
   app.add_option("--msh-version", o->msh_version, "Gmsh format: 41 or 22")->capture_default_str();

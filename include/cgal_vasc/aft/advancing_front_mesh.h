@@ -121,6 +121,19 @@ struct Aft_parameters {
   double improve_insert_below_deg = 10.0;
   /// Check the input (closed, oriented, no self-intersection: exact) before meshing.
   bool check_input = true;
+  /// Regions the front first advances in independently (doc/aft.md, session 9): 1 = the serial
+  /// path; 2 = two half-spaces on either side of a slab through the median of the boundary points
+  /// along the bounding box's longest axis, each advanced by its own copy of the mesher (no
+  /// retreat, no fill), then the union's front (the seam) finished by the serial path. The mesh
+  /// depends on `regions` (and the other options) only, never on `threads` or timing.
+  int regions = 1;
+  /// Half-width of the slab between the regions, relative to the default size (size_mm, else the
+  /// mean boundary edge); with a size field, relative to the largest size the field returns at the
+  /// boundary points. Must be > max(margin_rel) / 2 (the validity argument of doc/aft.md).
+  double region_margin_rel = 2.5;
+  /// How many regions run at once (0 = min(regions, hardware threads); 1 = one after the other).
+  /// With threads > 1 the size field must be safe to call from several threads.
+  int threads = 0;
 };
 
 /// \brief One pass of the quality improvement (swaps, then smoothing, then sliver insertion) and
@@ -155,6 +168,13 @@ struct Aft_statistics {
   std::vector<Improve_pass_record> improve_pass_log; ///< the front's mesh, then one entry per pass run
   double min_dihedral_before_improve_deg = 0, min_dihedral_deg = 0, max_dihedral_deg = 0;
   double seconds_input_check = 0, seconds_front = 0, seconds_improve = 0, seconds_total = 0;
+  /// regions > 1 (session 9): tetrahedra the regions made on their own, those the serial seam
+  /// phase made after the merge, the faces the regions left to the seam, wall seconds of the two
+  /// phases, the threads used and the CPU seconds of the threads other than the caller's (a
+  /// benchmark timing the calling thread adds them).
+  std::size_t region_tetrahedra = 0, seam_tetrahedra = 0, seam_front_faces = 0;
+  double seconds_regions = 0, seconds_seam = 0, cpu_seconds_other_threads = 0;
+  int threads_used = 1;
   std::string summary() const; ///< multi-line human-readable report
 };
 
