@@ -1338,14 +1338,14 @@ public:
     for (const Front_face& f : A.m_faces) {
       if (!f.alive) continue;
       const bool on_boundary_points = f.v[0] < nb && f.v[1] < nb && f.v[2] < nb;
-      if (on_boundary_points && B.m_map.find(sorted3(f.v[0], f.v[1], f.v[2])) == none && all_in(B, f.v))
+      if (on_boundary_points && B.find_face(f.v[0], f.v[1], f.v[2]) == none && all_in(B, f.v))
         continue; // an input face B consumed
       add_face(f.v[0], f.v[1], f.v[2], 0);
     }
     for (const Front_face& f : B.m_faces) {
       if (!f.alive) continue;
       const bool on_boundary_points = f.v[0] < nb && f.v[1] < nb && f.v[2] < nb;
-      if (on_boundary_points && A.m_map.find(sorted3(f.v[0], f.v[1], f.v[2])) != none) continue; // added from A
+      if (on_boundary_points && A.find_face(f.v[0], f.v[1], f.v[2]) != none) continue; // added from A
       if (on_boundary_points && all_in(A, f.v)) continue;                                    // an input face A consumed
       add_face(b_index(f.v[0]), b_index(f.v[1]), b_index(f.v[2]), 0);
     }
