@@ -216,15 +216,24 @@ struct Apex_objective {
   }
 };
 // Pattern search from q (value fq) with steps halved from `step` while above `end_step`.
+// A trial landing bit for bit on the point the search last moved from (the -step trial right after
+// a +step move, and the like) reuses that point's value instead of evaluating f again: f is a pure
+// function of its arguments, so the search takes the same steps (speed, same result).
 void pattern_search(const Apex_objective& f, double q[3], double& fq, double& step, double end_step) {
+  double from[3] = {0, 0, 0}, f_from = 0;
+  bool have_from = false;
   while (step > end_step) {
     bool moved = false;
     for (int axis = 0; axis < 3; ++axis)
       for (double sign : {1.0, -1.0}) {
         double r[3] = {q[0], q[1], q[2]};
         r[axis] += sign * step;
-        const double fr = f(r);
+        const bool known = have_from && r[0] == from[0] && r[1] == from[1] && r[2] == from[2];
+        const double fr = known ? f_from : f(r);
         if (fr > fq) {
+          from[0] = q[0], from[1] = q[1], from[2] = q[2];
+          f_from = fq;
+          have_from = true;
           fq = fr;
           q[0] = r[0], q[1] = r[1], q[2] = r[2];
           moved = true;
