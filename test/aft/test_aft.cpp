@@ -20,6 +20,7 @@
 #include <cstring>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <map>
+#include <set>
 #include <random>
 
 using namespace cgal_vasc;
@@ -98,6 +99,38 @@ void require_valid(const Surface_mesh& surface, const volume::Volume_mesh& vm) {
   REQUIRE(report.passed());
 }
 
+// VMTK's aorta lumen (inward in its STL, reversed), every end cut at one diameter and capped, the
+// caps numbered (inlet, outlets): the real surface of issue 9's stall, for the serial and the
+// two-region tests.
+Labelled_surface<> capped_vmtk_aorta() {
+  Labelled_surface<> s = io::read_surface(test::shared_data("vmtk-aorta-mra/aorta-surface.stl"));
+  if (!CGAL::Polygon_mesh_processing::is_outward_oriented(s.mesh))
+    CGAL::Polygon_mesh_processing::reverse_face_orientations(s.mesh);
+  const auto ends = cut::cut_vessel_ends(s, 1.0);
+  REQUIRE(ends.cut >= 3);
+  REQUIRE(cut::cap_holes(s).capped == ends.cut);
+  cut::order_cap_labels(s);
+  auto [lab, has] = s.mesh.property_map<Surface_mesh::Face_index, int>(face_label_property);
+  REQUIRE(has);
+  std::set<int> labels;
+  for (auto f : s.mesh.faces()) labels.insert(lab[f]);
+  REQUIRE(labels.size() == 1 + static_cast<std::size_t>(ends.cut)); // the wall and one label per cap
+  return s;
+}
+
+std::map<int, int> label_counts(const std::vector<int>& labels) {
+  std::map<int, int> out;
+  for (int l : labels) ++out[l];
+  return out;
+}
+
+std::map<int, int> face_label_counts(const Surface_mesh& m) {
+  auto [lab, has] = m.property_map<Surface_mesh::Face_index, int>(face_label_property);
+  REQUIRE(has);
+  std::vector<int> labels;
+  for (auto f : m.faces()) labels.push_back(lab[f]);
+  return label_counts(labels);
+}
 } // namespace
 
 TEST_CASE("aft: icosphere meshes into a valid boundary-conforming tiling", "[aft]") {
@@ -433,30 +466,15 @@ TEST_CASE("aft: larger random closed surfaces (hidden)", "[.aft-large]") {
 // (clusters of nearly coincident points with needles around them), which the degenerate-face
 // rule, the thin-wedge refusal and the deferred cavities handle.
 TEST_CASE("real data: the capped VMTK aorta meshes by advancing front (issue 9's stall)", "[aft][real-data]") {
-  Labelled_surface<> s = io::read_surface(test::shared_data("vmtk-aorta-mra/aorta-surface.stl"));
-  if (!CGAL::Polygon_mesh_processing::is_outward_oriented(s.mesh))
-    CGAL::Polygon_mesh_processing::reverse_face_orientations(s.mesh);
-  const auto ends = cut::cut_vessel_ends(s, 1.0);
-  REQUIRE(ends.cut >= 3);
-  const auto caps = cut::cap_holes(s);
-  REQUIRE(caps.capped == ends.cut);
-  cut::order_cap_labels(s);
-  std::map<int, int> input_labels;
-  {
-    auto [lab, has] = s.mesh.property_map<Surface_mesh::Face_index, int>(face_label_property);
-    REQUIRE(has);
-    for (auto f : s.mesh.faces()) ++input_labels[lab[f]];
-  }
-  REQUIRE(input_labels.size() == 1 + static_cast<std::size_t>(ends.cut));
+  const Labelled_surface<> s = capped_vmtk_aorta();
+  const std::map<int, int> input_labels = face_label_counts(s.mesh);
   Aft_statistics st;
   const auto vm = advancing_front_mesh(s.mesh, {}, &st);
   INFO(st.summary());
   // Exact orientation of every tetrahedron, boundary = input faces (order, orientation, labels),
   // volume sum = enclosed volume within 1e-9 relative, and the volume engineer's check.
   require_valid(s.mesh, vm);
-  std::map<int, int> output_labels;
-  for (int l : vm.boundary_labels) ++output_labels[l];
-  CHECK(output_labels == input_labels);
+  CHECK(label_counts(vm.boundary_labels) == input_labels);
   CHECK(vm.tetrahedra.size() > 100000);
   // Quality improvement (max-min smoothing, swaps, sliver removal by insertion): TetGen -pq1.414 -Y
   // on this surface reaches 0.0117 degrees (vasc bench aft --surface ..., doc/aft.md).
@@ -466,28 +484,15 @@ TEST_CASE("real data: the capped VMTK aorta meshes by advancing front (issue 9's
 
 // Session 9: the same surface through the two-region path (two threads when the machine has them).
 TEST_CASE("real data: the capped VMTK aorta meshes by two regions and the seam", "[aft][real-data][regions]") {
-  Labelled_surface<> s = io::read_surface(test::shared_data("vmtk-aorta-mra/aorta-surface.stl"));
-  if (!CGAL::Polygon_mesh_processing::is_outward_oriented(s.mesh))
-    CGAL::Polygon_mesh_processing::reverse_face_orientations(s.mesh);
-  const auto ends = cut::cut_vessel_ends(s, 1.0);
-  REQUIRE(ends.cut >= 3);
-  REQUIRE(cut::cap_holes(s).capped == ends.cut);
-  cut::order_cap_labels(s);
-  std::map<int, int> input_labels;
-  {
-    auto [lab, has] = s.mesh.property_map<Surface_mesh::Face_index, int>(face_label_property);
-    REQUIRE(has);
-    for (auto f : s.mesh.faces()) ++input_labels[lab[f]];
-  }
+  const Labelled_surface<> s = capped_vmtk_aorta();
+  const std::map<int, int> input_labels = face_label_counts(s.mesh);
   Aft_parameters prm;
   prm.regions = 2;
   Aft_statistics st;
   const auto vm = advancing_front_mesh(s.mesh, prm, &st);
   INFO(st.summary());
   require_valid(s.mesh, vm);
-  std::map<int, int> output_labels;
-  for (int l : vm.boundary_labels) ++output_labels[l];
-  CHECK(output_labels == input_labels);
+  CHECK(label_counts(vm.boundary_labels) == input_labels);
   CHECK(vm.tetrahedra.size() > 100000);
   // Most of the volume is meshed by the regions (the seam share was 6.5 % at +-3 h in the session 8
   // estimate; the slab here is +-2.5 h, plus the faces the regions deferred).
