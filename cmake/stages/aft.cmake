@@ -2,6 +2,7 @@
 list(APPEND CGAL_VASC_SOURCES
   src/aft/advancing_front_mesh.cpp
   src/aft/aft_geometry.cpp
+  src/aft/improve_regions.cpp
   src/aft/improve_tetrahedra.cpp
   src/aft/test_surfaces.cpp)
 list(APPEND CGAL_VASC_COMMAND_SOURCES

@@ -73,6 +73,14 @@ std::string Aft_statistics::summary() const {
                   seam_front_faces, seconds_regions, seconds_seam, cpu_seconds_other_threads);
     s << line;
   }
+  if (improve_split_axis >= 0) {
+    char line[300];
+    std::snprintf(line, sizeof line,
+                  "improve by regions: plane %c = %.3f, %zu + %zu tetrahedra side by side (%.3f s wall), slab %zu (%.3f s wall)\n",
+                  "xyz"[improve_split_axis], improve_split, improve_below_tetrahedra, improve_above_tetrahedra,
+                  seconds_improve_sides, improve_slab_tetrahedra, seconds_improve_slab);
+    s << line;
+  }
   s << std::fixed << std::setprecision(3) << "time: input check " << seconds_input_check << " s, front " << seconds_front << " s, improve " << seconds_improve << " s, total "
     << seconds_total << " s";
   return s.str();
@@ -1627,7 +1635,9 @@ volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_
   // replacements of tetrahedra with the same outer faces; a failure names both steps).
   phase.restart();
   if (parameters.improve_passes > 0) {
-    st.min_dihedral_before_improve_deg = internal::improve_tetrahedra(mesher.pts, tets, movable, parameters, st);
+    st.min_dihedral_before_improve_deg =
+        parameters.regions == 2 ? internal::improve_tetrahedra_by_regions(mesher.pts, tets, movable, parameters, st)
+                                : internal::improve_tetrahedra(mesher.pts, tets, movable, parameters, st);
   } else {
     double mn = 180;
     for (const Tet& t : tets)

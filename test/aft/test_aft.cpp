@@ -296,6 +296,82 @@ TEST_CASE("aft: two regions give valid meshes, the same bit for bit on 1 and 2 t
   CHECK_THROWS_AS(advancing_front_mesh(s, bad), Invalid_input);
 }
 
+// Session 10: with regions = 2 the improvement runs by regions too (improve_regions.cpp): the two
+// sides of the plane at once with their cut points fixed, then the slab serially. On the front's
+// mesh of the capped Y: a valid tiling with the input's boundary, the same bit for bit on 1 and 2
+// threads, both ends of the mesh improved (the sides, not only the slab, ran), the log's ends exact.
+TEST_CASE("aft: the improvement by regions keeps the tiling, is thread-independent and improves both sides",
+          "[aft][regions]") {
+  const auto y = volume::make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24);
+  Aft_parameters prm;
+  prm.regions = 2;
+  prm.improve_passes = 0;
+  const auto front = advancing_front_mesh(y.mesh, prm, nullptr);
+  std::vector<Point_3> P0;
+  for (const auto& p : front.points) P0.emplace_back(p[0], p[1], p[2]);
+  const std::vector<internal::Tet> T0(front.tetrahedra.begin(), front.tetrahedra.end());
+  std::vector<std::uint8_t> movable(P0.size(), 1);
+  std::fill(movable.begin(), movable.begin() + static_cast<std::ptrdiff_t>(y.mesh.number_of_vertices()), 0);
+  prm.improve_passes = Aft_parameters{}.improve_passes;
+  auto run = [&](int threads, std::vector<Point_3>& P, std::vector<internal::Tet>& T, Aft_statistics& st) {
+    P = P0;
+    T = T0;
+    Aft_parameters q = prm;
+    q.threads = threads;
+    return internal::improve_tetrahedra_by_regions(P, T, movable, q, st);
+  };
+  std::vector<Point_3> P1, P2;
+  std::vector<internal::Tet> T1, T2;
+  Aft_statistics s1, s2;
+  const double before = run(1, P1, T1, s1);
+  run(2, P2, T2, s2);
+  CHECK(internal::verify_tiling(P1, T1, front.boundary_faces) == "");
+  REQUIRE(T1 == T2);
+  REQUIRE(P1.size() == P2.size());
+  for (std::size_t i = 0; i < P1.size(); ++i) REQUIRE((P1[i].x() == P2[i].x() && P1[i].y() == P2[i].y() && P1[i].z() == P2[i].z()));
+  for (std::size_t i = 0; i < y.mesh.number_of_vertices(); ++i) REQUIRE(P1[i] == P0[i]); // boundary points first, unmoved
+  CHECK(s1.swaps_2_3 + s1.swaps_3_2 + s1.swaps_4_4 + s1.swaps_5_6 > 0);
+  CHECK(s1.smoothing_moves > 0);
+  // The worst tetrahedron of each end (first and last quarter along the longest axis, by centroid)
+  // is better after: the sides are improved, not only the slab around the plane.
+  int axis = 0;
+  {
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (const Point_3& p : P0)
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], p[k]);
+        hi[k] = std::max(hi[k], p[k]);
+      }
+    for (int k = 1; k < 3; ++k)
+      if (hi[k] - lo[k] > hi[axis] - lo[axis]) axis = k;
+    const double a = lo[axis] + 0.25 * (hi[axis] - lo[axis]), b = lo[axis] + 0.75 * (hi[axis] - lo[axis]);
+    auto end_min = [&](const std::vector<Point_3>& P, const std::vector<internal::Tet>& T, bool low) {
+      double mn = 180;
+      for (const auto& t : T) {
+        const double c = (P[t[0]][axis] + P[t[1]][axis] + P[t[2]][axis] + P[t[3]][axis]) / 4;
+        if (low ? c < a : c > b) mn = std::min(mn, min_dihedral_deg(P[t[0]], P[t[1]], P[t[2]], P[t[3]]));
+      }
+      return mn;
+    };
+    CHECK(end_min(P1, T1, true) > end_min(P0, T0, true));
+    CHECK(end_min(P1, T1, false) > end_min(P0, T0, false));
+  }
+  // The log: entry 0 is the input mesh (the returned minimum), the last entry the result.
+  REQUIRE(s1.improve_pass_log.size() >= 3);
+  CHECK(s1.improve_pass_log.front().min_dihedral_deg == before);
+  double mn = 180;
+  std::size_t slivers = 0;
+  for (const auto& t : T1) {
+    double q = internal::min_dihedral(P1[t[0]], P1[t[1]], P1[t[2]], P1[t[3]]); // the log's measure
+    if (q < 1) q = min_dihedral_deg(P1[t[0]], P1[t[1]], P1[t[2]], P1[t[3]]);
+    mn = std::min(mn, q);
+    if (q < 10) ++slivers;
+  }
+  CHECK(s1.improve_pass_log.back().min_dihedral_deg == Approx(mn).epsilon(1e-3));
+  CHECK(s1.improve_pass_log.back().slivers == slivers);
+  CHECK(mn > before);
+}
+
 TEST_CASE("aft: a size function smaller than the boundary edges refines the interior", "[aft]") {
   const Surface_mesh s = make_icosphere(5.0, 2);
   Aft_parameters coarse, graded;

@@ -175,6 +175,12 @@ struct Aft_statistics {
   std::size_t region_tetrahedra = 0, seam_tetrahedra = 0, seam_front_faces = 0;
   double seconds_regions = 0, seconds_seam = 0, cpu_seconds_other_threads = 0;
   int threads_used = 1;
+  /// regions = 2, the improvement by regions (session 10): the plane (axis 0/1/2, coordinate), the
+  /// tetrahedra below / above it improved side by side, those of the serial slab, wall seconds.
+  int improve_split_axis = -1;
+  double improve_split = 0;
+  std::size_t improve_below_tetrahedra = 0, improve_above_tetrahedra = 0, improve_slab_tetrahedra = 0;
+  double seconds_improve_sides = 0, seconds_improve_slab = 0;
   std::string summary() const; ///< multi-line human-readable report
 };
 

@@ -51,4 +51,13 @@ std::string verify_tiling(const std::vector<Point_3>& points, const std::vector<
 double improve_tetrahedra(std::vector<Point_3>& points, std::vector<Tet>& tets, const std::vector<std::uint8_t>& movable,
                         const Aft_parameters& parameters, Aft_statistics& statistics);
 
+/// \brief improve_tetrahedra by regions (regions = 2; src/aft/improve_regions.cpp, doc/aft.md): the
+/// tetrahedra below and above the two-region plane improved at the same time (threads as for the
+/// regions), their cut points fixed, then the slab around the plane serially. Same contract and
+/// return value; the mesh does not depend on the thread count. Sums the statistics' counts; the
+/// pass log is entry 0 (whole mesh), the side-by-side passes, then the slab's passes.
+double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<Tet>& tets,
+                                     const std::vector<std::uint8_t>& movable, const Aft_parameters& parameters,
+                                     Aft_statistics& statistics);
+
 } // namespace cgal_vasc::aft::internal

@@ -1,0 +1,339 @@
+// Quality improvement by regions (Aft_parameters::regions = 2; doc/aft.md, session 10): the
+// tetrahedra are split by the two-region path's plane into A (all four vertices below it), B (all
+// four above) and C (the tetrahedra that straddle it). A and B are improved at the same time by
+// improve_tetrahedra, each as a mesh of its own whose points on its boundary are fixed; then one
+// serial pass improves the slab S = the tetrahedra around C's points (slab_layers rings), in which
+// the former A/C and B/C interface points are interior and may move. The pieces are merged back.
+//
+// Why a sub-mesh's improvement leaves its boundary as it is (improve_tetrahedra.cpp, checked in
+// session 10): an edge is removed only when the tetrahedra around it (those of the sub-mesh)
+// close a ring, which they do only when the edge is interior to the sub-mesh; a face is swapped
+// (2-3) only when two tetrahedra of the sub-mesh share it; an insertion cavity is a set of the
+// sub-mesh's tetrahedra replaced by the star of its faces seen once, and a cut face of the
+// sub-mesh is seen once in any cavity that contains its tetrahedron, so it stays as a face of the
+// star; only points with movable = true move, and here a point is movable only when every
+// tetrahedron around it in the whole mesh is in the sub-mesh. So the cut faces, their edges and
+// points are unchanged and the pieces fit together again; A and B change only their own
+// tetrahedra and private points, so they do not interfere. verify_tiling checks the result.
+//
+// Determinism: A and B share nothing mutable (each has its own statistics and copies), the merge
+// numbers A's items before B's, so the mesh does not depend on the thread count.
+#include <cgal_vasc/aft/internal/aft_internal.h>
+#include <cgal_vasc/core/cpu_time.h>
+#include <cgal_vasc/core/logger.h>
+
+#include <CGAL/bounding_box.h>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <thread>
+
+namespace cgal_vasc::aft::internal {
+
+namespace {
+constexpr u32 none = 0xffffffffu;
+// Rings of tetrahedra around C's points that make the serial slab (1: the tetrahedra touching a
+// point of a straddling tetrahedron).
+constexpr int slab_layers = 1;
+
+// The improvement's quality measure (improve_tetrahedra.cpp: acos, atan2 below 1 degree).
+double tet_quality(const std::vector<Point_3>& P, const Tet& t) {
+  const double q = min_dihedral(P[t[0]], P[t[1]], P[t[2]], P[t[3]]);
+  return q < 1.0 ? min_dihedral_deg(P[t[0]], P[t[1]], P[t[2]], P[t[3]]) : q;
+}
+
+struct Figures {
+  double min = 180, sum = 0;
+  std::size_t count = 0, slivers = 0, slivers_at_boundary = 0;
+};
+
+// Figures of the tetrahedra with `select(t)` (all when select is empty); at the boundary = with a
+// point not movable in the whole mesh.
+Figures figures(const std::vector<Point_3>& P, const std::vector<Tet>& T, const std::vector<std::uint8_t>& movable,
+                const std::vector<std::uint8_t>* select, std::uint8_t value) {
+  Figures f;
+  for (std::size_t t = 0; t < T.size(); ++t) {
+    if (select && (*select)[t] != value) continue;
+    const double q = tet_quality(P, T[t]);
+    f.min = std::min(f.min, q);
+    f.sum += q;
+    ++f.count;
+    if (q < 10) {
+      ++f.slivers;
+      const Tet& x = T[t];
+      if (!movable[x[0]] || !movable[x[1]] || !movable[x[2]] || !movable[x[3]]) ++f.slivers_at_boundary;
+    }
+  }
+  return f;
+}
+
+void set_mesh_figures(Improve_pass_record& r, const Figures& f) {
+  r.min_dihedral_deg = f.min;
+  r.mean_min_dihedral_deg = f.count ? f.sum / f.count : 0;
+  r.slivers = f.slivers;
+  r.slivers_at_boundary = f.slivers_at_boundary;
+}
+
+struct Sub {
+  std::vector<u32> global; // local point -> global point (the input points of the sub-mesh)
+  std::size_t n_fixed = 0; // local points [0, n_fixed) are fixed; they come first and stay in order
+  std::vector<Point_3> P;
+  std::vector<Tet> T;
+  std::vector<std::uint8_t> mov;
+  std::size_t n_input_tets = 0;
+  Aft_statistics st;
+};
+
+// The sub-mesh of the tetrahedra with label[t] == value. A point is movable in it when it is
+// movable in the whole mesh and every tetrahedron around it has the label.
+void extract(const std::vector<Point_3>& P, const std::vector<Tet>& T, const std::vector<std::uint8_t>& movable,
+             const std::vector<std::uint8_t>& label, std::uint8_t value, Sub& s) {
+  std::vector<u32> total(P.size(), 0), in(P.size(), 0);
+  for (std::size_t t = 0; t < T.size(); ++t)
+    for (u32 v : T[t]) {
+      ++total[v];
+      if (label[t] == value) ++in[v];
+    }
+  std::vector<u32> local(P.size(), none);
+  s.global.clear();
+  for (int pass = 0; pass < 2; ++pass) // fixed points first, then the movable ones
+    for (u32 v = 0; v < P.size(); ++v) {
+      if (in[v] == 0) continue;
+      const bool mov = movable[v] && in[v] == total[v];
+      if (mov != (pass == 1)) continue;
+      local[v] = static_cast<u32>(s.global.size());
+      s.global.push_back(v);
+    }
+  s.n_fixed = 0;
+  s.P.clear();
+  s.mov.clear();
+  for (u32 v : s.global) {
+    const bool mov = movable[v] && in[v] == total[v];
+    s.P.push_back(P[v]);
+    s.mov.push_back(mov ? 1 : 0);
+    if (!mov) ++s.n_fixed;
+  }
+  s.T.clear();
+  for (std::size_t t = 0; t < T.size(); ++t)
+    if (label[t] == value) {
+      const Tet& x = T[t];
+      s.T.push_back({local[x[0]], local[x[1]], local[x[2]], local[x[3]]});
+    }
+  s.n_input_tets = s.T.size();
+}
+
+// Puts the improved sub-meshes back: the points private to a sub-mesh (its movable ones) are
+// replaced by what it returned (appended, in sub-mesh order), its tetrahedra by its tetrahedra;
+// every other point keeps its relative order (the boundary points stay first).
+void merge(std::vector<Point_3>& P, std::vector<Tet>& T, std::vector<std::uint8_t>& movable,
+           const std::vector<std::uint8_t>& label, const std::vector<Sub*>& subs, const std::vector<std::uint8_t>& values) {
+  std::vector<std::uint8_t> privat(P.size(), 0);
+  for (const Sub* s : subs)
+    for (std::size_t i = s->n_fixed; i < s->global.size(); ++i) privat[s->global[i]] = 1;
+  std::vector<u32> remap(P.size(), none);
+  std::vector<Point_3> np;
+  std::vector<std::uint8_t> nm;
+  np.reserve(P.size());
+  for (u32 v = 0; v < P.size(); ++v)
+    if (!privat[v]) {
+      remap[v] = static_cast<u32>(np.size());
+      np.push_back(P[v]);
+      nm.push_back(movable[v]);
+    }
+  std::vector<Tet> nt;
+  nt.reserve(T.size());
+  for (std::size_t t = 0; t < T.size(); ++t) {
+    if (std::find(values.begin(), values.end(), label[t]) != values.end()) continue;
+    const Tet& x = T[t];
+    nt.push_back({remap[x[0]], remap[x[1]], remap[x[2]], remap[x[3]]});
+  }
+  for (const Sub* s : subs) {
+    std::vector<u32> g(s->P.size());
+    for (std::size_t i = 0; i < s->P.size(); ++i) {
+      if (i < s->n_fixed) {
+        g[i] = remap[s->global[i]];
+      } else {
+        g[i] = static_cast<u32>(np.size());
+        np.push_back(s->P[i]);
+        nm.push_back(1);
+      }
+    }
+    for (const Tet& x : s->T) nt.push_back({g[x[0]], g[x[1]], g[x[2]], g[x[3]]});
+  }
+  P.swap(np);
+  T.swap(nt);
+  movable.swap(nm);
+}
+
+void add_counts(Aft_statistics& st, const Aft_statistics& s) {
+  st.swaps_2_3 += s.swaps_2_3;
+  st.swaps_3_2 += s.swaps_3_2;
+  st.swaps_4_4 += s.swaps_4_4;
+  st.swaps_5_6 += s.swaps_5_6;
+  st.swaps_6_8_7_10 += s.swaps_6_8_7_10;
+  st.smoothing_moves += s.smoothing_moves;
+  st.optimised_points += s.optimised_points;
+  st.inserted_points += s.inserted_points;
+}
+
+// Pass i of the sub-meshes run side by side as one record: operations, tries and CPU summed; mesh
+// figures from each sub-mesh's record after its pass i (its last when it stopped earlier) and the
+// figures of the rest, which the phase does not change: min of the minima, slivers summed, mean
+// weighted by the sub-meshes' input sizes. A sub-mesh counts at its boundary the slivers with a
+// point fixed in it (its cut points included), so slivers_at_boundary is an upper bound in these
+// records; the last record of each phase is replaced by the exact figures of the merged mesh.
+void append_phase_log(std::vector<Improve_pass_record>& log, const std::vector<const Sub*>& subs, const Figures& rest) {
+  std::size_t passes = 0;
+  for (const Sub* s : subs) passes = std::max(passes, s->st.improve_pass_log.size());
+  for (std::size_t i = 1; i < passes; ++i) {
+    Improve_pass_record r;
+    Figures f = rest;
+    for (const Sub* s : subs) {
+      const auto& sl = s->st.improve_pass_log;
+      if (sl.empty()) continue;
+      if (i < sl.size()) {
+        const Improve_pass_record& x = sl[i];
+        r.swaps += x.swaps;
+        r.moves += x.moves;
+        r.inserted += x.inserted;
+        r.swap_tries += x.swap_tries;
+        r.smooth_tries += x.smooth_tries;
+        r.insert_tries += x.insert_tries;
+        r.cpu_swap += x.cpu_swap;
+        r.cpu_smooth += x.cpu_smooth;
+        r.cpu_insert += x.cpu_insert;
+      }
+      const Improve_pass_record& m = sl[std::min(i, sl.size() - 1)];
+      f.min = std::min(f.min, m.min_dihedral_deg);
+      f.sum += m.mean_min_dihedral_deg * static_cast<double>(s->n_input_tets);
+      f.count += s->n_input_tets;
+      f.slivers += m.slivers;
+      f.slivers_at_boundary += m.slivers_at_boundary;
+    }
+    set_mesh_figures(r, f);
+    log.push_back(r);
+  }
+}
+
+void run_sub(Sub& s, const Aft_parameters& prm) {
+  if (s.T.empty()) return;
+  improve_tetrahedra(s.P, s.T, s.mov, prm, s.st);
+}
+} // namespace
+
+double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<Tet>& tets,
+                                     const std::vector<std::uint8_t>& movable_in, const Aft_parameters& prm,
+                                     Aft_statistics& st) {
+  std::vector<std::uint8_t> movable = movable_in;
+  // The two-region path's plane (mesh_two_regions, advancing_front_mesh.cpp): perpendicular to the
+  // longest axis of the boundary points' bounding box, through their median along it.
+  std::vector<Point_3> bpts;
+  for (std::size_t v = 0; v < points.size(); ++v)
+    if (!movable[v]) bpts.push_back(points[v]);
+  int axis = 0;
+  double split = 0;
+  if (!bpts.empty()) {
+    const Kernel::Iso_cuboid_3 box = CGAL::bounding_box(bpts.begin(), bpts.end());
+    for (int k = 1; k < 3; ++k)
+      if (box.max()[k] - box.min()[k] > box.max()[axis] - box.min()[axis]) axis = k;
+    std::vector<double> xs;
+    xs.reserve(bpts.size());
+    for (const Point_3& p : bpts) xs.push_back(p[axis]);
+    const std::size_t mid = xs.size() / 2;
+    std::nth_element(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(mid), xs.end());
+    split = xs[mid];
+  }
+
+  st.improve_pass_log.clear();
+  Improve_pass_record first;
+  const Figures before = figures(points, tets, movable, nullptr, 0);
+  set_mesh_figures(first, before);
+  st.improve_pass_log.push_back(first);
+
+  // Phase 1: A (label 1) and B (label 2) at once; C (label 0) waits.
+  std::vector<std::uint8_t> label(tets.size(), 0);
+  for (std::size_t t = 0; t < tets.size(); ++t) {
+    double lo = 1e300, hi = -1e300;
+    for (u32 v : tets[t]) {
+      lo = std::min(lo, points[v][axis]);
+      hi = std::max(hi, points[v][axis]);
+    }
+    label[t] = hi < split ? 1 : (lo > split ? 2 : 0);
+  }
+  Stopwatch clock;
+  Sub A, B;
+  extract(points, tets, movable, label, 1, A);
+  extract(points, tets, movable, label, 2, B);
+  const Figures rest1 = figures(points, tets, movable, &label, 0);
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const int threads = prm.threads > 0 ? prm.threads : static_cast<int>(std::min(2u, hw));
+  if (threads >= 2) {
+    std::exception_ptr error_a, error_b;
+    double cpu_a = 0;
+    std::thread worker([&] {
+      try {
+        const double c0 = thread_cpu_seconds();
+        run_sub(A, prm);
+        cpu_a = thread_cpu_seconds() - c0;
+      } catch (...) {
+        error_a = std::current_exception();
+      }
+    });
+    try {
+      run_sub(B, prm);
+    } catch (...) {
+      error_b = std::current_exception();
+    }
+    worker.join();
+    if (error_a) std::rethrow_exception(error_a);
+    if (error_b) std::rethrow_exception(error_b);
+    st.cpu_seconds_other_threads += cpu_a;
+  } else {
+    run_sub(A, prm);
+    run_sub(B, prm);
+  }
+  add_counts(st, A.st);
+  add_counts(st, B.st);
+  append_phase_log(st.improve_pass_log, {&A, &B}, rest1);
+  merge(points, tets, movable, label, {&A, &B}, {1, 2});
+  if (st.improve_pass_log.size() > 1) set_mesh_figures(st.improve_pass_log.back(), figures(points, tets, movable, nullptr, 0));
+  st.improve_split_axis = axis;
+  st.improve_split = split;
+  st.improve_below_tetrahedra = A.n_input_tets;
+  st.improve_above_tetrahedra = B.n_input_tets;
+  st.seconds_improve_sides = clock.seconds();
+  clock.restart();
+
+  // Phase 2: the slab S (label 1) around C's points, serial. After the merge C's tetrahedra are the
+  // first ones (merge keeps the unlabelled tetrahedra first, in order).
+  const std::size_t n_c = static_cast<std::size_t>(std::count(label.begin(), label.end(), std::uint8_t(0)));
+  std::vector<std::uint8_t> near(points.size(), 0);
+  for (std::size_t t = 0; t < n_c; ++t)
+    for (u32 v : tets[t]) near[v] = 1;
+  std::vector<std::uint8_t> slab(tets.size(), 0);
+  for (int layer = 0; layer < slab_layers; ++layer) {
+    for (std::size_t t = 0; t < tets.size(); ++t)
+      for (u32 v : tets[t])
+        if (near[v]) slab[t] = 1;
+    if (layer + 1 < slab_layers)
+      for (std::size_t t = 0; t < tets.size(); ++t)
+        if (slab[t])
+          for (u32 v : tets[t]) near[v] = 1;
+  }
+  Sub S;
+  extract(points, tets, movable, slab, 1, S);
+  const Figures rest2 = figures(points, tets, movable, &slab, 0);
+  run_sub(S, prm);
+  add_counts(st, S.st);
+  const std::size_t log_before = st.improve_pass_log.size();
+  append_phase_log(st.improve_pass_log, {&S}, rest2);
+  merge(points, tets, movable, slab, {&S}, {1});
+  if (st.improve_pass_log.size() > log_before)
+    set_mesh_figures(st.improve_pass_log.back(), figures(points, tets, movable, nullptr, 0));
+  st.improve_slab_tetrahedra = S.n_input_tets;
+  st.seconds_improve_slab = clock.seconds();
+  return before.min;
+}
+
+} // namespace cgal_vasc::aft::internal
