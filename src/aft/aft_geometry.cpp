@@ -82,9 +82,7 @@ void dihedral_min_max(const Point_3& a, const Point_3& b, const Point_3& c, cons
 }
 
 double min_dihedral(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
-  double max_cos, min_cos;
-  dihedral_cos_range(a, b, c, d, max_cos, min_cos);
-  return std::acos(max_cos) * rad_to_deg;
+  return std::acos(dihedral_max_cos(a, b, c, d)) * rad_to_deg; // the same cosine as dihedral_cos_range's max
 }
 
 bool triangles_conflict(const std::vector<Point_3>& P, const u32* t1, const u32* t2) {
@@ -198,19 +196,26 @@ struct Apex_objective {
     return {g.x + L * (q[0] * t1.x + q[1] * t2.x + q[2] * n.x), g.y + L * (q[0] * t1.y + q[1] * t2.y + q[2] * n.y),
             g.z + L * (q[0] * t1.z + q[1] * t2.z + q[2] * n.z)};
   }
-  double operator()(const double q[3]) const {
+  // With a floor >= -1 (speed, the same decisions): the normals are made one at a time and the
+  // evaluation stops as soon as a cosine already puts the value at or below the floor; it then
+  // returns a value <= floor (the caller only asks "above floor?"). The full value is the same
+  // (the same cosines; max is exact). A floor below -1 would tell -1 (a degenerate normal found
+  // later) from the partial value, so it never stops early.
+  double operator()(const double q[3], double floor = -2.0) const {
     if (!(q[2] > 0) || !n3_ok) return -1.0;
     const D3 d = at(q);
-    D3 nn[3] = {cross3(C - B, d - B), cross3(d - A, C - A), cross3(B - A, d - A)};
-    for (auto& v : nn) {
-      const double l = len3(v);
-      if (!(l > 0)) return -1.0;
-      v = {v.x / l, v.y / l, v.z / l};
-    }
+    const D3 raw[3] = {cross3(C - B, d - B), cross3(d - A, C - A), cross3(B - A, d - A)};
+    const bool early = floor >= -1.0;
+    D3 nn[3];
     double mx = -1;
     for (int k = 0; k < 3; ++k) {
-      for (int l = k + 1; l < 3; ++l) mx = std::max(mx, -dot3(nn[k], nn[l]));
+      const D3& v = raw[k];
+      const double l = len3(v);
+      if (!(l > 0)) return -1.0;
+      nn[k] = {v.x / l, v.y / l, v.z / l};
+      for (int j = 0; j < k; ++j) mx = std::max(mx, -dot3(nn[j], nn[k]));
       mx = std::max(mx, -dot3(nn[k], n3));
+      if (early && -mx <= floor) return -mx;
     }
     return -mx;
   }
@@ -229,7 +234,7 @@ void pattern_search(const Apex_objective& f, double q[3], double& fq, double& st
         double r[3] = {q[0], q[1], q[2]};
         r[axis] += sign * step;
         const bool known = have_from && r[0] == from[0] && r[1] == from[1] && r[2] == from[2];
-        const double fr = known ? f_from : f(r);
+        const double fr = known ? f_from : f(r, fq); // only "fr > fq" is asked
         if (fr > fq) {
           from[0] = q[0], from[1] = q[1], from[2] = q[2];
           f_from = fq;

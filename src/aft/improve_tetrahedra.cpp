@@ -99,7 +99,7 @@ private:
   Aft_statistics& m_st;
   Csr m_csr;
   std::vector<std::uint8_t> m_touched;
-  std::vector<double> m_q, m_trial;
+  std::vector<double> m_q, m_trial, m_best_trial;
   // Change clock (speed, same result): m_vstamp[v] is the clock of the last change around v (v or
   // a point of a tetrahedron around it moved, a tetrahedron around it was created or removed). A
   // pass re-examines a tetrahedron (swaps, insertion) or a point (smoothing) only when one of its
@@ -193,12 +193,38 @@ private:
     return p;
   }
 
-  double quality(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) const {
+  // quality() from the largest dihedral cosine mc = dihedral_max_cos(a, b, c, d).
+  static double quality_from(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d, double mc) {
     // acos loses precision near 0 (1 - cos ~ eps at 1e-6 degrees): slivers are ranked by atan2.
-    const double q = min_dihedral(a, b, c, d);
+    const double q = std::acos(mc) * 57.29577951308232; // = min_dihedral(a, b, c, d)
     return q < 1.0 ? min_dihedral_deg(a, b, c, d) : q;
   }
+  static double quality(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
+    return quality_from(a, b, c, d, dihedral_max_cos(a, b, c, d));
+  }
   double quality(const Tet& t) const { return quality(m_P[t[0]], m_P[t[1]], m_P[t[2]], m_P[t[3]]); }
+
+  // "Is the quality at most `deg`?" without the acos where the cosine decides (speed, the same
+  // decisions): every test below is "refuse when a quality q <= floor". acos is decreasing with
+  // slope at most -1, so a largest cosine above cos(floor) + 1e-12 puts the angle at least 1e-12
+  // rad below the floor, far beyond the rounding of acos, of the degree conversion and of the
+  // atan2 value used below 1 degree (from the same normals: same expressions, no FMA): q <= floor
+  // for sure. Otherwise q is computed as before and compared. A floor <= 0 never refuses early.
+  struct Floor {
+    double deg, cos_hi;
+    explicit Floor(double d) : deg(d), cos_hi(d > 0 ? std::cos(d / 57.29577951308232) + 1e-12 : 2.0) {}
+  };
+  // True when quality(a, b, c, d) <= f.deg; otherwise q is set to it.
+  static bool at_most(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d, const Floor& f,
+                      double& q) {
+    const double mc = dihedral_max_cos(a, b, c, d);
+    if (mc > f.cos_hi) return true;
+    q = quality_from(a, b, c, d, mc);
+    return q <= f.deg;
+  }
+  bool at_most(const Tet& t, const Floor& f, double& q) const {
+    return at_most(m_P[t[0]], m_P[t[1]], m_P[t[2]], m_P[t[3]], f, q);
+  }
   bool positive(const Tet& t) const {
     return CGAL::orientation(m_P[t[0]], m_P[t[1]], m_P[t[2]], m_P[t[3]]) == CGAL::POSITIVE;
   }
@@ -273,6 +299,7 @@ private:
     // Fans from each ring vertex; for each triangle (r_i, r_j, r_k) in ring order:
     // (r_i, r_j, r_k, v) and (r_i, r_k, r_j, u) positive.
     bool any_ok = false;
+    const Floor floor(old_min);
     for (std::size_t apex = 0; apex < (k == 3 ? 1 : k); ++apex) {
       std::vector<Tet>& nt = m_fan;
       nt.clear();
@@ -282,8 +309,9 @@ private:
         const u32 a = ring[apex], b = ring[(apex + s) % k], c = ring[(apex + s + 1) % k];
         const Tet t1{a, b, c, v}, t2{a, c, b, u};
         if (!positive(t1) || !positive(t2)) { ok = false; break; }
-        new_min = std::min({new_min, quality(t1), quality(t2)});
-        if (new_min <= old_min) ok = false;
+        double q1, q2; // a fan with a tetrahedron not above old_min is refused
+        if (at_most(t1, floor, q1) || at_most(t2, floor, q2)) { ok = false; break; }
+        new_min = std::min({new_min, q1, q2});
         nt.push_back(t1);
         nt.push_back(t2);
       }
@@ -317,7 +345,11 @@ private:
     const double old_min = std::min(m_q[t], m_q[t2]);
     const Tet n1{e, d, a, b}, n2{e, d, b, c}, n3{e, d, c, a};
     if (!positive(n1) || !positive(n2) || !positive(n3)) return;
-    const double new_min = std::min({quality(n1), quality(n2), quality(n3)});
+    // new_min <= old_min gives gain <= 0 < best.gain (at least 1e-9): refused either way.
+    const Floor floor(old_min);
+    double q1, q2, q3;
+    if (at_most(n1, floor, q1) || at_most(n2, floor, q2) || at_most(n3, floor, q3)) return;
+    const double new_min = std::min({q1, q2, q3});
     const double gain = new_min - old_min;
     if (gain > best.gain) {
       best.gain = gain;
@@ -461,10 +493,12 @@ private:
           }
           double new_min = 180;
           bool ok = true;
+          const Floor floor(std::max(best_min, old_min + 1e-9));
           for (const auto& fc : once) {
             if (CGAL::orientation(m_P[fc[0]], m_P[fc[1]], m_P[fc[2]], p) != CGAL::POSITIVE) { ok = false; break; }
-            new_min = std::min(new_min, quality(m_P[fc[0]], m_P[fc[1]], m_P[fc[2]], p));
-            if (new_min <= std::max(best_min, old_min + 1e-9)) { ok = false; break; }
+            double q;
+            if (at_most(m_P[fc[0]], m_P[fc[1]], m_P[fc[2]], p, floor, q)) { ok = false; break; }
+            new_min = std::min(new_min, q);
           }
           if (!ok) continue;
           best_min = new_min;
@@ -527,19 +561,17 @@ private:
       const Point_3 target(c[0] / nbrs.size(), c[1] / nbrs.size(), c[2] / nbrs.size());
       const Point_3 old = m_P[v];
       bool moved = false;
+      const Floor floor(old_min + 1e-9);
       for (double step : {1.0, 0.5, 0.25}) {
         const Point_3 trial = old + step * (target - old);
         m_P[v] = trial;
-        double new_min = 180;
         bool ok = true;
         trial_q.clear();
         for (const u32* it = m_csr.begin(v); it != m_csr.end(v) && ok; ++it) {
-          const Tet& t = m_T[*it];
           // Quality first (cheap, and a refusal usually comes from it), then exact positivity.
-          const double q = quality(t);
-          trial_q.push_back(q);
-          new_min = std::min(new_min, q);
-          if (new_min <= old_min + 1e-9) ok = false;
+          double q;
+          if (at_most(m_T[*it], floor, q)) ok = false;
+          else trial_q.push_back(q);
         }
         for (const u32* it = m_csr.begin(v); it != m_csr.end(v) && ok; ++it)
           if (!positive(m_T[*it])) ok = false;
@@ -567,14 +599,15 @@ private:
   // Smallest min dihedral over the tetrahedra around v with v at its current position; -1 when one
   // of them is not positive (exact). Fills trial qualities in m_trial.
   // (Stops at the first tetrahedron not better than `floor`: the trial cannot be accepted.)
-  double incident_min(u32 v, double floor = -1) {
+  // (A refused trial returns a value <= the floor, not necessarily the minimum.)
+  double incident_min(u32 v, const Floor& floor) {
     double mn = 180;
     m_trial.clear();
     for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) {
-      const double q = quality(m_T[*it]);
+      double q;
+      if (at_most(m_T[*it], floor, q)) return floor.deg;
       m_trial.push_back(q);
       mn = std::min(mn, q);
-      if (mn <= floor) return mn;
     }
     return mn;
   }
@@ -599,6 +632,7 @@ private:
     Point_3 pos = start;
     double step = 0.1 * shortest;
     bool improved = false;
+    Floor floor(cur + 1e-12);
     for (int halvings = 0, iter = 0; halvings < 6 && iter < 40; ++iter) {
       bool moved = false;
       for (int axis = 0; axis < 3 && !moved; ++axis)
@@ -606,10 +640,12 @@ private:
           double c[3] = {pos.x(), pos.y(), pos.z()};
           c[axis] += sign * step;
           m_P[v] = Point_3(c[0], c[1], c[2]);
-          const double q = incident_min(v, cur + 1e-12);
+          const double q = incident_min(v, floor);
           if (q > cur + 1e-12 && all_positive(v)) {
             cur = q;
+            floor = Floor(cur + 1e-12);
             pos = m_P[v];
+            std::swap(m_trial, m_best_trial); // the qualities at pos (complete: not refused)
             moved = improved = true;
             break;
           }
@@ -621,9 +657,8 @@ private:
     }
     m_P[v] = pos;
     if (!improved) return false;
-    incident_min(v);
-    std::size_t k = 0;
-    for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) m_q[*it] = m_trial[k++];
+    std::size_t k = 0; // the qualities at pos, kept when it was accepted (the same values as recomputed)
+    for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) m_q[*it] = m_best_trial[k++];
     ++m_st.optimised_points;
     return true;
   }

@@ -195,6 +195,27 @@ TEST_CASE("aft: the bound a boundary triangle puts on its tetrahedron", "[aft]")
         Approx(54.7356).epsilon(1e-4));
 }
 
+TEST_CASE("aft: the largest dihedral cosine is the one min_dihedral and dihedral_min_max take the acos of", "[aft][random]") {
+  // Session 10: the improvement compares dihedral_max_cos with a floor's cosine instead of taking
+  // the acos; that is the same decision only if it is the very cosine the degrees come from.
+  std::mt19937 rng(4321);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 1000; ++i) {
+    const Point_3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng)), c(u(rng), u(rng), u(rng));
+    // every third one nearly flat (a sliver): d near the plane of a, b, c
+    const Point_3 d = (i % 3 == 0) ? Point_3((a.x() + b.x() + c.x()) / 3 + 1e-4 * u(rng), (a.y() + b.y() + c.y()) / 3,
+                                             (a.z() + b.z() + c.z()) / 3)
+                                   : Point_3(u(rng), u(rng), u(rng));
+    const double mc = internal::dihedral_max_cos(a, b, c, d);
+    CHECK(mc >= -1.0);
+    CHECK(mc <= 1.0);
+    double mn, mx;
+    internal::dihedral_min_max(a, b, c, d, mn, mx);
+    CHECK(internal::min_dihedral(a, b, c, d) == std::acos(mc) * 57.29577951308232);
+    CHECK(mn == internal::min_dihedral(a, b, c, d));
+  }
+}
+
 TEST_CASE("aft: the fast best-apex search follows the thorough one", "[aft][random]") {
   // The fast search refines only the 4 starts that lead at 1/64 of the edge, with the same step
   // sequence as the thorough one: its result is one of the thorough search's per-start results,

@@ -6,7 +6,9 @@
 
 #include <cgal_vasc/aft/advancing_front_mesh.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -21,7 +23,26 @@ double mean_ratio(const Point_3& a, const Point_3& b, const Point_3& c, const Po
 /// \brief Minimum and maximum dihedral angle (degrees).
 void dihedral_min_max(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d, double& min_deg,
                       double& max_deg);
-/// \brief Minimum dihedral angle (degrees), one acos.
+/// \brief The largest cosine of the six dihedral angles, clamped to [-1, 1] (the smallest angle is
+/// its acos): outward face normals from the vertex order alone, as in dihedrals(). Inline so that
+/// the improvement's comparisons (quality below a floor) can skip the acos (session 10).
+inline double dihedral_max_cos(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
+  const Vector_3 n[4] = {CGAL::cross_product(c - b, d - b), CGAL::cross_product(d - a, c - a),
+                         CGAL::cross_product(b - a, d - a), CGAL::cross_product(c - a, b - a)};
+  double inv[4];
+  for (int k = 0; k < 4; ++k) {
+    const double l = std::sqrt(n[k].squared_length());
+    inv[k] = l > 0 ? 1.0 / l : 0.0;
+  }
+  double max_cos = -1.0;
+  for (int k = 0; k < 4; ++k)
+    for (int l = k + 1; l < 4; ++l) {
+      const double cs = (inv[k] > 0 && inv[l] > 0) ? -(n[k] * n[l]) * inv[k] * inv[l] : 1.0;
+      max_cos = std::max(max_cos, cs);
+    }
+  return std::max(-1.0, std::min(1.0, max_cos));
+}
+/// \brief Minimum dihedral angle (degrees), one acos: acos(dihedral_max_cos) in degrees.
 double min_dihedral(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d);
 /// \brief The six dihedral angles (degrees).
 std::array<double, 6> dihedrals(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d);
