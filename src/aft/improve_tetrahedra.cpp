@@ -543,11 +543,13 @@ private:
     std::size_t moves = 0;
     std::vector<u32> nbrs;
     std::vector<double> trial_q;
+    const double smooth_below = m_prm.improve_smooth_below_deg > 0 ? m_prm.improve_smooth_below_deg
+                                                                   : m_prm.improve_target_dihedral_deg + 10;
     for (u32 v = 0; v < m_P.size(); ++v) {
       if (!m_movable[v] || m_csr.begin(v) == m_csr.end(v) || m_vstamp[v] <= since) continue;
       double old_min = 180;
       for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) old_min = std::min(old_min, m_q[*it]);
-      if (old_min >= m_prm.improve_target_dihedral_deg + 10) continue;
+      if (old_min >= smooth_below) continue;
       ++tries;
       nbrs.clear();
       for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it)

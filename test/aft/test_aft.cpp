@@ -175,6 +175,32 @@ TEST_CASE("aft: the capped Y-bifurcation meshes, slivers removed", "[aft]") {
   CHECK(st.inserted_points > 0);
 }
 
+TEST_CASE("aft: the smoothing threshold: 0 is the swap target + 10, a lower one tries fewer points", "[aft]") {
+  // Session 10: improve_smooth_below_deg. 0 (the default) keeps the behaviour before it (target + 10
+  // degrees), bit for bit; a lower threshold leaves out the points whose worst tetrahedron is
+  // above it, and the mesh still passes the judge.
+  const auto y = volume::make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24);
+  Aft_statistics st0, st45, st20;
+  const auto m0 = advancing_front_mesh(y.mesh, {}, &st0);
+  Aft_parameters p45;
+  p45.improve_smooth_below_deg = p45.improve_target_dihedral_deg + 10;
+  const auto m45 = advancing_front_mesh(y.mesh, p45, &st45);
+  REQUIRE(m0.tetrahedra == m45.tetrahedra);
+  REQUIRE(m0.points.size() == m45.points.size());
+  CHECK(std::memcmp(m0.points.data(), m45.points.data(), m0.points.size() * sizeof(m0.points[0])) == 0);
+  Aft_parameters p20;
+  p20.improve_smooth_below_deg = 20;
+  const auto m20 = advancing_front_mesh(y.mesh, p20, &st20);
+  INFO(st20.summary());
+  require_valid(y.mesh, m20);
+  REQUIRE(st0.improve_pass_log.size() >= 2);
+  REQUIRE(st20.improve_pass_log.size() >= 2);
+  // Pass 1 starts from the same front mesh after the same swaps: fewer points tried, some still.
+  CHECK(st20.improve_pass_log[1].swaps == st0.improve_pass_log[1].swaps);
+  CHECK(st20.improve_pass_log[1].smooth_tries > 0);
+  CHECK(st20.improve_pass_log[1].smooth_tries < st0.improve_pass_log[1].smooth_tries);
+}
+
 TEST_CASE("aft: the bound a boundary triangle puts on its tetrahedron", "[aft]") {
   // Equilateral: the regular tetrahedron, 70.53 degrees.
   const double eq = face_dihedral_bound_deg(Point_3(0, 0, 0), Point_3(1, 0, 0), Point_3(0.5, std::sqrt(0.75), 0));

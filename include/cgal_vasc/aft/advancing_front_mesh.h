@@ -119,6 +119,10 @@ struct Aft_parameters {
   /// Tetrahedra with a minimum dihedral angle (degrees) below this get a point inserted at the best
   /// apex of one of their faces when that improves the cavity (0 = no insertion; project choice).
   double improve_insert_below_deg = 10.0;
+  /// Interior points whose worst incident tetrahedron has a minimum dihedral angle (degrees) below
+  /// this are tried by the smoothing pass (Laplacian step, then the max-min search); 0 = the swap
+  /// target + 10 (improve_target_dihedral_deg + 10, the behaviour before session 10).
+  double improve_smooth_below_deg = 0.0;
   /// Check the input (closed, oriented, no self-intersection: exact) before meshing.
   bool check_input = true;
   /// Regions the front first advances in independently (doc/aft.md, session 9): 1 = the serial
