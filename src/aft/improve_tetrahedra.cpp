@@ -247,7 +247,37 @@ private:
     int kind = 0; // 23, 32, 44, 56, 106 (6-8), 107 (7-10)
   };
 
-  void try_edge(u32 u, u32 v, Op& best) {
+  // The six dihedral cosines of a tetrahedron, cs[k][l] (k < l) between the outward normals of the
+  // faces opposite k and l: the angle at the edge of the two other vertices (the same normals and
+  // expression as dihedral_max_cos). A degenerate face gives -1 (no bound from it).
+  void dihedral_cosines(const Tet& t, double cs[4][4]) const {
+    const Point_3 &a = m_P[t[0]], &b = m_P[t[1]], &c = m_P[t[2]], &d = m_P[t[3]];
+    const Vector_3 n[4] = {CGAL::cross_product(c - b, d - b), CGAL::cross_product(d - a, c - a),
+                           CGAL::cross_product(b - a, d - a), CGAL::cross_product(c - a, b - a)};
+    double inv[4];
+    for (int k = 0; k < 4; ++k) {
+      const double l = std::sqrt(n[k].squared_length());
+      inv[k] = l > 0 ? 1.0 / l : 0.0;
+    }
+    for (int k = 0; k < 4; ++k)
+      for (int l = k + 1; l < 4; ++l)
+        cs[k][l] = cs[l][k] = (inv[k] > 0 && inv[l] > 0) ? -(n[k] * n[l]) * inv[k] * inv[l] : -1.0;
+  }
+  // Cheap refusal of a swap (speed; the same decisions up to rounding, see below). Every swap that
+  // replaces a set containing the target t keeps t's faces at an edge of t that stays (on the
+  // cavity's boundary): there the new tetrahedra that share the edge fill exactly t's wedge, so
+  // their dihedral angles at it add up to t's angle D there, and two of them share it (edge
+  // removal: the one triangle of the ring's triangulation on that ring edge, one tetrahedron on
+  // each side; 2-3: the two new tetrahedra on an edge from the apex d). So the new minimum is at
+  // most D / 2, and nothing beats old_min when D < 2 old_min: cos D > cos(2 old_min). The margin
+  // (1e-7 in the cosine, at least 1e-7 rad in the angle) is far above the rounding of the
+  // qualities that would otherwise be computed and found not above old_min.
+  static bool swap_bound_refuses(double max_cos_at_kept_edges, double old_min) {
+    return old_min > 0 && max_cos_at_kept_edges > std::cos(2 * old_min / 57.29577951308232) + 1e-7;
+  }
+
+  // bound_cos: the cosine of t's dihedral angle at the edge opposite (u, v) (t: the target).
+  void try_edge(u32 u, u32 v, double bound_cos, Op& best) {
     const std::uint64_t key = edge_key(u, v);
     if (edge_failed(key)) return;
     std::vector<u32>& ring_tets = m_ring_tets;
@@ -279,6 +309,8 @@ private:
       from[i] = x;
       to[i] = y;
     }
+    // The ring edge of the target is kept: no fan can beat old_min (every fan would be refused).
+    if (swap_bound_refuses(bound_cos, old_min)) return mark_edge_failed(key);
     // Chain the ring x -> y; it must be one closed cycle through all k tetrahedra (interior edge).
     u32 ring[7];
     ring[0] = from[0];
@@ -328,7 +360,8 @@ private:
     if (!any_ok) mark_edge_failed(key);
   }
 
-  void try_face(u32 t, int opposite, Op& best) {
+  // bound_cos: the largest cosine of t's dihedral angles at its edges from T[opposite].
+  void try_face(u32 t, int opposite, double bound_cos, Op& best) {
     static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
     const Tet& T = m_T[t];
     const u32 a = T[inward[opposite][0]], b = T[inward[opposite][1]], c = T[inward[opposite][2]];
@@ -343,6 +376,7 @@ private:
     for (u32 w : m_T[t2])
       if (w != a && w != b && w != c) e = w;
     const double old_min = std::min(m_q[t], m_q[t2]);
+    if (swap_bound_refuses(bound_cos, old_min)) return; // gain <= 0: refused either way
     const Tet n1{e, d, a, b}, n2{e, d, b, c}, n3{e, d, c, a};
     if (!positive(n1) || !positive(n2) || !positive(n3)) return;
     // new_min <= old_min gives gain <= 0 < best.gain (at least 1e-9): refused either way.
@@ -379,8 +413,18 @@ private:
       best.kind = 0;
       best.old_tets.clear();
       best.new_tets.clear();
-      for (const auto& e : edges) try_edge(m_T[t][e[0]], m_T[t][e[1]], best);
-      for (int i = 0; i < 4; ++i) try_face(t, i, best);
+      double cs[4][4];
+      dihedral_cosines(m_T[t], cs);
+      // Edge (e0, e1): t's angle at the opposite edge is between the faces opposite e0 and e1.
+      for (const auto& e : edges) try_edge(m_T[t][e[0]], m_T[t][e[1]], cs[e[0]][e[1]], best);
+      // Face opposite i: the edges from T[i] are (i, j); their angles are between the faces opposite
+      // the other two, i.e. the pairs without i.
+      for (int i = 0; i < 4; ++i) {
+        double mx = -1;
+        for (const auto& e : edges)
+          if (e[0] != i && e[1] != i) mx = std::max(mx, cs[e[0]][e[1]]);
+        try_face(t, i, mx, best);
+      }
       if (best.kind == 0) continue;
       for (u32 o : best.old_tets) m_touched[o] = 1;
       stamp_tets(best.old_tets); // the new tetrahedra have the same points
