@@ -176,12 +176,14 @@ TEST_CASE("aft: the capped Y-bifurcation meshes, slivers removed", "[aft]") {
 }
 
 TEST_CASE("aft: the smoothing threshold: 0 is the swap target + 10, a lower one tries fewer points", "[aft]") {
-  // Session 10: improve_smooth_below_deg. 0 (the default) keeps the behaviour before it (target + 10
-  // degrees), bit for bit; a lower threshold leaves out the points whose worst tetrahedron is
-  // above it, and the mesh still passes the judge.
+  // Session 10: improve_smooth_below_deg. 0 keeps the behaviour before it (target + 10 degrees),
+  // bit for bit; a lower threshold (the default 30, here 20) leaves out the points whose worst
+  // tetrahedron is above it, and the mesh still passes the judge.
   const auto y = volume::make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24);
   Aft_statistics st0, st45, st20;
-  const auto m0 = advancing_front_mesh(y.mesh, {}, &st0);
+  Aft_parameters p0;
+  p0.improve_smooth_below_deg = 0;
+  const auto m0 = advancing_front_mesh(y.mesh, p0, &st0);
   Aft_parameters p45;
   p45.improve_smooth_below_deg = p45.improve_target_dihedral_deg + 10;
   const auto m45 = advancing_front_mesh(y.mesh, p45, &st45);

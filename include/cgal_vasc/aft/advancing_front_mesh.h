@@ -121,8 +121,10 @@ struct Aft_parameters {
   double improve_insert_below_deg = 10.0;
   /// Interior points whose worst incident tetrahedron has a minimum dihedral angle (degrees) below
   /// this are tried by the smoothing pass (Laplacian step, then the max-min search); 0 = the swap
-  /// target + 10 (improve_target_dihedral_deg + 10, the behaviour before session 10).
-  double improve_smooth_below_deg = 0.0;
+  /// target + 10 (improve_target_dihedral_deg + 10, the behaviour before session 10). 30 measured
+  /// on the capped aorta (doc/aft-log.md, session 10): smoothing CPU -40 % at ~100 K, -67 % at
+  /// 1.36 M, min dihedral and slivers as good or better, mean min dihedral about 0.8 deg lower.
+  double improve_smooth_below_deg = 30.0;
   /// Check the input (closed, oriented, no self-intersection: exact) before meshing.
   bool check_input = true;
   /// Regions the front first advances in independently (doc/aft.md, session 9): 1 = the serial
