@@ -93,7 +93,6 @@ using internal::u32;
 using u64 = std::uint64_t;
 constexpr u32 none = 0xffffffffu;
 constexpr int max_level = 3;
-constexpr double grid_cell_rel = 1.5; // grid cell / mean boundary edge
 
 // Same cyclic orientation of two triangles over the same vertex set?
 inline bool same_orientation(const u32* x, const u32* y) {
@@ -1368,8 +1367,13 @@ public:
     const double pad = 0.01 * std::sqrt(CGAL::squared_distance(box.min(), box.max())) + 1e-9;
     const Point_3 lo(box.xmin() - pad, box.ymin() - pad, box.zmin() - pad);
     const Point_3 hi(box.xmax() + pad, box.ymax() + pad, box.zmax() + pad);
+    // Cells relative to the mean boundary edge (Aft_parameters::grid_cell_rel). Session 10 measured
+    // cells relative to a finer uniform size instead (at --size 0.37 on the aorta 0.56 mm instead of
+    // 1.07 mm): the same mesh, 7 % more CPU; at ~100 K, 1.5 / 2.5 / 3.5 x the edge are within the
+    // noise (doc/aft-log.md). The scans' verdicts do not depend on the cells (every entry overlapping
+    // a query box is seen, in some order; no verdict depends on the order), so neither does the mesh.
     const std::size_t max_cells = std::max<std::size_t>(4096, 4 * boundary_points.size());
-    const double cell = std::max(grid_cell_rel * mean_edge, 1e-12);
+    const double cell = std::max(m_prm.grid_cell_rel * mean_edge, 1e-12);
     m_point_grid.init(lo, hi, cell, 4 * max_cells);
     m_face_grid.init(lo, hi, cell, 4 * max_cells);
   }
@@ -1525,6 +1529,7 @@ void check_parameters(const Aft_parameters& p) {
   if (p.regions != 1 && p.regions != 2) bad("regions must be 1 (serial) or 2 (two regions, then the seam)");
   if (!(p.region_margin_rel > 0) || !std::isfinite(p.region_margin_rel)) bad("region_margin_rel must be > 0");
   if (p.threads < 0) bad("threads must be >= 0 (0 = automatic)");
+  if (!(p.grid_cell_rel > 0) || !std::isfinite(p.grid_cell_rel)) bad("grid_cell_rel must be > 0");
 }
 } // namespace
 

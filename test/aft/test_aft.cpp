@@ -284,6 +284,36 @@ TEST_CASE("aft: the same input and options give the same mesh bit for bit", "[af
   REQUIRE(std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(a.points[0])) == 0);
 }
 
+// Session 10: the grids' cell size changes which cells a scan reads and in which order it meets the
+// entries, never a verdict: the mesh must be the same bit for bit (at the default size, and at a
+// size finer than the boundary, where the cells follow the size).
+TEST_CASE("aft: the grid cell size does not change the mesh", "[aft]") {
+  const Surface_mesh s = make_random_surface(Random_surface_kind::blob, 7, 1);
+  for (const double size_mm : {0.0, 0.6}) {
+    Aft_parameters base;
+    base.size_mm = size_mm;
+    if (size_mm > 0) {
+      Aft_statistics st0;
+      (void)advancing_front_mesh(s, Aft_parameters{}, &st0);
+      base.size_mm = size_mm * st0.mean_boundary_edge_mm;
+    }
+    const auto ref = advancing_front_mesh(s, base);
+    REQUIRE(ref.tetrahedra.size() > 100);
+    for (const double rel : {0.5, 1.0, 3.0}) {
+      Aft_parameters p = base;
+      p.grid_cell_rel = rel;
+      const auto m = advancing_front_mesh(s, p);
+      INFO("size " << base.size_mm << " mm, grid_cell_rel " << rel);
+      REQUIRE(m.points.size() == ref.points.size());
+      REQUIRE(m.tetrahedra == ref.tetrahedra);
+      REQUIRE(std::memcmp(m.points.data(), ref.points.data(), m.points.size() * sizeof(m.points[0])) == 0);
+    }
+  }
+  Aft_parameters bad;
+  bad.grid_cell_rel = 0;
+  CHECK_THROWS_AS(advancing_front_mesh(s, bad), Invalid_input);
+}
+
 // Session 9: the two-region path. Each region's copy of the mesher advances alone (no retreat, no
 // fill), the serial mesher finishes the seam; the mesh must pass the same judge, and must not depend
 // on the thread count (threads = 1 runs the regions one after the other).

@@ -140,6 +140,11 @@ struct Aft_parameters {
   /// How many regions run at once (0 = min(regions, hardware threads); 1 = one after the other).
   /// With threads > 1 the size field must be safe to call from several threads.
   int threads = 0;
+  /// Cell of the front's two uniform grids (front points, front faces), relative to the mean boundary
+  /// edge (the grids may enlarge it to stay within 16 cells per boundary point). Speed only: the
+  /// scans see every entry overlapping their boxes in any cell layout and their verdicts do not
+  /// depend on the order, so the mesh does not depend on it (tested; doc/aft-log.md, session 10).
+  double grid_cell_rel = 1.5;
 };
 
 /// \brief One pass of the quality improvement (swaps, then smoothing, then sliver insertion) and
