@@ -1443,35 +1443,7 @@ void mesh_two_regions(Mesher& merged, const std::vector<Point_3>& bpts, const st
     M.set_region(axis, side, split + side * m, m);
     M.advance();
   };
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const int threads = prm.threads > 0 ? prm.threads : static_cast<int>(std::min(2u, hw));
-  if (threads >= 2) {
-    std::exception_ptr error_a, error_b;
-    double cpu_a = 0;
-    std::thread worker([&] {
-      try {
-        const double c0 = thread_cpu_seconds();
-        run(A, -1);
-        cpu_a = thread_cpu_seconds() - c0;
-      } catch (...) {
-        error_a = std::current_exception();
-      }
-    });
-    try {
-      run(B, +1);
-    } catch (...) {
-      error_b = std::current_exception();
-    }
-    worker.join();
-    if (error_a) std::rethrow_exception(error_a);
-    if (error_b) std::rethrow_exception(error_b);
-    st.cpu_seconds_other_threads = cpu_a;
-    st.threads_used = 2;
-  } else {
-    run(A, -1);
-    run(B, +1);
-    st.threads_used = 1;
-  }
+  st.threads_used = internal::run_side_by_side(prm, [&] { run(A, -1); }, [&] { run(B, +1); }, st.cpu_seconds_other_threads);
   st.seconds_regions = clock.seconds();
   clock.restart();
   merged.init_merged(A, B, bpts, bfaces.size(), mean_edge);
@@ -1495,6 +1467,39 @@ void mesh_two_regions(Mesher& merged, const std::vector<Point_3>& bpts, const st
 }
 
 } // namespace
+
+namespace internal {
+int run_side_by_side(const Aft_parameters& parameters, const std::function<void()>& first,
+                     const std::function<void()>& second, double& cpu_first) {
+  cpu_first = 0;
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const int threads = parameters.threads > 0 ? parameters.threads : static_cast<int>(std::min(2u, hw));
+  if (threads < 2) {
+    first();
+    second();
+    return 1;
+  }
+  std::exception_ptr error_first, error_second;
+  std::thread worker([&] {
+    try {
+      const double c0 = thread_cpu_seconds();
+      first();
+      cpu_first = thread_cpu_seconds() - c0;
+    } catch (...) {
+      error_first = std::current_exception();
+    }
+  });
+  try {
+    second();
+  } catch (...) {
+    error_second = std::current_exception();
+  }
+  worker.join();
+  if (error_first) std::rethrow_exception(error_first);
+  if (error_second) std::rethrow_exception(error_second);
+  return 2;
+}
+} // namespace internal
 
 std::vector<double> dihedral_angles_deg(const volume::Volume_mesh& mesh) {
   std::vector<double> out;

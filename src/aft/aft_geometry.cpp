@@ -52,20 +52,14 @@ namespace {
 // Largest and smallest cosine of the six dihedral angles (same normals as dihedrals()).
 inline void dihedral_cos_range(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d,
                                double& max_cos, double& min_cos) {
-  const Vector_3 n[4] = {CGAL::cross_product(c - b, d - b), CGAL::cross_product(d - a, c - a),
-                         CGAL::cross_product(b - a, d - a), CGAL::cross_product(c - a, b - a)};
-  double inv[4];
-  for (int k = 0; k < 4; ++k) {
-    const double l = std::sqrt(n[k].squared_length());
-    inv[k] = l > 0 ? 1.0 / l : 0.0;
-  }
+  double cs[4][4];
+  dihedral_cosines(a, b, c, d, cs, 1.0);
   max_cos = -1.0;
   min_cos = 1.0;
   for (int k = 0; k < 4; ++k)
     for (int l = k + 1; l < 4; ++l) {
-      const double cs = (inv[k] > 0 && inv[l] > 0) ? -(n[k] * n[l]) * inv[k] * inv[l] : 1.0;
-      max_cos = std::max(max_cos, cs);
-      min_cos = std::min(min_cos, cs);
+      max_cos = std::max(max_cos, cs[k][l]);
+      min_cos = std::min(min_cos, cs[k][l]);
     }
   max_cos = std::max(-1.0, std::min(1.0, max_cos));
   min_cos = std::max(-1.0, std::min(1.0, min_cos));

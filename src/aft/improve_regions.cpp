@@ -26,8 +26,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
-#include <thread>
 
 namespace cgal_vasc::aft::internal {
 
@@ -266,33 +264,9 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
   extract(points, tets, movable, label, 1, A);
   extract(points, tets, movable, label, 2, B);
   const Figures rest1 = figures(points, tets, movable, &label, 0);
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const int threads = prm.threads > 0 ? prm.threads : static_cast<int>(std::min(2u, hw));
-  if (threads >= 2) {
-    std::exception_ptr error_a, error_b;
-    double cpu_a = 0;
-    std::thread worker([&] {
-      try {
-        const double c0 = thread_cpu_seconds();
-        run_sub(A, prm);
-        cpu_a = thread_cpu_seconds() - c0;
-      } catch (...) {
-        error_a = std::current_exception();
-      }
-    });
-    try {
-      run_sub(B, prm);
-    } catch (...) {
-      error_b = std::current_exception();
-    }
-    worker.join();
-    if (error_a) std::rethrow_exception(error_a);
-    if (error_b) std::rethrow_exception(error_b);
-    st.cpu_seconds_other_threads += cpu_a;
-  } else {
-    run_sub(A, prm);
-    run_sub(B, prm);
-  }
+  double cpu_a = 0;
+  run_side_by_side(prm, [&] { run_sub(A, prm); }, [&] { run_sub(B, prm); }, cpu_a);
+  st.cpu_seconds_other_threads += cpu_a;
   add_counts(st, A.st);
   add_counts(st, B.st);
   append_phase_log(st.improve_pass_log, {&A, &B}, rest1);

@@ -247,21 +247,10 @@ private:
     int kind = 0; // 23, 32, 44, 56, 106 (6-8), 107 (7-10)
   };
 
-  // The six dihedral cosines of a tetrahedron, cs[k][l] (k < l) between the outward normals of the
-  // faces opposite k and l: the angle at the edge of the two other vertices (the same normals and
-  // expression as dihedral_max_cos). A degenerate face gives -1 (no bound from it).
+  // The six dihedral cosines of a tetrahedron (internal::dihedral_cosines); a degenerate face
+  // gives -1 (no bound from it).
   void dihedral_cosines(const Tet& t, double cs[4][4]) const {
-    const Point_3 &a = m_P[t[0]], &b = m_P[t[1]], &c = m_P[t[2]], &d = m_P[t[3]];
-    const Vector_3 n[4] = {CGAL::cross_product(c - b, d - b), CGAL::cross_product(d - a, c - a),
-                           CGAL::cross_product(b - a, d - a), CGAL::cross_product(c - a, b - a)};
-    double inv[4];
-    for (int k = 0; k < 4; ++k) {
-      const double l = std::sqrt(n[k].squared_length());
-      inv[k] = l > 0 ? 1.0 / l : 0.0;
-    }
-    for (int k = 0; k < 4; ++k)
-      for (int l = k + 1; l < 4; ++l)
-        cs[k][l] = cs[l][k] = (inv[k] > 0 && inv[l] > 0) ? -(n[k] * n[l]) * inv[k] * inv[l] : -1.0;
+    internal::dihedral_cosines(m_P[t[0]], m_P[t[1]], m_P[t[2]], m_P[t[3]], cs, -1.0);
   }
   // Cheap refusal of a swap (speed; the same decisions up to rounding, see below). Every swap that
   // replaces a set containing the target t keeps t's faces at an edge of t that stays (on the

@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,10 +24,14 @@ double mean_ratio(const Point_3& a, const Point_3& b, const Point_3& c, const Po
 /// \brief Minimum and maximum dihedral angle (degrees).
 void dihedral_min_max(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d, double& min_deg,
                       double& max_deg);
-/// \brief The largest cosine of the six dihedral angles, clamped to [-1, 1] (the smallest angle is
-/// its acos): outward face normals from the vertex order alone, as in dihedrals(). Inline so that
-/// the improvement's comparisons (quality below a floor) can skip the acos (session 10).
-inline double dihedral_max_cos(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
+/// \brief The six dihedral cosines of tetrahedron (a, b, c, d): cs[k][l] = cs[l][k] (k != l) between
+/// the outward normals of the faces opposite vertices k and l (the angle at the edge of the two
+/// other vertices), from the vertex order alone, as in dihedrals(). A pair with a degenerate face
+/// gets `degenerate` (1: angle 0, counted as the worst; -1: no bound from it). The one place this
+/// expression is written: dihedral_max_cos, the range in aft_geometry.cpp and the swap pass's
+/// bound use it, so they agree bit for bit (session 10).
+inline void dihedral_cosines(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d, double cs[4][4],
+                             double degenerate) {
   const Vector_3 n[4] = {CGAL::cross_product(c - b, d - b), CGAL::cross_product(d - a, c - a),
                          CGAL::cross_product(b - a, d - a), CGAL::cross_product(c - a, b - a)};
   double inv[4];
@@ -34,12 +39,19 @@ inline double dihedral_max_cos(const Point_3& a, const Point_3& b, const Point_3
     const double l = std::sqrt(n[k].squared_length());
     inv[k] = l > 0 ? 1.0 / l : 0.0;
   }
+  for (int k = 0; k < 4; ++k)
+    for (int l = k + 1; l < 4; ++l)
+      cs[k][l] = cs[l][k] = (inv[k] > 0 && inv[l] > 0) ? -(n[k] * n[l]) * inv[k] * inv[l] : degenerate;
+}
+/// \brief The largest cosine of the six dihedral angles, clamped to [-1, 1] (the smallest angle is
+/// its acos). Inline so that the improvement's comparisons (quality below a floor) can skip the
+/// acos (session 10).
+inline double dihedral_max_cos(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) {
+  double cs[4][4];
+  dihedral_cosines(a, b, c, d, cs, 1.0);
   double max_cos = -1.0;
   for (int k = 0; k < 4; ++k)
-    for (int l = k + 1; l < 4; ++l) {
-      const double cs = (inv[k] > 0 && inv[l] > 0) ? -(n[k] * n[l]) * inv[k] * inv[l] : 1.0;
-      max_cos = std::max(max_cos, cs);
-    }
+    for (int l = k + 1; l < 4; ++l) max_cos = std::max(max_cos, cs[k][l]);
   return std::max(-1.0, std::min(1.0, max_cos));
 }
 /// \brief Minimum dihedral angle (degrees), one acos: acos(dihedral_max_cos) in degrees.
@@ -80,5 +92,13 @@ double improve_tetrahedra(std::vector<Point_3>& points, std::vector<Tet>& tets, 
 double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<Tet>& tets,
                                      const std::vector<std::uint8_t>& movable, const Aft_parameters& parameters,
                                      Aft_statistics& statistics);
+
+/// \brief The two-region path's runner (the regions' fronts and their improvement): with
+/// `parameters.threads` resolved (0 = min(2, hardware threads)) to 2 or more, `first` runs on a second
+/// thread while `second` runs on this one; otherwise `first`, then `second`. An exception of either
+/// is rethrown after both ended (first's before second's). Returns the threads used and, with 2,
+/// the second thread's CPU seconds in `cpu_first` (0 otherwise).
+int run_side_by_side(const Aft_parameters& parameters, const std::function<void()>& first,
+                     const std::function<void()>& second, double& cpu_first);
 
 } // namespace cgal_vasc::aft::internal
