@@ -1416,16 +1416,9 @@ public:
 void mesh_two_regions(Mesher& merged, const std::vector<Point_3>& bpts, const std::vector<std::array<u32, 3>>& bfaces,
                       double mean_edge, const Aft_parameters& prm, Aft_statistics& st) {
   Stopwatch clock;
-  const Kernel::Iso_cuboid_3 box = CGAL::bounding_box(bpts.begin(), bpts.end());
   int axis = 0;
-  for (int k = 1; k < 3; ++k)
-    if (box.max()[k] - box.min()[k] > box.max()[axis] - box.min()[axis]) axis = k;
-  std::vector<double> xs;
-  xs.reserve(bpts.size());
-  for (const Point_3& p : bpts) xs.push_back(p[axis]);
-  const std::size_t mid = xs.size() / 2;
-  std::nth_element(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(mid), xs.end());
-  const double split = xs[mid];
+  double split = 0;
+  internal::region_plane(bpts, axis, split);
   double h = prm.size_mm > 0 ? prm.size_mm : mean_edge;
   if (prm.size_field) {
     h = 0;
@@ -1469,6 +1462,21 @@ void mesh_two_regions(Mesher& merged, const std::vector<Point_3>& bpts, const st
 } // namespace
 
 namespace internal {
+void region_plane(const std::vector<Point_3>& points, int& axis, double& split) {
+  axis = 0;
+  split = 0;
+  if (points.empty()) return;
+  const Kernel::Iso_cuboid_3 box = CGAL::bounding_box(points.begin(), points.end());
+  for (int k = 1; k < 3; ++k)
+    if (box.max()[k] - box.min()[k] > box.max()[axis] - box.min()[axis]) axis = k;
+  std::vector<double> xs;
+  xs.reserve(points.size());
+  for (const Point_3& p : points) xs.push_back(p[axis]);
+  const std::size_t mid = xs.size() / 2;
+  std::nth_element(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(mid), xs.end());
+  split = xs[mid];
+}
+
 int run_side_by_side(const Aft_parameters& parameters, const std::function<void()>& first,
                      const std::function<void()>& second, double& cpu_first) {
   cpu_first = 0;

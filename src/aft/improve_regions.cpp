@@ -22,7 +22,6 @@
 #include <cgal_vasc/core/cpu_time.h>
 #include <cgal_vasc/core/logger.h>
 
-#include <CGAL/bounding_box.h>
 
 #include <algorithm>
 #include <cmath>
@@ -224,24 +223,13 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
                                      const std::vector<std::uint8_t>& movable_in, const Aft_parameters& prm,
                                      Aft_statistics& st) {
   std::vector<std::uint8_t> movable = movable_in;
-  // The two-region path's plane (mesh_two_regions, advancing_front_mesh.cpp): perpendicular to the
-  // longest axis of the boundary points' bounding box, through their median along it.
+  // The two-region path's plane (region_plane), from the boundary points (the fixed ones).
   std::vector<Point_3> bpts;
   for (std::size_t v = 0; v < points.size(); ++v)
     if (!movable[v]) bpts.push_back(points[v]);
   int axis = 0;
   double split = 0;
-  if (!bpts.empty()) {
-    const Kernel::Iso_cuboid_3 box = CGAL::bounding_box(bpts.begin(), bpts.end());
-    for (int k = 1; k < 3; ++k)
-      if (box.max()[k] - box.min()[k] > box.max()[axis] - box.min()[axis]) axis = k;
-    std::vector<double> xs;
-    xs.reserve(bpts.size());
-    for (const Point_3& p : bpts) xs.push_back(p[axis]);
-    const std::size_t mid = xs.size() / 2;
-    std::nth_element(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(mid), xs.end());
-    split = xs[mid];
-  }
+  region_plane(bpts, axis, split);
 
   st.improve_pass_log.clear();
   Improve_pass_record first;

@@ -93,6 +93,12 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
                                      const std::vector<std::uint8_t>& movable, const Aft_parameters& parameters,
                                      Aft_statistics& statistics);
 
+/// \brief The two-region path's plane: perpendicular to the longest axis of the bounding box of
+/// `points` (the boundary points), through their median along it. One definition for the regions'
+/// fronts and the improvement by regions, which must split by the same plane. Empty input: axis 0,
+/// split 0.
+void region_plane(const std::vector<Point_3>& points, int& axis, double& split);
+
 /// \brief The two-region path's runner (the regions' fronts and their improvement): with
 /// `parameters.threads` resolved (0 = min(2, hardware threads)) to 2 or more, `first` runs on a second
 /// thread while `second` runs on this one; otherwise `first`, then `second`. An exception of either
