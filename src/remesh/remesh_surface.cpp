@@ -1257,6 +1257,190 @@ struct Cleanup {
 
 } // namespace
 
+namespace detail {
+
+namespace {
+// Cosine of the angle between the normals of two triangles sharing an edge (1 when either is degenerate).
+double normal_cos(const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d, const Point_3& e, const Point_3& f) {
+  const Vector_3 n1 = CGAL::cross_product(b - a, c - a), n2 = CGAL::cross_product(e - d, f - d);
+  const double l = std::sqrt(n1.squared_length() * n2.squared_length());
+  return l > 0 ? (n1 * n2) / l : 1.0;
+}
+} // namespace
+
+std::size_t collapse_folds(const std::vector<Point_3>& points, const std::vector<char>& fixed,
+                           std::vector<std::array<int, 3>>& triangles, std::vector<char>& alive,
+                           const Size_function& size, double fold_deg, double max_edge_rel) {
+  if (!(fold_deg > 0)) return 0;
+  const double fold_cos = -std::cos(deg2rad(fold_deg)); // normals farther apart than 180 - fold_deg
+  std::vector<std::vector<int>> star(points.size());     // alive triangles of each point
+  std::unordered_map<std::uint64_t, int> edge_tri;       // directed side -> its alive triangle
+  auto link_in = [&](int t) {
+    for (int k = 0; k < 3; ++k) {
+      star[std::size_t(triangles[std::size_t(t)][k])].push_back(t);
+      edge_tri[directed_key(triangles[std::size_t(t)][k], triangles[std::size_t(t)][(k + 1) % 3])] = t;
+    }
+  };
+  for (std::size_t t = 0; t < triangles.size(); ++t)
+    if (alive[t]) link_in(int(t));
+  const auto P = [&](int v) -> const Point_3& { return points[std::size_t(v)]; };
+  // The largest normal angle (as the smallest cosine) over the sides of the given triangles, each
+  // side against the triangle across it (`repl`: point r read as k, triangles in `dead` absent).
+  auto worst_cos = [&](const std::vector<int>& tris, int r, int k, const std::vector<int>& dead) {
+    double w = 1.0;
+    auto vert = [&](int v) { return v == r ? k : v; };
+    auto is_dead = [&](int t) { return std::find(dead.begin(), dead.end(), t) != dead.end(); };
+    for (int t : tris) {
+      if (is_dead(t)) continue;
+      const auto& T = triangles[std::size_t(t)];
+      const int a = vert(T[0]), b = vert(T[1]), c = vert(T[2]);
+      const int v[3] = {a, b, c};
+      for (int i = 0; i < 3; ++i) {
+        const int x = v[i], y = v[(i + 1) % 3], z = v[(i + 2) % 3];
+        // The triangle across side (x, y): one of the stars of x with side (y, x), after the collapse.
+        int across = -1, apex = -1;
+        for (int u : {x, y}) {
+          const std::vector<int>& su = star[std::size_t(u)];
+          auto scan = [&](const std::vector<int>& list) {
+            for (int o : list) {
+              if (o == t || is_dead(o)) continue;
+              const auto& O = triangles[std::size_t(o)];
+              for (int m = 0; m < 3; ++m)
+                if (vert(O[m]) == y && vert(O[(m + 1) % 3]) == x) {
+                  across = o;
+                  apex = vert(O[(m + 2) % 3]);
+                }
+            }
+          };
+          scan(su);
+          if (across < 0 && (u == k)) scan(star[std::size_t(r)]);
+          if (across >= 0) break;
+        }
+        if (across < 0) continue;
+        w = std::min(w, normal_cos(P(x), P(y), P(z), P(y), P(x), P(apex)));
+      }
+    }
+    return w;
+  };
+  std::size_t collapses = 0;
+  for (int pass = 0; pass < 4; ++pass) {
+    std::size_t done = 0;
+    for (std::size_t t0 = 0; t0 < triangles.size(); ++t0) {
+      if (!alive[t0]) continue;
+      for (int i = 0; i < 3 && alive[t0]; ++i) {
+        const auto& T = triangles[t0];
+        const int u = T[i], w = T[(i + 1) % 3], x = T[(i + 2) % 3];
+        const auto it = edge_tri.find(directed_key(w, u));
+        if (it == edge_tri.end() || !alive[std::size_t(it->second)]) continue;
+        const int s0 = it->second;
+        const auto& S = triangles[std::size_t(s0)];
+        int y = -1;
+        for (int m = 0; m < 3; ++m)
+          if (S[m] != u && S[m] != w) y = S[m];
+        if (normal_cos(P(u), P(w), P(x), P(w), P(u), P(y)) >= fold_cos) continue; // not a fold
+        // Candidate collapses: the five sides of the two triangles, each way (r into k, r not fixed).
+        const int sides[5][2] = {{u, w}, {w, x}, {x, u}, {u, y}, {y, w}};
+        double best = fold_cos;
+        int best_r = -1, best_k = -1;
+        for (const auto& sd : sides)
+          for (int dir = 0; dir < 2; ++dir) {
+            const int r = sd[dir], k = sd[1 - dir];
+            if (fixed[std::size_t(r)]) continue;
+            if (CGAL::squared_distance(P(r), P(k)) > std::pow(max_edge_rel * size(CGAL::midpoint(P(r), P(k))), 2)) continue;
+            // Link condition: the common neighbours of r and k are the two apexes of side (r, k).
+            std::vector<int> nk, nr, dead;
+            for (int o : star[std::size_t(k)])
+              for (int m = 0; m < 3; ++m) nk.push_back(triangles[std::size_t(o)][m]);
+            for (int o : star[std::size_t(r)]) {
+              bool has_k = false;
+              for (int m = 0; m < 3; ++m) {
+                nr.push_back(triangles[std::size_t(o)][m]);
+                has_k = has_k || triangles[std::size_t(o)][m] == k;
+              }
+              if (has_k) dead.push_back(o);
+            }
+            if (dead.size() != 2) continue;
+            std::sort(nk.begin(), nk.end());
+            nk.erase(std::unique(nk.begin(), nk.end()), nk.end());
+            std::sort(nr.begin(), nr.end());
+            nr.erase(std::unique(nr.begin(), nr.end()), nr.end());
+            std::vector<int> common;
+            std::set_intersection(nk.begin(), nk.end(), nr.begin(), nr.end(), std::back_inserter(common));
+            if (common.size() != 4) continue; // r, k and the two apexes
+            // The triangles around k after the collapse: none degenerate, no fold among their sides.
+            std::vector<int> after = star[std::size_t(k)];
+            after.insert(after.end(), star[std::size_t(r)].begin(), star[std::size_t(r)].end());
+            std::sort(after.begin(), after.end());
+            after.erase(std::unique(after.begin(), after.end()), after.end());
+            bool degenerate = false;
+            for (int o : after) {
+              if (std::find(dead.begin(), dead.end(), o) != dead.end()) continue;
+              const auto& O = triangles[std::size_t(o)];
+              const int a = O[0] == r ? k : O[0], b = O[1] == r ? k : O[1], c = O[2] == r ? k : O[2];
+              if (min_angle_deg(P(a), P(b), P(c)) < 1.0) degenerate = true;
+            }
+            if (degenerate) continue;
+            const double wc = worst_cos(after, r, k, dead);
+            if (wc > best) {
+              best = wc;
+              best_r = r;
+              best_k = k;
+            }
+          }
+        if (best_r < 0) continue;
+        // No new triangle may cross another triangle (exact), those sharing a point with it aside.
+        const int r = best_r, k = best_k;
+        std::vector<std::array<int, 3>> fresh;
+        for (int o : star[std::size_t(r)]) {
+          const auto& O = triangles[std::size_t(o)];
+          if (O[0] == k || O[1] == k || O[2] == k) continue;
+          fresh.push_back({O[0] == r ? k : O[0], O[1] == r ? k : O[1], O[2] == r ? k : O[2]});
+        }
+        bool crosses = false;
+        for (std::size_t o = 0; o < triangles.size() && !crosses; ++o) {
+          if (!alive[o]) continue;
+          const auto& O = triangles[o];
+          for (const auto& F : fresh) {
+            bool shares = false;
+            for (int m = 0; m < 3; ++m)
+              for (int n = 0; n < 3; ++n) shares = shares || O[m] == F[n] || O[m] == r;
+            if (shares) continue;
+            if (CGAL::do_intersect(Kernel::Triangle_3(P(F[0]), P(F[1]), P(F[2])),
+                                   Kernel::Triangle_3(P(O[0]), P(O[1]), P(O[2])))) {
+              crosses = true;
+              break;
+            }
+          }
+        }
+        if (crosses) continue;
+        // Apply: the two triangles on side (r, k) die, r's others take k.
+        const std::vector<int> rstar = star[std::size_t(r)];
+        for (int o : rstar) {
+          auto& O = triangles[std::size_t(o)];
+          for (int m = 0; m < 3; ++m) edge_tri.erase(directed_key(O[m], O[(m + 1) % 3]));
+          for (int m = 0; m < 3; ++m) {
+            auto& list = star[std::size_t(O[m])];
+            list.erase(std::remove(list.begin(), list.end(), o), list.end());
+          }
+          if (O[0] == k || O[1] == k || O[2] == k) {
+            alive[std::size_t(o)] = 0;
+            continue;
+          }
+          for (int m = 0; m < 3; ++m)
+            if (O[m] == r) O[m] = k;
+          link_in(o);
+        }
+        ++collapses;
+        ++done;
+      }
+    }
+    if (done == 0) break;
+  }
+  return collapses;
+}
+
+} // namespace detail
+
 const char* to_string(Candidate_outcome o) {
   switch (o) {
   case Candidate_outcome::accepted: return "accepted";
@@ -1289,7 +1473,7 @@ std::string to_string(const Remesh_statistics& s) {
   o << "vertices " << s.vertices << ", faces " << s.faces << ", new points " << s.new_points
     << ", closures on existing points " << s.existing_point_closures << ", quality relaxations " << s.relaxations << ", retreats " << s.retreats << " (" << s.retreat_triangles
     << " triangles), loop fills " << s.loop_fills << " (" << s.loop_fill_triangles << " triangles), patch retries "
-    << s.patch_retries << ", patch merges " << s.patch_merges << "\n";
+    << s.patch_retries << ", patch merges " << s.patch_merges << ", fold collapses " << s.fold_collapses << "\n";
   o << "candidates:";
   for (std::size_t i = 0; i < s.refusals.size(); ++i) o << " " << to_string(Candidate_outcome(i)) << " " << s.refusals[i];
   o << "\nswaps:";
@@ -1481,6 +1665,11 @@ Remesh_result remesh_once(const Labelled_surface<Surface_mesh>& input, const fea
   }
   st.seconds_front = sw.seconds();
   sw.restart();
+
+  // 2b. folds the fronts or their loop fills left (two triangles nearly back to back across a side,
+  // e.g. at a closed thin end): repaired by collapsing a short side (doc/remesh.md, session 11)
+  st.fold_collapses = detail::collapse_folds(B.points, B.on_line, B.triangles, B.triangle_alive, size, params.fold_repair_deg,
+                                             params.fold_collapse_max_edge_rel);
 
   // 3. the halfedge mesh, then cleanup
   Mesh& out = result.surface.mesh;

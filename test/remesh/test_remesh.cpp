@@ -298,6 +298,73 @@ void remesh_real(const Labelled_surface<Surface_mesh>& input, double h, bool com
 
 } // namespace
 
+TEST_CASE("remesh fold repair: a fin in a flat fan is collapsed, fixed points never move", "[remesh][fold]") {
+  // A hexagonal fan around c (points 1..6, counter-clockwise, normals +z) whose first triangle is
+  // split at a point q 0.05 from c but across the side c-p1, inside the neighbour's sector: the
+  // triangle (c, p1, q) is flipped (normal -z) and folds against its three neighbours (a fin).
+  std::vector<Point_3> pts{{0, 0, 0}};
+  for (int i = 0; i < 6; ++i) pts.emplace_back(std::cos(i * M_PI / 3), std::sin(i * M_PI / 3), 0.0);
+  pts.emplace_back(0.05 * std::cos(-0.3), 0.05 * std::sin(-0.3), 0.002); // q = 7
+  std::vector<std::array<int, 3>> tris{{0, 1, 7}, {7, 1, 2}, {0, 7, 2}};
+  for (int i = 1; i < 6; ++i) tris.push_back({0, 1 + i, 1 + (i + 1) % 6});
+  auto max_normal_angle = [](const std::vector<Point_3>& P, const std::vector<std::array<int, 3>>& T,
+                             const std::vector<char>& alive) {
+    double worst = 0;
+    for (std::size_t a = 0; a < T.size(); ++a)
+      for (std::size_t b = a + 1; b < T.size(); ++b) {
+        if (!alive[a] || !alive[b]) continue;
+        int shared = 0;
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) shared += T[a][i] == T[b][j];
+        if (shared != 2) continue;
+        const Vector_3 na = CGAL::cross_product(P[T[a][1]] - P[T[a][0]], P[T[a][2]] - P[T[a][0]]);
+        const Vector_3 nb = CGAL::cross_product(P[T[b][1]] - P[T[b][0]], P[T[b][2]] - P[T[b][0]]);
+        worst = std::max(worst, std::acos(std::clamp(na * nb / std::sqrt(na.squared_length() * nb.squared_length()), -1.0, 1.0)) *
+                                    180 / M_PI);
+      }
+    return worst;
+  };
+  std::vector<char> alive(tris.size(), 1);
+  REQUIRE(max_normal_angle(pts, tris, alive) > 170); // the fin is there
+  SECTION("collapsed: no fold left, two triangles fewer, q or c gone, all normals up") {
+    std::vector<char> fixed(pts.size(), 0);
+    auto t = tris;
+    const std::size_t n = detail::collapse_folds(pts, fixed, t, alive, uniform_size(0.3), 30.0, 0.5);
+    CHECK(n == 1);
+    CHECK(std::count(alive.begin(), alive.end(), 1) == 6);
+    CHECK(max_normal_angle(pts, t, alive) < 1e-6);
+    std::set<int> used;
+    for (std::size_t i = 0; i < t.size(); ++i)
+      if (alive[i]) {
+        used.insert(t[i].begin(), t[i].end());
+        const Vector_3 nn = CGAL::cross_product(pts[t[i][1]] - pts[t[i][0]], pts[t[i][2]] - pts[t[i][0]]);
+        CHECK(nn.z() > 0);
+      }
+    CHECK(used.size() == 7);
+  }
+  SECTION("c and q fixed (on a line): nothing moves") {
+    std::vector<char> fixed(pts.size(), 0);
+    fixed[0] = fixed[7] = 1;
+    auto t = tris;
+    // the other sides of the fin's triangles are long (1 mm) against 0.5 x size 0.3
+    CHECK(detail::collapse_folds(pts, fixed, t, alive, uniform_size(0.3), 30.0, 0.5) == 0);
+    CHECK(t == tris);
+    CHECK(std::count(alive.begin(), alive.end(), 1) == 8);
+  }
+  SECTION("a side longer than max_edge_rel x size is not collapsed") {
+    std::vector<char> fixed(pts.size(), 0);
+    auto t = tris;
+    CHECK(detail::collapse_folds(pts, fixed, t, alive, uniform_size(0.05), 30.0, 0.5) == 0);
+    CHECK(t == tris);
+  }
+  SECTION("fold_deg 0 turns it off") {
+    std::vector<char> fixed(pts.size(), 0);
+    auto t = tris;
+    CHECK(detail::collapse_folds(pts, fixed, t, alive, uniform_size(0.3), 0.0, 0.5) == 0);
+    CHECK(t == tris);
+  }
+}
+
 TEST_CASE("remesh real data: VMTK aorta, ends cut and capped, at 1.0 and 0.6 mm, beside isotropic_remeshing",
           "[remesh][real-data]") {
   auto s = io::read_surface(test::shared_data("vmtk-aorta-mra/aorta-surface.vtp"));

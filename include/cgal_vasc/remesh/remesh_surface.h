@@ -96,6 +96,14 @@ struct Remesh_parameters {
   /// Small patches of detect_features() at a low ridge angle (a closed thin end, a patch a few
   /// elements across); label_features() patches have no neighbour of their label (project value).
   int max_patch_merges = 20;
+  /// Fold repair after the fronts (before the cleanup): two triangles across a side whose normals
+  /// are more than 180 - fold_repair_deg degrees apart (they meet at an angle below fold_repair_deg,
+  /// a fin) are repaired by collapsing one of their sides shorter than fold_collapse_max_edge_rel x
+  /// the size, when the collapse leaves no fold, no triangle with an angle below 1 degree and no
+  /// crossing (degrees; 0 turns it off; project value: the input surfaces' sharpest ridges are
+  /// above 45 degrees and lie on feature lines, whose points never move).
+  double fold_repair_deg = 30.0;
+  double fold_collapse_max_edge_rel = 0.5;
 };
 
 /// [[nodiscard]] reason why a candidate triangle was refused (counted in the statistics).
@@ -133,12 +141,26 @@ struct Remesh_statistics {
   std::size_t loop_fill_triangles = 0; ///< triangles made by those fills
   std::size_t patch_retries = 0;     ///< patches rolled back and meshed again (other placement, then 0.85 x size)
   std::size_t patch_merges = 0;      ///< patches merged into a neighbour after every retry failed (then meshed again)
+  std::size_t fold_collapses = 0;    ///< short sides collapsed to repair folds (fins) the fronts left
   std::array<std::size_t, std::size_t(Candidate_outcome::count)> refusals{};
   std::array<std::size_t, std::size_t(Swap_outcome::count)> swaps{};
   std::size_t smoothing_moves = 0, smoothing_refused = 0;
   double seconds_lines = 0, seconds_front = 0, seconds_cleanup = 0, seconds_total = 0;
 };
 std::string to_string(const Remesh_statistics& statistics);
+
+namespace detail {
+/// Fold repair on a triangle soup (remesh_surface's step after the fronts; exposed for tests):
+/// a side whose two triangles' normals are more than 180 - fold_deg degrees apart is a fold; it is
+/// repaired by collapsing one of the two triangles' sides (point r into point k, r not `fixed`,
+/// the side shorter than max_edge_rel x size at its midpoint) when the link condition holds, no
+/// triangle of k's new star has an angle below 1 degree or a fold among its sides, and no new
+/// triangle crosses another (exact). The best such collapse (smallest largest normal angle) is
+/// taken; r is left without triangles. Returns the number of collapses.
+std::size_t collapse_folds(const std::vector<Point_3>& points, const std::vector<char>& fixed,
+                           std::vector<std::array<int, 3>>& triangles, std::vector<char>& alive,
+                           const Size_function& size, double fold_deg, double max_edge_rel);
+} // namespace detail
 
 /// \brief A new feature line: new vertices in order (closed lines do not repeat the first).
 struct New_line {
