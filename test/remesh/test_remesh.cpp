@@ -482,5 +482,7 @@ TEST_CASE("vasc remesh: writes a valid labelled surface; bad options exit non-ze
   CHECK(label_set(r30.mesh) == std::set<int>{1, 2, 3});
   CHECK(test::run_vasc("remesh \"" + (dir / "in.vtp").string() + "\" \"" + (dir / "bad.vtp").string() +
                        "\" --size 0.5 --ridge-angle -3").exit_code != 0);
+  CHECK(test::run_vasc("remesh \"" + (dir / "in.vtp").string() + "\" \"" + (dir / "bad.vtp").string() +
+                       "\" --size 0.5 --fold-repair 95").exit_code != 0);
   CHECK(!std::filesystem::exists(dir / "bad.vtp"));
 }

@@ -72,9 +72,13 @@ void setup_remesh(CLI::App& app) {
   app.add_option("--placement", o->placement, "new points on a local quadratic surface (paper default) or linear");
   app.add_option("--swap-passes", o->p.swap_passes, "cleanup: diagonal swap sweeps");
   app.add_option("--smoothing-passes", o->p.smoothing_passes, "cleanup: smoothing sweeps of interior points");
+  app.add_option("--fold-repair", o->p.fold_repair_deg,
+                 "degrees: two triangles meeting below this angle (a fin) are repaired by collapsing a short side; 0 = off");
   app.add_flag("--report", o->report, "print statistics, quality and distance to the input");
   app.callback([o]() {
     if (!(o->size > 0) || !std::isfinite(o->size)) throw Invalid_input("--size must be a positive number of mm");
+    if (!(o->p.fold_repair_deg >= 0 && o->p.fold_repair_deg < 90))
+      throw Invalid_input("--fold-repair must be in [0, 90) degrees");
     o->p.placement = parse_placement(o->placement);
     const auto input = load(o->in);
     const auto fset = features_of(input, o->ridge_angle, o->size, o->report);
