@@ -10,14 +10,17 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstddef>
 #include <cstdlib>
 #include <cmath>
 #include <iomanip>
 #include <limits>
-#include <queue>
 #include <sstream>
 #include <exception>
 #include <thread>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace cgal_vasc::aft {
 
@@ -116,9 +119,10 @@ inline float float_up(double x) {
 
 // A front face as stored in the grid cells: its vertices and a conservative float box, so a scan
 // filters by box without touching the face array or the points (streaming, no pointer chasing).
+// The box comes first: lo[0..2], hi[0] and hi[0..2], id are the two 16-byte loads of the SSE2 test.
 struct Face_entry {
-  u32 id, v[3];
   float lo[3], hi[3];
+  u32 id, v[3];
   bool overlaps(const double* qlo, const double* qhi) const {
     return !(hi[0] < qlo[0] || lo[0] > qhi[0] || hi[1] < qlo[1] || lo[1] > qhi[1] || hi[2] < qlo[2] ||
              lo[2] > qhi[2]);
@@ -132,12 +136,41 @@ struct Face_entry {
              lo[2] > qhi[2]);
   }
 };
+static_assert(sizeof(Face_entry) == 40 && offsetof(Face_entry, hi) == 12, "Face_entry layout (SSE2 loads)");
+
+// The float query box of a face scan, as the branch-free test of an entry uses it.
+struct Float_box {
+  float lo[3], hi[3];
+#if defined(__SSE2__)
+  __m128 l4, h4; // (lo, -inf), (hi, +inf): the fourth lanes never decide
+  void prepare() {
+    const float inf = std::numeric_limits<float>::infinity();
+    l4 = _mm_setr_ps(lo[0], lo[1], lo[2], -inf);
+    h4 = _mm_setr_ps(hi[0], hi[1], hi[2], inf);
+  }
+  // Face_entry::overlaps(lo, hi) without branches: lanes (lo[0..2], hi[0]) against (hi, +inf) and
+  // (hi[0..2], id's bits) against (lo, -inf); a comparison with an infinity (or a NaN pattern of
+  // the id's bits) is false, so only the six box comparisons count.
+  bool overlapped_by(const Face_entry& e) const {
+    const __m128 elo = _mm_loadu_ps(e.lo), ehi = _mm_loadu_ps(e.hi);
+    return _mm_movemask_ps(_mm_or_ps(_mm_cmpgt_ps(elo, h4), _mm_cmplt_ps(ehi, l4))) == 0;
+  }
+#else
+  void prepare() {}
+  bool overlapped_by(const Face_entry& e) const { return e.overlaps(lo, hi); }
+#endif
+};
 // An active front point as stored in the grid cells (a copy of its coordinates).
 struct Point_entry {
   u32 id;
   double p[3];
   bool inside(const double* qlo, const double* qhi) const {
     return !(p[0] < qlo[0] || p[0] > qhi[0] || p[1] < qlo[1] || p[1] > qhi[1] || p[2] < qlo[2] || p[2] > qhi[2]);
+  }
+  // The same, without branches (a scan keeps or drops an entry by arithmetic).
+  bool inside_nb(const double* qlo, const double* qhi) const {
+    return !(p[0] < qlo[0]) & !(p[0] > qhi[0]) & !(p[1] < qlo[1]) & !(p[1] > qhi[1]) & !(p[2] < qlo[2]) &
+           !(p[2] > qhi[2]);
   }
 };
 
@@ -176,8 +209,10 @@ public:
     for (int z = a[2]; z <= b[2]; ++z)
       for (int y = a[1]; y <= b[1]; ++y)
         for (int x = a[0]; x <= b[0]; ++x) {
+          // From the back: the entry leaving is most often a recent one (ids are unique in a
+          // cell, so the cell ends the same whichever end the search starts from).
           std::vector<Entry>& c = m_cells[index(x, y, z)];
-          for (std::size_t k = 0; k < c.size(); ++k)
+          for (std::size_t k = c.size(); k-- > 0;)
             if (c[k].id == id) {
               c[k] = c.back();
               c.pop_back();
@@ -185,50 +220,71 @@ public:
             }
         }
   }
-  template <class F>
-  void visit(const double* lo, const double* hi, F&& f) const {
+  // The entries inside the closed box [lo, hi] (Point_entry::inside), in scan order, into
+  // buf[0, n) (buf only grows). Branch-free: every entry is copied, the count advances when inside.
+  void collect_inside(const double* lo, const double* hi, std::vector<Entry>& buf, std::size_t& n) const {
     int a[3], b[3];
     range(lo, hi, a, b);
-    for (int z = a[2]; z <= b[2]; ++z)
-      for (int y = a[1]; y <= b[1]; ++y)
-        for (int x = a[0]; x <= b[0]; ++x)
-          for (const Entry& e : m_cells[index(x, y, z)]) f(e);
-  }
-  // Like visit, but stops (and returns true) as soon as f returns true.
-  template <class F>
-  bool any(const double* lo, const double* hi, F&& f) const {
-    int a[3], b[3];
-    range(lo, hi, a, b);
-    for (int z = a[2]; z <= b[2]; ++z)
-      for (int y = a[1]; y <= b[1]; ++y)
-        for (int x = a[0]; x <= b[0]; ++x)
-          for (const Entry& e : m_cells[index(x, y, z)])
-            if (f(e)) return true;
-    return false;
-  }
-
-  // Like any, for entries inserted with their float box (lo, hi members): f sees each entry
-  // overlapping the float query box (qlo, qhi) once, in the first cell of the scan that holds it
-  // (the corner max(a, the entry's first cell) of the two cell ranges), in the order `any` with a
-  // deduplication stamp would see it, without touching memory outside the cells.
-  template <class F>
-  bool any_once(const double* lo, const double* hi, const float* qlo, const float* qhi, F&& f) const {
-    int a[3], b[3];
-    range(lo, hi, a, b);
+    const std::size_t total = prefetch(a, b);
+    if (buf.size() < total) buf.resize(total);
+    n = 0;
     for (int z = a[2]; z <= b[2]; ++z)
       for (int y = a[1]; y <= b[1]; ++y)
         for (int x = a[0]; x <= b[0]; ++x)
           for (const Entry& e : m_cells[index(x, y, z)]) {
-            if (!e.overlaps(qlo, qhi)) continue;
+            buf[n] = e;
+            n += e.inside_nb(lo, hi);
+          }
+  }
+
+  // For entries inserted with their float box (lo, hi members): f sees each entry overlapping the
+  // float query box q once, in the first cell of the scan that holds it (the corner max(a, the
+  // entry's first cell) of the two cell ranges), in the order a scan of every cell with a
+  // deduplication stamp would see it, without touching memory outside the cells; stops (and
+  // returns true) as soon as f returns true. Per cell, the entries overlapping q are listed first
+  // without branches (Float_box), then visited in cell order.
+  template <class F>
+  bool any_once(const double* lo, const double* hi, const Float_box& q, F&& f) const {
+    int a[3], b[3];
+    range(lo, hi, a, b);
+    prefetch(a, b);
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x) {
+          const std::vector<Entry>& c = m_cells[index(x, y, z)];
+          if (m_hits.size() < c.size()) m_hits.resize(c.size());
+          u32 n = 0;
+          for (u32 k = 0; k < c.size(); ++k) {
+            m_hits[n] = k;
+            n += q.overlapped_by(c[k]);
+          }
+          for (u32 j = 0; j < n; ++j) {
+            const Entry& e = c[m_hits[j]];
             if ((x != a[0] && x != first(e.lo[0], 0)) || (y != a[1] && y != first(e.lo[1], 1)) ||
                 (z != a[2] && z != first(e.lo[2], 2)))
               continue; // seen in an earlier cell of this scan
             if (f(e)) return true;
           }
+        }
     return false;
   }
 
 private:
+  // Prefetches the first entries of every cell of the range (the cells' arrays then load side by
+  // side instead of one after the other) and returns how many entries the cells hold.
+  std::size_t prefetch(const int* a, const int* b) const {
+    std::size_t total = 0;
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x) {
+          const std::vector<Entry>& c = m_cells[index(x, y, z)];
+          total += c.size();
+#if defined(__GNUC__)
+          if (!c.empty()) __builtin_prefetch(c.data());
+#endif
+        }
+    return total;
+  }
   int first(float lo, int k) const {
     return clampi(static_cast<int>(std::floor((static_cast<double>(lo) - m_lo[k]) * m_inv)), k);
   }
@@ -246,24 +302,152 @@ private:
   double m_inv = 1;
   int m_n[3] = {1, 1, 1};
   std::vector<std::vector<Entry>> m_cells;
+  mutable std::vector<u32> m_hits; // any_once: the overlapping entries of one cell
 };
 
 struct Front_face {
   u32 v[3];
-  // Links of the per-point lists of front faces: next[k] continues the list of point v[k]
-  // (an entry is face << 2 | corner; none ends the list).
-  u32 next[3] = {0xffffffffu, 0xffffffffu, 0xffffffffu};
   u32 gen = 0;
   float key = 0;
   std::uint8_t alive = 0, level = 0;
 };
 
+// A front face as one of its points sees it: the face and the point's successor and predecessor in
+// it (v[k + 1], v[k - 1]), so the faces on an edge are found without touching the face array.
+struct Vface {
+  u32 face, succ, pred;
+};
+
+// The per-point lists of front faces, oldest first (the latest added is last). A point on the front
+// holds a slot of a pool, reused once the point leaves the front (the slots of the points being
+// worked on stay in cache: one or two lines per point, no chain of dependent loads as in a linked
+// list); a list longer than a slot moves to a vector of its own until it empties.
+class Vface_lists {
+public:
+  void add_point() { m_slot.push_back(none_slot); }
+  std::size_t size(u32 v) const {
+    const u32 s = m_slot[v];
+    return s == none_slot ? 0 : m_slots[s].n;
+  }
+  // The entries of v's list, oldest first (size(v) of them).
+  const Vface* data(u32 v) const {
+    const u32 s = m_slot[v];
+    if (s == none_slot) return nullptr;
+    const Slot& sl = m_slots[s];
+    return sl.over == none_slot ? sl.e : m_over[sl.over].data();
+  }
+  void push(u32 v, const Vface& f) {
+    u32& s = m_slot[v];
+    if (s == none_slot) s = alloc();
+    Slot& sl = m_slots[s];
+    if (sl.over == none_slot) {
+      if (sl.n < K) {
+        sl.e[sl.n++] = f;
+        return;
+      }
+      if (m_over_free.empty()) {
+        sl.over = static_cast<u32>(m_over.size());
+        m_over.emplace_back();
+      } else {
+        sl.over = m_over_free.back();
+        m_over_free.pop_back();
+      }
+      m_over[sl.over].assign(sl.e, sl.e + K);
+    }
+    m_over[sl.over].push_back(f);
+    ++sl.n;
+  }
+  // Removes `face` from v's list (it must be there), keeping the order of the others.
+  void erase(u32 v, u32 face) {
+    u32& s = m_slot[v];
+    Slot& sl = m_slots[s];
+    Vface* e = sl.over == none_slot ? sl.e : m_over[sl.over].data();
+    u32 i = sl.n;
+    while (e[--i].face != face) CGAL_assertion(i > 0); // from the latest: most often the one leaving
+    std::copy(e + i + 1, e + sl.n, e + i);
+    --sl.n;
+    if (sl.over != none_slot) m_over[sl.over].pop_back();
+    if (sl.n == 0) {
+      if (sl.over != none_slot) m_over_free.push_back(sl.over);
+      sl.over = none_slot;
+      m_free.push_back(s);
+      s = none_slot;
+    }
+  }
+
+private:
+  static constexpr u32 none_slot = 0xffffffffu;
+  static constexpr u32 K = 9; // entries in a slot: 8 + 9 x 12 bytes, two cache lines
+  struct alignas(64) Slot {
+    u32 n = 0, over = none_slot; // count; the vector holding the list when longer than K
+    Vface e[K];
+  };
+  u32 alloc() {
+    if (!m_free.empty()) {
+      const u32 s = m_free.back();
+      m_free.pop_back();
+      return s;
+    }
+    m_slots.emplace_back();
+    return static_cast<u32>(m_slots.size() - 1);
+  }
+  std::vector<u32> m_slot; // per point: its slot, none_slot when it has no front face
+  std::vector<Slot> m_slots;
+  std::vector<u32> m_free;
+  std::vector<std::vector<Vface>> m_over;
+  std::vector<u32> m_over_free;
+};
+
 struct Heap_entry {
   float key;
   u32 face, gen;
-  bool operator<(const Heap_entry& o) const { // priority_queue is a max-heap: invert
-    return key != o.key ? key > o.key : face > o.face;
+};
+
+// The front's queue: smallest key first, ties by face id. A 4-ary min-heap (half the levels of a
+// binary heap, so half the cache misses per pop on a heap of a million entries). Its order is
+// strict except between entries equal in key and face: of those at most one is live (the others
+// carry an older generation and are skipped) or they are identical, so every heap with this order
+// pops the same sequence of live entries (the same sequence as std::priority_queue before).
+class Face_heap {
+public:
+  bool empty() const { return m_h.empty(); }
+  const Heap_entry& top() const { return m_h.front(); }
+  void push(const Heap_entry& e) {
+    std::size_t i = m_h.size();
+    m_h.push_back(e);
+    while (i > 0) {
+      const std::size_t parent = (i - 1) / 4;
+      if (!before(e, m_h[parent])) break;
+      m_h[i] = m_h[parent];
+      i = parent;
+    }
+    m_h[i] = e;
   }
+  void pop() {
+    const Heap_entry last = m_h.back();
+    m_h.pop_back();
+    const std::size_t n = m_h.size();
+    if (n == 0) return;
+    std::size_t i = 0;
+    while (true) {
+      const std::size_t c = 4 * i + 1;
+      if (c >= n) break;
+      std::size_t best = c;
+      const std::size_t end = std::min(c + 4, n);
+      for (std::size_t k = c + 1; k < end; ++k)
+        if (before(m_h[k], m_h[best])) best = k;
+      if (!before(m_h[best], last)) break;
+      m_h[i] = m_h[best];
+      i = best;
+    }
+    m_h[i] = last;
+  }
+
+private:
+  static bool before(const Heap_entry& x, const Heap_entry& y) {
+    return x.key != y.key ? x.key < y.key : x.face < y.face;
+  }
+  std::vector<Heap_entry> m_h;
 };
 
 struct Candidate {
@@ -385,7 +569,6 @@ private:
   Aft_statistics& m_st;
   double m_h0 = 1;
 
-  std::vector<u32> m_pfront;  // front faces per point
   std::vector<u32> m_vhead;   // first tet of each point (linked through m_tnext)
   std::vector<std::array<u32, 4>> m_tnext;
   std::vector<std::uint8_t> m_pretreat;
@@ -393,21 +576,36 @@ private:
   std::vector<Front_face> m_faces;
   std::vector<u32> m_free_faces;
   std::size_t m_front_size = 0;
-  // Per-point lists of the front faces containing the point (latest added first), linked through
-  // Front_face::next: m_vfaces[v] is the first entry (face << 2 | corner of v), none when empty.
-  // They find a face by its vertices and a face by a directed edge (cache-local: the lists of
-  // the points being worked on are short and recently touched; session 9, replacing two hash
-  // tables over the whole front).
-  std::vector<u32> m_vfaces;
-  std::priority_queue<Heap_entry> m_heap;
-  Grid<Point_entry> m_point_grid; // active front points (m_pfront > 0), one cell each
+  // Per-point lists of the front faces containing the point (Vface_lists): they find a face by
+  // its vertices and the faces on an edge (session 9 replaced two hash tables over the whole front
+  // by linked lists through the faces, session 11 the links by per-point arrays).
+  Vface_lists m_vfaces;
+  Face_heap m_heap;
+  Grid<Point_entry> m_point_grid; // active front points (with a front face), one cell each
   Grid<Face_entry> m_face_grid;   // front faces, in every cell their box overlaps
 
   std::vector<u32> m_face_stamp;
   std::vector<u32> m_point_stamp; // component(): points visited (same clock as m_face_stamp)
   u32 m_stamp = 0;
-  std::vector<Point_entry> m_near_points;
+  // The active front points of the last gather: m_near_buf[0, m_n_near) (the buffer only grows).
+  std::vector<Point_entry> m_near_buf;
+  std::size_t m_n_near = 0;
+  struct Near_points {
+    const Point_entry *b, *e;
+    const Point_entry* begin() const { return b; }
+    const Point_entry* end() const { return e; }
+  };
+  Near_points near_points() const { return {m_near_buf.data(), m_near_buf.data() + m_n_near}; }
   std::vector<Candidate> m_candidates;
+  // The front faces on each edge i = (v[i], v[i+1]) of the face try_face advances, from the
+  // per-point lists (latest added first, as the lists hold them): its far vertex, and whether it
+  // holds the edge in the opposite direction (the neighbour across the edge). One walk of two
+  // lists per try_face gives the neighbour apexes, the neighbour planes and validate's closures.
+  struct Edge_face {
+    u32 face, apex;
+    bool across;
+  };
+  std::vector<Edge_face> m_edge_faces[3];
   std::size_t m_retreats_allowed = 0;
   bool m_trace = std::getenv("CGAL_VASC_AFT_TRACE") != nullptr;
   double m_cos2_min_wedge = 1; // cos^2 of min_wedge_deg
@@ -444,21 +642,21 @@ private:
   u32 add_point(const Point_3& p) {
     const u32 id = static_cast<u32>(pts.size());
     pts.push_back(p);
-    m_pfront.push_back(0);
-    m_vfaces.push_back(none);
+    m_vfaces.add_point();
     m_vhead.push_back(none);
     m_pretreat.push_back(0);
     return id;
   }
-  // A point joins the point grid with its first front face and leaves it with its last.
+  // A point joins the point grid with its first front face and leaves it with its last (called
+  // after the face lists were updated).
   void front_point_added(u32 id) {
-    if (m_pfront[id]++ != 0) return;
+    if (m_vfaces.size(id) != 1) return;
     const Point_3& p = pts[id];
     const double c[3] = {p.x(), p.y(), p.z()};
     m_point_grid.insert(c, c, Point_entry{id, {c[0], c[1], c[2]}});
   }
   void front_point_removed(u32 id) {
-    if (--m_pfront[id] != 0) return;
+    if (m_vfaces.size(id) != 0) return;
     const Point_3& p = pts[id];
     const double c[3] = {p.x(), p.y(), p.z()};
     m_point_grid.erase(c, c, id);
@@ -472,25 +670,31 @@ private:
   }
 
   // The front face over the vertex set {a, b, c} (any orientation), none if there is none.
+  // (The latest added, if there are several.)
   u32 find_face(u32 a, u32 b, u32 c) const {
-    for (u32 e = m_vfaces[a]; e != none;) {
-      const Front_face& f = m_faces[e >> 2];
-      const int k = static_cast<int>(e & 3);
-      const u32 x = f.v[k == 2 ? 0 : k + 1], y = f.v[k == 0 ? 2 : k - 1];
-      if ((x == b && y == c) || (x == c && y == b)) return e >> 2;
-      e = f.next[k];
+    const Vface* l = m_vfaces.data(a);
+    for (std::size_t i = m_vfaces.size(a); i-- > 0;) {
+      const u32 x = l[i].succ, y = l[i].pred;
+      if ((x == b && y == c) || (x == c && y == b)) return l[i].face;
     }
     return none;
   }
-  // A front face containing the directed edge (w, u) (the latest added), none if there is none.
-  u32 find_edge(u32 w, u32 u) const {
-    for (u32 e = m_vfaces[w]; e != none;) {
-      const Front_face& f = m_faces[e >> 2];
-      const int k = static_cast<int>(e & 3);
-      if (f.v[k == 2 ? 0 : k + 1] == u) return e >> 2;
-      e = f.next[k];
+  // m_edge_faces for the face (a, b, c): a's list gives the faces on (a, b) and (c, a), b's list
+  // those on (b, c). Each list is in decreasing order of addition, so the faces of one edge come
+  // in the order the list of either endpoint holds them (what find_face on either would meet).
+  void collect_edge_faces(u32 a, u32 b, u32 c) {
+    for (std::vector<Edge_face>& l : m_edge_faces) l.clear();
+    const Vface* la = m_vfaces.data(a);
+    for (std::size_t i = m_vfaces.size(a); i-- > 0;) {
+      const u32 x = la[i].succ, y = la[i].pred; // a's successor, predecessor
+      if (x == b || y == b) m_edge_faces[0].push_back({la[i].face, x == b ? y : x, y == b}); // (b, a) across
+      if (x == c || y == c) m_edge_faces[2].push_back({la[i].face, x == c ? y : x, x == c}); // (a, c) across
     }
-    return none;
+    const Vface* lb = m_vfaces.data(b);
+    for (std::size_t i = m_vfaces.size(b); i-- > 0;) {
+      const u32 x = lb[i].succ, y = lb[i].pred;
+      if (x == c || y == c) m_edge_faces[1].push_back({lb[i].face, x == c ? y : x, y == c}); // (c, b) across
+    }
   }
 
   u32 add_face(u32 a, u32 b, u32 c, int level) {
@@ -509,15 +713,14 @@ private:
     f.level = static_cast<std::uint8_t>(level);
     f.gen++;
     f.key = face_key(f.v);
-    for (int k = 0; k < 3; ++k) {
-      f.next[k] = m_vfaces[f.v[k]];
-      m_vfaces[f.v[k]] = id << 2 | static_cast<u32>(k);
-    }
+    m_vfaces.push(a, {id, b, c});
+    m_vfaces.push(b, {id, c, a});
+    m_vfaces.push(c, {id, a, b});
     front_point_added(a); front_point_added(b); front_point_added(c);
     ++m_front_size;
     double lo[3], hi[3];
     face_box(f.v, lo, hi);
-    Face_entry e{id, {a, b, c}, {}, {}};
+    Face_entry e{{}, {}, id, {a, b, c}};
     for (int k = 0; k < 3; ++k) e.lo[k] = float_down(lo[k]), e.hi[k] = float_up(hi[k]);
     // In the cells of its float box (what Grid::any_once reads back from the entry).
     m_face_grid.insert(e.dlo().data(), e.dhi().data(), e);
@@ -530,15 +733,10 @@ private:
     CGAL_assertion(f.alive);
     f.alive = 0;
     f.gen++;
-    for (int k = 0; k < 3; ++k) {
-      const u32 me = id << 2 | static_cast<u32>(k);
-      u32* link = &m_vfaces[f.v[k]];
-      while (*link != me) link = &m_faces[*link >> 2].next[*link & 3];
-      *link = f.next[k];
-    }
+    for (int k = 0; k < 3; ++k) m_vfaces.erase(f.v[k], id);
     double lo[3], hi[3];
     face_box(f.v, lo, hi);
-    Face_entry e{id, {}, {}, {}};
+    Face_entry e{{}, {}, id, {}};
     for (int k = 0; k < 3; ++k) e.lo[k] = float_down(lo[k]), e.hi[k] = float_up(hi[k]);
     m_face_grid.erase(e.dlo().data(), e.dhi().data(), id);
     for (int k = 0; k < 3; ++k) front_point_removed(f.v[k]);
@@ -582,10 +780,7 @@ private:
   }
   // Active front points in the box.
   void gather(const double* lo, const double* hi) {
-    m_near_points.clear();
-    m_point_grid.visit(lo, hi, [&](const Point_entry& e) {
-      if (e.inside(lo, hi)) m_near_points.push_back(e);
-    });
+    m_point_grid.collect_inside(lo, hi, m_near_buf, m_n_near);
   }
 
   // Do triangles t1 and t2, sharing exactly one edge, make a wedge thinner than the minimum angle there?
@@ -614,12 +809,16 @@ private:
     const u32 nf[3][3] = {{a, b, p}, {b, c, p}, {c, a, p}};
     closes[0] = closes[1] = closes[2] = none;
     if (!is_new) {
+      // find_face(nf[i]): the first front face on edge i whose far vertex is p (m_edge_faces,
+      // collected by try_face for this face; the front has not changed since).
       for (int i = 0; i < 3; ++i) {
-        const u32 e = find_face(nf[i][0], nf[i][1], nf[i][2]);
-        if (e != none) {
-          if (same_orientation(m_faces[e].v, nf[i])) return Candidate_refusal::wrong_closure;
-          closes[i] = e;
-        }
+        // (It has the orientation of nf[i] unless it holds edge i in the opposite direction.)
+        for (const Edge_face& ef : m_edge_faces[i])
+          if (ef.apex == p) {
+            if (!ef.across) return Candidate_refusal::wrong_closure;
+            closes[i] = ef.face;
+            break;
+          }
       }
     }
     const double margin = m_prm.margin_rel[level] * h;
@@ -644,7 +843,7 @@ private:
     // Front points (first: a few, cheap): not inside the closed tetrahedron; margins.
     const Point_3 &A = pts[a], &B = pts[b], &C = pts[c];
     const double face_margin2 = 0.25 * margin2;
-    for (const Point_entry& qe : m_near_points) {
+    for (const Point_entry& qe : near_points()) {
       if (!qe.inside(lo, hi)) continue;
       const u32 q = qe.id;
       if (q == a || q == b || q == c || q == p) continue;
@@ -670,9 +869,10 @@ private:
     // (A query of the face grid per candidate: the candidate's box is much smaller than the
     // search box of the face, and most faces take their first valid candidate.)
     Candidate_refusal refusal = Candidate_refusal::accepted;
-    float qlo[3], qhi[3];
-    for (int k = 0; k < 3; ++k) qlo[k] = float_down(flo[k]), qhi[k] = float_up(fhi[k]);
-    m_face_grid.any_once(flo, fhi, qlo, qhi, [&](const Face_entry& F) {
+    Float_box q;
+    for (int k = 0; k < 3; ++k) q.lo[k] = float_down(flo[k]), q.hi[k] = float_up(fhi[k]);
+    q.prepare();
+    m_face_grid.any_once(flo, fhi, q, [&](const Face_entry& F) {
       const u32 e = F.id;
       if (e == fid || e == closes[0] || e == closes[1] || e == closes[2]) return false;
       const Point_3 &x = pts[F.v[0]], &y = pts[F.v[1]], &z = pts[F.v[2]];
@@ -710,8 +910,6 @@ private:
     if (refusal != Candidate_refusal::accepted) return refusal;
     return Candidate_refusal::accepted;
   }
-
-  static u32 fv_of(u32 a, u32 b, u32 c, int i) { return i % 3 == 0 ? a : (i % 3 == 1 ? b : c); }
 
   bool try_face(u32 fid, int level) {
     const u32 a = m_faces[fid].v[0], b = m_faces[fid].v[1], c = m_faces[fid].v[2];
@@ -755,7 +953,7 @@ private:
     gather(lo, hi);
     m_candidates.clear();
     const double R2 = R * R;
-    for (const Point_entry& qe : m_near_points) {
+    for (const Point_entry& qe : near_points()) {
       const u32 q = qe.id;
       if (q == a || q == b || q == c) continue;
       const Point_3& Q = pts[q];
@@ -772,14 +970,11 @@ private:
     // (Every front face on the edge, from w's list of front faces: where the front is non-manifold
     // an edge can be in more than one. The candidates are sorted below, so their order here does
     // not matter.)
+    collect_edge_faces(a, b, c);
     for (int i = 0; i < 3; ++i) {
-      const u32 u = fv_of(a, b, c, i), w = fv_of(a, b, c, i + 1);
-      for (u32 e = m_vfaces[w]; e != none;) {
-        const Front_face& F = m_faces[e >> 2];
-        const int k = static_cast<int>(e & 3);
-        e = F.next[k];
-        if (F.v[(k + 1) % 3] != u) continue; // not containing the directed edge (w, u)
-        const u32 x = F.v[(k + 2) % 3];
+      for (const Edge_face& ef : m_edge_faces[i]) {
+        if (!ef.across) continue; // not containing the directed edge (v[i + 1], v[i])
+        const u32 x = ef.apex;
         if (x == a || x == b || x == c || CGAL::squared_distance(pts[x], ideal) <= R2) continue;
         bool seen = false;
         for (const Candidate& q : m_candidates) seen = seen || q.point == x;
@@ -812,10 +1007,14 @@ private:
       const u32 v[3] = {a, b, c};
       for (int i = 0; i < 3; ++i) {
         const u32 u = v[i], w = v[(i + 1) % 3];
-        const u32 e = find_edge(w, u);
-        if (e == none) continue;
-        const u32* fv = m_faces[e].v;
-        const u32 x = fv[0] != u && fv[0] != w ? fv[0] : (fv[1] != u && fv[1] != w ? fv[1] : fv[2]);
+        // The latest added front face containing the directed edge (w, u).
+        u32 x = none;
+        for (const Edge_face& ef : m_edge_faces[i])
+          if (ef.across) {
+            x = ef.apex;
+            break;
+          }
+        if (x == none) continue;
         if (x == a || x == b || x == c || base.side(pts[x]) <= 0) continue;
         neighbour[n_neighbours].set(pts[w], pts[u], pts[x], w, u, x);
         neighbour_apex[n_neighbours++] = x;
@@ -892,8 +1091,9 @@ private:
         const u32 v = m_faces[f].v[k];
         if (m_point_stamp[v] == m_stamp) continue;
         m_point_stamp[v] = m_stamp;
-        for (u32 e = m_vfaces[v]; e != none; e = m_faces[e >> 2].next[e & 3]) {
-          const u32 g = e >> 2;
+        const Vface* l = m_vfaces.data(v);
+        for (std::size_t j = m_vfaces.size(v); j-- > 0;) {
+          const u32 g = l[j].face;
           if (m_face_stamp[g] == m_stamp) continue;
           m_face_stamp[g] = m_stamp;
           out.push_back(g);
@@ -920,7 +1120,7 @@ private:
     }
     gather(lo, hi);
     std::vector<u32> others; // active points not on this cavity
-    for (const Point_entry& qe : m_near_points)
+    for (const Point_entry& qe : near_points())
       if (!std::binary_search(verts.begin(), verts.end(), qe.id)) others.push_back(qe.id);
     // Candidate centres: the centroid first (a new point), then the cavity's own vertices.
     std::vector<std::pair<u32, Point_3>> centres;
@@ -1049,7 +1249,7 @@ private:
     for (const auto& p : lp)
       for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
     gather(lo, hi);
-    for (const Point_entry& qe : m_near_points) {
+    for (const Point_entry& qe : near_points()) {
       const u32 q = qe.id;
       if (std::binary_search(verts.begin(), verts.end(), q)) continue;
       for (const Tet& t : lt) {
