@@ -314,6 +314,41 @@ TEST_CASE("aft: the grid cell size does not change the mesh", "[aft]") {
   CHECK_THROWS_AS(advancing_front_mesh(s, bad), Invalid_input);
 }
 
+// Session 11: the per-point lists of front faces hold 9 faces in place and move a longer list to a
+// vector of its own (until it empties, then the slot is reused). The apexes of a bipyramid over a
+// 32-gon start on 32 front faces each: every lookup, addition and removal there goes through that
+// path; a wrong entry would close or test the wrong face. The mesh must pass the judge and be the
+// same bit for bit twice.
+TEST_CASE("aft: points on many front faces (bipyramid apexes) mesh validly", "[aft]") {
+  Surface_mesh m;
+  const int n = 32;
+  std::vector<Surface_mesh::Vertex_index> ring;
+  for (int i = 0; i < n; ++i) {
+    const double t = 6.283185307179586 * i / n;
+    ring.push_back(m.add_vertex(Point_3(std::cos(t), std::sin(t), 0)));
+  }
+  const auto top = m.add_vertex(Point_3(0, 0, 0.8)), bottom = m.add_vertex(Point_3(0, 0, -0.8));
+  for (int i = 0; i < n; ++i) {
+    m.add_face(ring[i], ring[(i + 1) % n], top);
+    m.add_face(ring[(i + 1) % n], ring[i], bottom);
+  }
+  (void)face_labels(m);
+  REQUIRE(CGAL::Polygon_mesh_processing::is_outward_oriented(m));
+  for (const double size_mm : {0.0, 0.25}) {
+    Aft_parameters p;
+    p.size_mm = size_mm;
+    Aft_statistics st;
+    const auto a = advancing_front_mesh(m, p, &st);
+    const auto b = advancing_front_mesh(m, p);
+    INFO("size " << size_mm << ": " << st.summary());
+    REQUIRE(a.tetrahedra.size() >= static_cast<std::size_t>(n));
+    require_valid(m, a);
+    REQUIRE(a.tetrahedra == b.tetrahedra);
+    REQUIRE(a.points.size() == b.points.size());
+    REQUIRE(std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(a.points[0])) == 0);
+  }
+}
+
 // Session 9: the two-region path. Each region's copy of the mesher advances alone (no retreat, no
 // fill), the serial mesher finishes the seam; the mesh must pass the same judge, and must not depend
 // on the thread count (threads = 1 runs the regions one after the other).
