@@ -172,6 +172,7 @@ void add_counts(Aft_statistics& st, const Aft_statistics& s) {
   st.smoothing_moves += s.smoothing_moves;
   st.optimised_points += s.optimised_points;
   st.inserted_points += s.inserted_points;
+  st.insert_cavities_refused_by_wedge += s.insert_cavities_refused_by_wedge;
 }
 
 // Pass i of the sub-meshes run side by side as one record: operations, tries and CPU summed; mesh

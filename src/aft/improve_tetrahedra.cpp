@@ -13,6 +13,9 @@ namespace cgal_vasc::aft::internal {
 
 namespace {
 constexpr u32 none = 0xffffffffu;
+// The face of a tetrahedron opposite vertex k, oriented with the tetrahedron on its positive side.
+constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
+
 
 struct Csr {
   std::vector<u32> start, items;
@@ -351,7 +354,6 @@ private:
 
   // bound_cos: the largest cosine of t's dihedral angles at its edges from T[opposite].
   void try_face(u32 t, int opposite, double bound_cos, Op& best) {
-    static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
     const Tet& T = m_T[t];
     const u32 a = T[inward[opposite][0]], b = T[inward[opposite][1]], c = T[inward[opposite][2]];
     const u32 d = T[opposite];
@@ -446,6 +448,101 @@ private:
     return done;
   }
 
+  struct Cavity {
+    std::vector<u32> tets;
+    std::vector<std::array<u32, 3>> once; // its faces seen once, the cavity on their positive side
+    double old_min = 180;
+    bool usable = false;
+  };
+  std::vector<std::pair<std::uint64_t, double>> m_edge_angles;
+  std::vector<std::uint64_t> m_small_edges;
+  std::vector<std::array<u32, 3>> m_shell;
+  std::vector<std::pair<std::array<u32, 3>, std::size_t>> m_shell_keys;
+  // Certain refusal of a cavity, whatever the point (speed, the same decisions). At an edge e of the
+  // cavity's tetrahedra whose ring the cavity does not hold whole, the cavity's tetrahedra around e
+  // make sectors, each between two faces seen once (shared with a tetrahedron outside the cavity,
+  // or on the boundary). The star tetrahedra on those two faces, both positive, put the point inside
+  // the sector (its angle is below pi here) and split it at the plane through e and the point: their
+  // dihedral angles at e add up to the sector's, so the smaller is at most half of it. When the sum
+  // of the cavity's dihedral angles at e (at least any one sector's) is below 2 old_min, no star
+  // beats old_min. The margin (1e-7 rad) is far above the rounding of these angles and of the
+  // qualities that would otherwise be computed and found not above old_min.
+  bool wedge_refuses(const std::vector<u32>& cavity, double old_min_deg) {
+    const double limit = 2 * old_min_deg / 57.29577951308232 - 1e-7;
+    if (!(limit > 0)) return false;
+    // Angles certainly at or above the limit only block their edge (no atan2); the others are summed.
+    const double cos_limit = std::cos(limit) - 1e-9;
+    static constexpr double big = 1e300;
+    static constexpr int other[4][4][2] = {{{-1, -1}, {2, 3}, {1, 3}, {1, 2}}, {{2, 3}, {-1, -1}, {0, 3}, {0, 2}},
+                                           {{1, 3}, {0, 3}, {-1, -1}, {0, 1}}, {{1, 2}, {0, 2}, {0, 1}, {-1, -1}}};
+    m_edge_angles.clear();
+    m_small_edges.clear();
+    for (u32 o : cavity) {
+      const Tet& T = m_T[o];
+      const Point_3 &a = m_P[T[0]], &b = m_P[T[1]], &c = m_P[T[2]], &d = m_P[T[3]];
+      const Vector_3 n[4] = {CGAL::cross_product(c - b, d - b), CGAL::cross_product(d - a, c - a),
+                             CGAL::cross_product(b - a, d - a), CGAL::cross_product(c - a, b - a)};
+      double len[4];
+      for (int k = 0; k < 4; ++k) {
+        len[k] = std::sqrt(n[k].squared_length());
+        if (!(len[k] > 0)) return false;
+      }
+      for (int k = 0; k < 4; ++k)
+        for (int l = k + 1; l < 4; ++l) {
+          const std::uint64_t key = edge_key(T[other[k][l][0]], T[other[k][l][1]]);
+          const double co = -(n[k] * n[l]);
+          if (co / (len[k] * len[l]) <= cos_limit) m_edge_angles.push_back({key, big});
+          else {
+            m_edge_angles.push_back({key, std::atan2(std::sqrt(CGAL::cross_product(n[k], n[l]).squared_length()), co)});
+            m_small_edges.push_back(key);
+          }
+        }
+    }
+    for (std::size_t i = 0; i < m_small_edges.size(); ++i) {
+      const std::uint64_t key = m_small_edges[i];
+      if (std::find(m_small_edges.begin(), m_small_edges.begin() + static_cast<std::ptrdiff_t>(i), key) !=
+          m_small_edges.begin() + static_cast<std::ptrdiff_t>(i))
+        continue; // summed already
+      double sum = 0;
+      for (const auto& [k, angle] : m_edge_angles)
+        if (k == key) sum += angle;
+      if (sum < limit) return true;
+    }
+    return false;
+  }
+  // The cavity's worst quality and whether it can be used (none of its tetrahedra replaced in this
+  // pass, not refused for certain when `certain` says so); then its faces seen once.
+  void prepare_cavity(Cavity& c, bool certain) {
+    c.usable = false;
+    c.old_min = 180;
+    for (u32 o : c.tets) {
+      if (m_touched[o]) return;
+      c.old_min = std::min(c.old_min, m_q[o]);
+    }
+    if (certain && m_prm.improve_insert_wedge_refusal && wedge_refuses(c.tets, c.old_min)) {
+      ++m_st.insert_cavities_refused_by_wedge;
+      return;
+    }
+    m_shell.clear();
+    for (u32 o : c.tets)
+      for (int g = 0; g < 4; ++g) m_shell.push_back({m_T[o][inward[g][0]], m_T[o][inward[g][1]], m_T[o][inward[g][2]]});
+    m_shell_keys.clear();
+    for (std::size_t i = 0; i < m_shell.size(); ++i) {
+      std::array<u32, 3> k = m_shell[i];
+      std::sort(k.begin(), k.end());
+      m_shell_keys.push_back({k, i});
+    }
+    std::sort(m_shell_keys.begin(), m_shell_keys.end());
+    c.once.clear();
+    for (std::size_t i = 0; i < m_shell_keys.size();) {
+      std::size_t j = i + 1;
+      while (j < m_shell_keys.size() && m_shell_keys[j].first == m_shell_keys[i].first) ++j;
+      if (j - i == 1) c.once.push_back(m_shell[m_shell_keys[i].second]);
+      i = j;
+    }
+    c.usable = true;
+  }
+
   // Sliver removal by point insertion: for a tetrahedron whose min dihedral is below
   // improve_insert_below_deg, the best apex of each of its faces (the point that maximises the min
   // dihedral of a tetrahedron on that face, on the tetrahedron's side) is tried as a new interior
@@ -465,69 +562,48 @@ private:
       if (m_q[t] < m_prm.improve_insert_below_deg && tet_dirty(m_T[t], since)) order.push_back({m_q[t], t});
     std::sort(order.begin(), order.end());
     tries = order.size();
-    static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
-    std::vector<u32> cavity, best_cavity;
-    std::vector<std::array<u32, 3>> shell, best_shell;
+    // The two cavities of a try: [0] the target and its face neighbours (the same for every face of
+    // the target), [1] every tetrahedron around the face's vertices (at most 64).
+    Cavity cav[2];
+    std::vector<u32> best_cavity;
+    std::vector<std::array<u32, 3>> best_shell;
     std::size_t done = 0;
     for (const auto& [q0, t] : order) {
       if (m_touched[t]) continue;
       double best_min = m_q[t] + 1e-9;
       Point_3 best_p;
       bool found = false;
+      const Tet T = m_T[t];
+      cav[0].tets.clear();
+      cav[0].tets.push_back(t);
+      for (int g = 0; g < 4; ++g) {
+        const u32 fv[3] = {T[inward[g][0]], T[inward[g][1]], T[inward[g][2]]};
+        tets_with(fv, 3, m_two);
+        for (u32 o : m_two)
+          if (o != t) cav[0].tets.push_back(o);
+      }
+      prepare_cavity(cav[0], true);
       for (int f = 0; f < 4; ++f) {
-        const Tet& T = m_T[t];
         const u32 a = T[inward[f][0]], b = T[inward[f][1]], c = T[inward[f][2]];
+        Cavity& c1 = cav[1];
+        c1.tets.clear();
+        for (u32 w : {a, b, c})
+          for (const u32* it = m_csr.begin(w); it != m_csr.end(w); ++it) c1.tets.push_back(*it);
+        std::sort(c1.tets.begin(), c1.tets.end());
+        c1.tets.erase(std::unique(c1.tets.begin(), c1.tets.end()), c1.tets.end());
+        // The certain refusal only where it can spare the apex search (the first cavity refused).
+        if (c1.tets.size() > 64) c1.usable = false;
+        else prepare_cavity(c1, !cav[0].usable);
+        if (!cav[0].usable && !cav[1].usable) continue; // refused whatever the apex: no search
+
         const Point_3 p = cached_best_apex(a, b, c);
         for (int variant = 0; variant < 2; ++variant) {
-          cavity.clear();
-          if (variant == 0) {
-            cavity.push_back(t);
-            for (int g = 0; g < 4; ++g) {
-              const u32 fv[3] = {T[inward[g][0]], T[inward[g][1]], T[inward[g][2]]};
-              std::vector<u32> two;
-              tets_with(fv, 3, two);
-              for (u32 o : two)
-                if (o != t) cavity.push_back(o);
-            }
-          } else {
-            for (u32 w : {a, b, c})
-              for (const u32* it = m_csr.begin(w); it != m_csr.end(w); ++it) cavity.push_back(*it);
-            std::sort(cavity.begin(), cavity.end());
-            cavity.erase(std::unique(cavity.begin(), cavity.end()), cavity.end());
-            if (cavity.size() > 64) continue;
-          }
-          double old_min = 180;
-          bool skip = false;
-          for (u32 o : cavity) {
-            if (m_touched[o]) skip = true;
-            old_min = std::min(old_min, m_q[o]);
-          }
-          if (skip) continue;
-          // Faces of the cavity seen once (its shell), oriented so that the cavity is on their positive side.
-          shell.clear();
-          for (u32 o : cavity)
-            for (int g = 0; g < 4; ++g) {
-              std::array<u32, 3> fc{m_T[o][inward[g][0]], m_T[o][inward[g][1]], m_T[o][inward[g][2]]};
-              shell.push_back(fc);
-            }
-          auto key = [](std::array<u32, 3> k) {
-            std::sort(k.begin(), k.end());
-            return k;
-          };
-          std::vector<std::pair<std::array<u32, 3>, std::size_t>> keys;
-          for (std::size_t i = 0; i < shell.size(); ++i) keys.push_back({key(shell[i]), i});
-          std::sort(keys.begin(), keys.end());
-          std::vector<std::array<u32, 3>> once;
-          for (std::size_t i = 0; i < keys.size();) {
-            std::size_t j = i + 1;
-            while (j < keys.size() && keys[j].first == keys[i].first) ++j;
-            if (j - i == 1) once.push_back(shell[keys[i].second]);
-            i = j;
-          }
+          const Cavity& cv = cav[variant];
+          if (!cv.usable) continue;
           double new_min = 180;
           bool ok = true;
-          const Floor floor(std::max(best_min, old_min + 1e-9));
-          for (const auto& fc : once) {
+          const Floor floor(std::max(best_min, cv.old_min + 1e-9));
+          for (const auto& fc : cv.once) {
             if (CGAL::orientation(m_P[fc[0]], m_P[fc[1]], m_P[fc[2]], p) != CGAL::POSITIVE) { ok = false; break; }
             double q;
             if (at_most(m_P[fc[0]], m_P[fc[1]], m_P[fc[2]], p, floor, q)) { ok = false; break; }
@@ -536,8 +612,8 @@ private:
           if (!ok) continue;
           best_min = new_min;
           best_p = p;
-          best_cavity = cavity;
-          best_shell = once;
+          best_cavity = cv.tets;
+          best_shell = cv.once;
           found = true;
         }
       }
@@ -568,7 +644,6 @@ private:
     m_st.inserted_points += done;
     return done;
   }
-
   std::size_t smooth_pass(std::size_t& tries) {
     m_csr.build(m_P.size(), m_T);
     const std::uint64_t since = m_smooth_since;
