@@ -15,6 +15,9 @@ namespace {
 constexpr u32 none = 0xffffffffu;
 // The face of a tetrahedron opposite vertex k, oriented with the tetrahedron on its positive side.
 constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
+inline std::uint64_t undirected_edge_key(u32 u, u32 v) {
+  return u < v ? (static_cast<std::uint64_t>(u) << 32 | v) : (static_cast<std::uint64_t>(v) << 32 | u);
+}
 
 
 struct Csr {
@@ -128,9 +131,7 @@ private:
   // Open addressing over (min << 32 | max); all-ones is the empty slot.
   std::vector<std::uint64_t> m_failed_edges;
   std::size_t m_failed_mask = 0;
-  static std::uint64_t edge_key(u32 u, u32 v) {
-    return u < v ? (static_cast<std::uint64_t>(u) << 32 | v) : (static_cast<std::uint64_t>(v) << 32 | u);
-  }
+  static std::uint64_t edge_key(u32 u, u32 v) { return undirected_edge_key(u, v); }
   static std::size_t edge_hash(std::uint64_t k) { return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20); }
   void reset_failed_edges(std::size_t expected) {
     std::size_t n = 1024;
@@ -458,57 +459,8 @@ private:
   std::vector<std::uint64_t> m_small_edges;
   std::vector<std::array<u32, 3>> m_shell;
   std::vector<std::pair<std::array<u32, 3>, std::size_t>> m_shell_keys;
-  // Certain refusal of a cavity, whatever the point (speed, the same decisions). At an edge e of the
-  // cavity's tetrahedra whose ring the cavity does not hold whole, the cavity's tetrahedra around e
-  // make sectors, each between two faces seen once (shared with a tetrahedron outside the cavity,
-  // or on the boundary). The star tetrahedra on those two faces, both positive, put the point inside
-  // the sector (its angle is below pi here) and split it at the plane through e and the point: their
-  // dihedral angles at e add up to the sector's, so the smaller is at most half of it. When the sum
-  // of the cavity's dihedral angles at e (at least any one sector's) is below 2 old_min, no star
-  // beats old_min. The margin (1e-7 rad) is far above the rounding of these angles and of the
-  // qualities that would otherwise be computed and found not above old_min.
   bool wedge_refuses(const std::vector<u32>& cavity, double old_min_deg) {
-    const double limit = 2 * old_min_deg / 57.29577951308232 - 1e-7;
-    if (!(limit > 0)) return false;
-    // Angles certainly at or above the limit only block their edge (no atan2); the others are summed.
-    const double cos_limit = std::cos(limit) - 1e-9;
-    static constexpr double big = 1e300;
-    static constexpr int other[4][4][2] = {{{-1, -1}, {2, 3}, {1, 3}, {1, 2}}, {{2, 3}, {-1, -1}, {0, 3}, {0, 2}},
-                                           {{1, 3}, {0, 3}, {-1, -1}, {0, 1}}, {{1, 2}, {0, 2}, {0, 1}, {-1, -1}}};
-    m_edge_angles.clear();
-    m_small_edges.clear();
-    for (u32 o : cavity) {
-      const Tet& T = m_T[o];
-      const Point_3 &a = m_P[T[0]], &b = m_P[T[1]], &c = m_P[T[2]], &d = m_P[T[3]];
-      const Vector_3 n[4] = {CGAL::cross_product(c - b, d - b), CGAL::cross_product(d - a, c - a),
-                             CGAL::cross_product(b - a, d - a), CGAL::cross_product(c - a, b - a)};
-      double len[4];
-      for (int k = 0; k < 4; ++k) {
-        len[k] = std::sqrt(n[k].squared_length());
-        if (!(len[k] > 0)) return false;
-      }
-      for (int k = 0; k < 4; ++k)
-        for (int l = k + 1; l < 4; ++l) {
-          const std::uint64_t key = edge_key(T[other[k][l][0]], T[other[k][l][1]]);
-          const double co = -(n[k] * n[l]);
-          if (co / (len[k] * len[l]) <= cos_limit) m_edge_angles.push_back({key, big});
-          else {
-            m_edge_angles.push_back({key, std::atan2(std::sqrt(CGAL::cross_product(n[k], n[l]).squared_length()), co)});
-            m_small_edges.push_back(key);
-          }
-        }
-    }
-    for (std::size_t i = 0; i < m_small_edges.size(); ++i) {
-      const std::uint64_t key = m_small_edges[i];
-      if (std::find(m_small_edges.begin(), m_small_edges.begin() + static_cast<std::ptrdiff_t>(i), key) !=
-          m_small_edges.begin() + static_cast<std::ptrdiff_t>(i))
-        continue; // summed already
-      double sum = 0;
-      for (const auto& [k, angle] : m_edge_angles)
-        if (k == key) sum += angle;
-      if (sum < limit) return true;
-    }
-    return false;
+    return cavity_wedge_refuses(m_P, m_T, cavity, old_min_deg, m_edge_angles, m_small_edges);
   }
   // The cavity's worst quality and whether it can be used (none of its tetrahedra replaced in this
   // pass, not refused for certain when `certain` says so); then its faces seen once.
@@ -774,6 +726,61 @@ private:
   }
 };
 } // namespace
+
+// Certain refusal of a cavity, whatever the point (speed, the same decisions; aft_internal.h). At
+// an edge e of the cavity's tetrahedra whose ring the cavity does not hold whole, the cavity's
+// tetrahedra around e make sectors, each between two faces seen once (shared with a tetrahedron outside the cavity,
+// or on the boundary). The star tetrahedra on those two faces, both positive, put the point inside
+// the sector (its angle is below pi here) and split it at the plane through e and the point: their
+// dihedral angles at e add up to the sector's, so the smaller is at most half of it. When the sum
+// of the cavity's dihedral angles at e (at least any one sector's) is below 2 old_min, no star
+// beats old_min. The margin (1e-7 rad) is far above the rounding of these angles and of the
+// qualities that would otherwise be computed and found not above old_min.
+bool cavity_wedge_refuses(const std::vector<Point_3>& points, const std::vector<Tet>& tets,
+                          const std::vector<u32>& cavity, double old_min_deg,
+                          std::vector<std::pair<std::uint64_t, double>>& angles, std::vector<std::uint64_t>& small) {
+  const double limit = 2 * old_min_deg / 57.29577951308232 - 1e-7;
+  if (!(limit > 0)) return false;
+  // Angles certainly at or above the limit only block their edge (no atan2); the others are summed.
+  const double cos_limit = std::cos(limit) - 1e-9;
+  static constexpr double big = 1e300;
+  static constexpr int other[4][4][2] = {{{-1, -1}, {2, 3}, {1, 3}, {1, 2}}, {{2, 3}, {-1, -1}, {0, 3}, {0, 2}},
+                                         {{1, 3}, {0, 3}, {-1, -1}, {0, 1}}, {{1, 2}, {0, 2}, {0, 1}, {-1, -1}}};
+  angles.clear();
+  small.clear();
+  for (u32 o : cavity) {
+    const Tet& T = tets[o];
+    const Point_3 &a = points[T[0]], &b = points[T[1]], &c = points[T[2]], &d = points[T[3]];
+    const Vector_3 n[4] = {CGAL::cross_product(c - b, d - b), CGAL::cross_product(d - a, c - a),
+                           CGAL::cross_product(b - a, d - a), CGAL::cross_product(c - a, b - a)};
+    double len[4];
+    for (int k = 0; k < 4; ++k) {
+      len[k] = std::sqrt(n[k].squared_length());
+      if (!(len[k] > 0)) return false;
+    }
+    for (int k = 0; k < 4; ++k)
+      for (int l = k + 1; l < 4; ++l) {
+        const std::uint64_t key = undirected_edge_key(T[other[k][l][0]], T[other[k][l][1]]);
+        const double co = -(n[k] * n[l]);
+        if (co / (len[k] * len[l]) <= cos_limit) angles.push_back({key, big});
+        else {
+          angles.push_back({key, std::atan2(std::sqrt(CGAL::cross_product(n[k], n[l]).squared_length()), co)});
+          small.push_back(key);
+        }
+      }
+  }
+  for (std::size_t i = 0; i < small.size(); ++i) {
+    const std::uint64_t key = small[i];
+    if (std::find(small.begin(), small.begin() + static_cast<std::ptrdiff_t>(i), key) !=
+        small.begin() + static_cast<std::ptrdiff_t>(i))
+      continue; // summed already
+    double sum = 0;
+    for (const auto& [k, angle] : angles)
+      if (k == key) sum += angle;
+    if (sum < limit) return true;
+  }
+  return false;
+}
 
 double improve_tetrahedra(std::vector<Point_3>& points, std::vector<Tet>& tets, const std::vector<std::uint8_t>& movable,
                           const Aft_parameters& parameters, Aft_statistics& statistics) {

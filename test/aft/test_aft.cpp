@@ -175,6 +175,108 @@ TEST_CASE("aft: the capped Y-bifurcation meshes, slivers removed", "[aft]") {
   CHECK(st.inserted_points > 0);
 }
 
+// Session 11: the sliver insertion refuses a cavity before the apex search when its tetrahedra's
+// dihedral angles at one edge add up to less than twice its worst quality (the star's two
+// tetrahedra on the faces at that edge split that angle). Speed only: the same mesh with it off;
+// and on the front's mesh, where it refuses, no point tried (the faces' best apexes, points of the
+// cavity's box) makes a star of positive tetrahedra that beats the cavity.
+TEST_CASE("aft: the insertion's wedge refusal is certain and changes no mesh", "[aft]") {
+  const auto y = volume::make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24);
+  Aft_statistics on, off;
+  Aft_parameters p_off;
+  p_off.improve_insert_wedge_refusal = false;
+  const auto m_on = advancing_front_mesh(y.mesh, {}, &on);
+  const auto m_off = advancing_front_mesh(y.mesh, p_off, &off);
+  CHECK(on.insert_cavities_refused_by_wedge > 0);
+  CHECK(off.insert_cavities_refused_by_wedge == 0);
+  CHECK(on.inserted_points > 0);
+  CHECK(on.inserted_points == off.inserted_points);
+  REQUIRE(m_on.tetrahedra == m_off.tetrahedra);
+  REQUIRE(m_on.points.size() == m_off.points.size());
+  CHECK(std::memcmp(m_on.points.data(), m_off.points.data(), m_on.points.size() * sizeof(m_on.points[0])) == 0);
+
+  Aft_parameters p0;
+  p0.improve_passes = 0;
+  const auto front = advancing_front_mesh(y.mesh, p0, nullptr);
+  std::vector<Point_3> P;
+  for (const auto& p : front.points) P.emplace_back(p[0], p[1], p[2]);
+  const std::vector<internal::Tet> T(front.tetrahedra.begin(), front.tetrahedra.end());
+  std::vector<std::vector<std::uint32_t>> around(P.size());
+  for (std::uint32_t t = 0; t < T.size(); ++t)
+    for (auto v : T[t]) around[v].push_back(t);
+  auto q = [&](const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) { return min_dihedral_deg(a, b, c, d); };
+  static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
+  std::vector<std::pair<std::uint64_t, double>> s1;
+  std::vector<std::uint64_t> s2;
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::size_t refused = 0, positive_stars = 0, beaten = 0;
+  std::vector<Point_3> apexes;
+  auto probe = [&](std::vector<std::uint32_t> cavity) {
+    std::sort(cavity.begin(), cavity.end());
+    cavity.erase(std::unique(cavity.begin(), cavity.end()), cavity.end());
+    if (cavity.size() > 64) return;
+    double old_min = 180;
+    for (auto o : cavity) old_min = std::min(old_min, q(P[T[o][0]], P[T[o][1]], P[T[o][2]], P[T[o][3]]));
+    if (!internal::cavity_wedge_refuses(P, T, cavity, old_min, s1, s2)) return;
+    ++refused;
+    std::map<std::array<std::uint32_t, 3>, std::pair<int, std::array<std::uint32_t, 3>>> faces;
+    for (auto o : cavity)
+      for (const auto& f : inward) {
+        const std::array<std::uint32_t, 3> fc{T[o][f[0]], T[o][f[1]], T[o][f[2]]};
+        auto key = fc;
+        std::sort(key.begin(), key.end());
+        auto& e = faces[key];
+        ++e.first;
+        e.second = fc;
+      }
+    std::vector<std::array<std::uint32_t, 3>> once;
+    for (const auto& [key, e] : faces)
+      if (e.first == 1) once.push_back(e.second);
+    std::vector<Point_3> tries = apexes;
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (auto o : cavity)
+      for (auto v : T[o])
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], P[v][k]), hi[k] = std::max(hi[k], P[v][k]);
+    for (int i = 0; i < 20; ++i)
+      tries.emplace_back(lo[0] + u01(rng) * (hi[0] - lo[0]), lo[1] + u01(rng) * (hi[1] - lo[1]), lo[2] + u01(rng) * (hi[2] - lo[2]));
+    for (const auto& p : tries) {
+      bool all = true;
+      double mn = 180;
+      for (const auto& fc : once) {
+        if (CGAL::orientation(P[fc[0]], P[fc[1]], P[fc[2]], p) != CGAL::POSITIVE) { all = false; break; }
+        mn = std::min(mn, q(P[fc[0]], P[fc[1]], P[fc[2]], p));
+      }
+      if (!all) continue;
+      ++positive_stars;
+      if (mn > old_min + 1e-9) ++beaten;
+    }
+  };
+  for (std::uint32_t t = 0; t < T.size(); ++t) {
+    if (q(P[T[t][0]], P[T[t][1]], P[T[t][2]], P[T[t][3]]) >= 10) continue;
+    std::vector<std::uint32_t> c0{t};
+    apexes.clear();
+    for (const auto& f : inward) {
+      Point_3 p;
+      internal::best_apex(P[T[t][f[0]]], P[T[t][f[1]]], P[T[t][f[2]]], &p, internal::Apex_search::fast);
+      apexes.push_back(p);
+    }
+    for (const auto& f : inward) {
+      const std::uint32_t a = T[t][f[0]], b = T[t][f[1]], c = T[t][f[2]];
+      for (auto o : around[a])
+        if (o != t && std::count(T[o].begin(), T[o].end(), b) && std::count(T[o].begin(), T[o].end(), c)) c0.push_back(o);
+      std::vector<std::uint32_t> c1;
+      for (auto w : {a, b, c}) c1.insert(c1.end(), around[w].begin(), around[w].end());
+      probe(c1);
+    }
+    probe(c0);
+  }
+  INFO("refused cavities " << refused << ", positive stars tried in them " << positive_stars);
+  CHECK(refused > 0);
+  CHECK(positive_stars > 0);
+  CHECK(beaten == 0);
+}
+
 TEST_CASE("aft: the smoothing threshold: 0 is the swap target + 10, a lower one tries fewer points", "[aft]") {
   // Session 10: improve_smooth_below_deg. 0 keeps the behaviour before it (target + 10 degrees),
   // bit for bit; a lower threshold (the default 30, here 20) leaves out the points whose worst

@@ -84,6 +84,15 @@ std::string verify_tiling(const std::vector<Point_3>& points, const std::vector<
 double improve_tetrahedra(std::vector<Point_3>& points, std::vector<Tet>& tets, const std::vector<std::uint8_t>& movable,
                         const Aft_parameters& parameters, Aft_statistics& statistics);
 
+/// \brief The sliver insertion's certain refusal (session 11): true when, at some edge of the
+/// cavity's tetrahedra, their dihedral angles there add up to less than 2 old_min_deg (less a
+/// margin): then every star of the cavity's faces seen once from any point has a tetrahedron not
+/// above old_min_deg, or one not positive. The two vectors are scratch storage.
+bool cavity_wedge_refuses(const std::vector<Point_3>& points, const std::vector<Tet>& tets,
+                          const std::vector<u32>& cavity, double old_min_deg,
+                          std::vector<std::pair<std::uint64_t, double>>& scratch_angles,
+                          std::vector<std::uint64_t>& scratch_edges);
+
 /// \brief improve_tetrahedra by regions (regions = 2; src/aft/improve_regions.cpp, doc/aft.md): the
 /// tetrahedra below and above the two-region plane improved at the same time (threads as for the
 /// regions), their cut points fixed, then the slab around the plane serially. Same contract and
