@@ -80,13 +80,22 @@ std::string Aft_statistics::summary() const {
   if (improve_split_axis >= 0) {
     char line[300];
     std::snprintf(line, sizeof line,
-                  "improve by regions: plane %c = %.3f, %zu + %zu tetrahedra side by side (%.3f s wall), slab %zu (%.3f s wall)\n",
+                  "improve by regions: plane %c = %.3f, %zu + %zu tetrahedra side by side (%.3f s wall, cpu %.3f / %.3f s), "
+                  "slab %zu (%.3f s wall, cpu %.3f s)\n",
                   "xyz"[improve_split_axis], improve_split, improve_below_tetrahedra, improve_above_tetrahedra,
-                  seconds_improve_sides, improve_slab_tetrahedra, seconds_improve_slab);
+                  seconds_improve_sides, cpu_seconds_improve_below, cpu_seconds_improve_above, improve_slab_tetrahedra,
+                  seconds_improve_slab, cpu_seconds_improve_slab);
     s << line;
   }
-  s << std::fixed << std::setprecision(3) << "time: input check " << seconds_input_check << " s, front " << seconds_front << " s, improve " << seconds_improve << " s, total "
-    << seconds_total << " s";
+  if (region_tetrahedra + seam_tetrahedra > 0) {
+    char line[300];
+    std::snprintf(line, sizeof line, "two regions: cpu of the fronts below / above %.3f / %.3f s, merge %.3f s wall, serial seam cpu %.3f s\n",
+                  cpu_seconds_region_below, cpu_seconds_region_above, seconds_merge, cpu_seconds_seam_rest);
+    s << line;
+  }
+  s << std::fixed << std::setprecision(3) << "time: input check " << seconds_input_check << " s, front " << seconds_front
+    << " s, compact " << seconds_compact << " s, improve " << seconds_improve << " s, verify " << seconds_verify
+    << " s, output " << seconds_output << " s, total " << seconds_total << " s";
   return s.str();
 }
 
@@ -1632,15 +1641,19 @@ void mesh_two_regions(Mesher& merged, const std::vector<Point_3>& bpts, const st
   const double m = prm.region_margin_rel * h;
   Aft_statistics sa, sb;
   Mesher A(prm, sa), B(prm, sb);
-  auto run = [&](Mesher& M, int side) {
+  auto run = [&](Mesher& M, int side, double& cpu) {
+    const double c0 = thread_cpu_seconds();
     M.init(bpts, bfaces, mean_edge);
     M.set_region(axis, side, split + side * m, m);
     M.advance();
+    cpu = thread_cpu_seconds() - c0;
   };
-  st.threads_used = internal::run_side_by_side(prm, [&] { run(A, -1); }, [&] { run(B, +1); }, st.cpu_seconds_other_threads);
+  st.threads_used = internal::run_side_by_side(prm, [&] { run(A, -1, st.cpu_seconds_region_below); },
+                                               [&] { run(B, +1, st.cpu_seconds_region_above); }, st.cpu_seconds_other_threads);
   st.seconds_regions = clock.seconds();
   clock.restart();
   merged.init_merged(A, B, bpts, bfaces.size(), mean_edge);
+  st.seconds_merge = clock.seconds();
   const std::size_t n_region = merged.tets.size();
   st.seam_front_faces = merged.front_size();
   for (const Aft_statistics* r : {&sa, &sb}) {
@@ -1648,7 +1661,9 @@ void mesh_two_regions(Mesher& merged, const std::vector<Point_3>& bpts, const st
     st.postponed_faces += r->postponed_faces;
     for (std::size_t k = 0; k < st.refusals.size(); ++k) st.refusals[k] += r->refusals[k];
   }
+  const Cpu_stopwatch seam_cpu;
   merged.mesh_front();
+  st.cpu_seconds_seam_rest = seam_cpu.seconds();
   std::size_t region_alive = 0, alive = 0;
   for (std::size_t t = 0; t < merged.tets.size(); ++t)
     if (merged.talive[t]) {
@@ -1826,6 +1841,7 @@ volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_
     mesh_two_regions(mesher, bpts, bfaces, mean_edge, parameters, st);
   }
   st.seconds_front = phase.seconds();
+  phase.restart();
 
   // Compact: alive tetrahedra, used points (boundary points first, in input order).
   std::vector<Tet> tets;
@@ -1850,6 +1866,7 @@ volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_
     movable.assign(mesher.pts.size(), 1);
     std::fill(movable.begin(), movable.begin() + mesher.n_boundary_points, 0);
   }
+  st.seconds_compact = phase.seconds();
   // The post-condition runs once, on the final mesh (the improvement only makes exact-positive
   // replacements of tetrahedra with the same outer faces; a failure names both steps).
   phase.restart();
@@ -1864,7 +1881,13 @@ volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_
     st.min_dihedral_before_improve_deg = mn;
   }
   st.seconds_improve = phase.seconds();
-  const std::string problem = internal::verify_tiling(mesher.pts, tets, bfaces);
+  phase.restart();
+  // With two regions the post-condition and the dihedral range below run as two halves at once
+  // (the same answers; session 11).
+  const Aft_parameters* side_by_side = parameters.regions == 2 ? &parameters : nullptr;
+  const std::string problem = internal::verify_tiling(mesher.pts, tets, bfaces, side_by_side, &st.cpu_seconds_other_threads);
+  st.seconds_verify = phase.seconds();
+  phase.restart();
   if (!problem.empty())
     throw Algorithm_failure("advancing_front_mesh: the front and the quality improvement produced an invalid mesh: " +
                             problem);
@@ -1880,15 +1903,31 @@ volume::Volume_mesh advancing_front_mesh(const Surface_mesh& surface, const Aft_
   st.points = out.points.size();
   st.interior_points = out.points.size() - mesher.n_boundary_points;
   st.boundary_faces = out.boundary_faces.size();
+  auto range = [&](std::size_t t0, std::size_t t1, double& mn, double& mx) {
+    mn = 180;
+    mx = 0;
+    for (std::size_t i = t0; i < t1; ++i) {
+      const auto& t = out.tetrahedra[i];
+      double a, b;
+      internal::dihedral_min_max(mesher.pts[t[0]], mesher.pts[t[1]], mesher.pts[t[2]], mesher.pts[t[3]], a, b);
+      mn = std::min(mn, a);
+      mx = std::max(mx, b);
+    }
+  };
+  const std::size_t nt = out.tetrahedra.size();
   double mn = 180, mx = 0;
-  for (const auto& t : out.tetrahedra) {
-    double a, b;
-    internal::dihedral_min_max(mesher.pts[t[0]], mesher.pts[t[1]], mesher.pts[t[2]], mesher.pts[t[3]], a, b);
-    mn = std::min(mn, a);
-    mx = std::max(mx, b);
+  if (side_by_side) {
+    double mn2 = 180, mx2 = 0, cpu = 0;
+    internal::run_side_by_side(parameters, [&] { range(0, nt / 2, mn, mx); }, [&] { range(nt / 2, nt, mn2, mx2); }, cpu);
+    st.cpu_seconds_other_threads += cpu;
+    mn = std::min(mn, mn2);
+    mx = std::max(mx, mx2);
+  } else {
+    range(0, nt, mn, mx);
   }
   st.min_dihedral_deg = mn;
   st.max_dihedral_deg = mx;
+  st.seconds_output = phase.seconds();
   st.seconds_total = total.seconds();
   logger.verbose("aft: " + st.summary());
   return out;

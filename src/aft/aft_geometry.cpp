@@ -83,26 +83,26 @@ bool triangles_conflict(const std::vector<Point_3>& P, const u32* t1, const u32*
   return surface::triangles_conflict(P, t1, t2); // the project's one exact test (surface/exact_triangles.h)
 }
 
-std::string verify_tiling(const std::vector<Point_3>& P, const std::vector<Tet>& tets,
-                          const std::vector<std::array<u32, 3>>& boundary) {
-  struct Entry {
-    std::array<u32, 3> key; // sorted
-    bool parity;            // orientation class of the oriented face
-    u32 source;             // tet index, or tets.size() + boundary index
-  };
-  auto make = [](u32 a, u32 b, u32 c, u32 source) {
-    // parity of the permutation sorting (a,b,c)
-    std::array<u32, 3> k{a, b, c};
-    bool parity = false;
-    if (k[0] > k[1]) std::swap(k[0], k[1]), parity = !parity;
-    if (k[1] > k[2]) std::swap(k[1], k[2]), parity = !parity;
-    if (k[0] > k[1]) std::swap(k[0], k[1]), parity = !parity;
-    return Entry{k, parity, source};
-  };
-  std::vector<Entry> entries;
-  entries.reserve(4 * tets.size() + boundary.size());
+namespace {
+struct Tiling_entry {
+  std::array<u32, 3> key; // sorted
+  bool parity;            // orientation class of the oriented face
+  u32 source;             // tet index, or tets.size() + boundary index
+};
+Tiling_entry tiling_entry(u32 a, u32 b, u32 c, u32 source) {
+  // parity of the permutation sorting (a,b,c)
+  std::array<u32, 3> k{a, b, c};
+  bool parity = false;
+  if (k[0] > k[1]) std::swap(k[0], k[1]), parity = !parity;
+  if (k[1] > k[2]) std::swap(k[1], k[2]), parity = !parity;
+  if (k[0] > k[1]) std::swap(k[0], k[1]), parity = !parity;
+  return Tiling_entry{k, parity, source};
+}
+
+// The first tetrahedron of [t0, t1) with a point index out of range or not positive (exact).
+std::string check_tetrahedra(const std::vector<Point_3>& P, const std::vector<Tet>& tets, std::size_t t0, std::size_t t1) {
   const u32 n = static_cast<u32>(P.size());
-  for (std::size_t t = 0; t < tets.size(); ++t) {
+  for (std::size_t t = t0; t < t1; ++t) {
     const Tet& T = tets[t];
     for (int i = 0; i < 4; ++i)
       if (T[i] >= n) {
@@ -115,18 +115,48 @@ std::string verify_tiling(const std::vector<Point_3>& P, const std::vector<Tet>&
       s << "tetrahedron " << t << " is not positively oriented (exact), near " << P[T[0]];
       return s.str();
     }
+  }
+  return {};
+}
+
+// The face pairing of the faces whose smallest point index is in [lo, hi) (every entry of one face
+// has the same smallest index, so the ranges can be checked apart): the first problem in key order.
+std::string check_faces(const std::vector<Point_3>& P, const std::vector<Tet>& tets,
+                        const std::vector<std::array<u32, 3>>& boundary, u32 lo, u32 hi) {
+  std::vector<Tiling_entry> entries;
+  entries.reserve(hi - lo == P.size() ? 4 * tets.size() + boundary.size() : 2 * tets.size() + boundary.size() / 2);
+  auto push = [&](const Tiling_entry& e) {
+    if (e.key[0] >= lo && e.key[0] < hi) entries.push_back(e);
+  };
+  for (std::size_t t = 0; t < tets.size(); ++t) {
+    const Tet& T = tets[t];
     const u32 src = static_cast<u32>(t);
-    entries.push_back(make(T[0], T[2], T[1], src));
-    entries.push_back(make(T[0], T[1], T[3], src));
-    entries.push_back(make(T[1], T[2], T[3], src));
-    entries.push_back(make(T[0], T[3], T[2], src));
+    push(tiling_entry(T[0], T[2], T[1], src));
+    push(tiling_entry(T[0], T[1], T[3], src));
+    push(tiling_entry(T[1], T[2], T[3], src));
+    push(tiling_entry(T[0], T[3], T[2], src));
   }
   // Boundary faces enter reversed: a boundary face must cancel exactly one tetrahedron face.
   for (std::size_t f = 0; f < boundary.size(); ++f)
-    entries.push_back(make(boundary[f][0], boundary[f][2], boundary[f][1], static_cast<u32>(tets.size() + f)));
-  std::sort(entries.begin(), entries.end(), [](const Entry& x, const Entry& y) {
-    return x.key != y.key ? x.key < y.key : x.source < y.source;
-  });
+    push(tiling_entry(boundary[f][0], boundary[f][2], boundary[f][1], static_cast<u32>(tets.size() + f)));
+  // In (key, source) order: a stable counting sort by the smallest index (the entries were made in
+  // source order), then each bucket (the faces of one point, a few dozen) sorted by the rest
+  // (session 11: one sort of 4 entries per tetrahedron was most of the check's time).
+  {
+    std::vector<std::size_t> start(static_cast<std::size_t>(hi - lo) + 1, 0);
+    for (const Tiling_entry& e : entries) ++start[e.key[0] - lo + 1];
+    for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+    std::vector<Tiling_entry> sorted(entries.size());
+    std::vector<std::size_t> at(start.begin(), start.end() - 1);
+    for (const Tiling_entry& e : entries) sorted[at[e.key[0] - lo]++] = e;
+    entries.swap(sorted);
+    for (std::size_t b = 0; b + 1 < start.size(); ++b)
+      if (start[b + 1] - start[b] > 1)
+        std::sort(entries.begin() + static_cast<std::ptrdiff_t>(start[b]), entries.begin() + static_cast<std::ptrdiff_t>(start[b + 1]),
+                  [](const Tiling_entry& x, const Tiling_entry& y) {
+                    return x.key != y.key ? x.key < y.key : x.source < y.source;
+                  });
+  }
   for (std::size_t i = 0; i < entries.size();) {
     std::size_t j = i + 1;
     while (j < entries.size() && entries[j].key == entries[i].key)
@@ -143,6 +173,34 @@ std::string verify_tiling(const std::vector<Point_3>& P, const std::vector<Tet>&
     i = j;
   }
   return {};
+}
+} // namespace
+
+std::string verify_tiling(const std::vector<Point_3>& P, const std::vector<Tet>& tets,
+                          const std::vector<std::array<u32, 3>>& boundary, const Aft_parameters* side_by_side,
+                          double* cpu_other_threads) {
+  const u32 n = static_cast<u32>(P.size());
+  if (!side_by_side) {
+    std::string problem = check_tetrahedra(P, tets, 0, tets.size());
+    return problem.empty() ? check_faces(P, tets, boundary, 0, n) : problem;
+  }
+  // Two halves at once (the two-region path, session 11): tetrahedra [0, T/2) and [T/2, T), then
+  // the faces by smallest point index below and above n/2. The answer is the serial one: the first
+  // bad tetrahedron by index, else the first bad face in key order (the lower range's first).
+  const std::size_t half_t = tets.size() / 2;
+  const u32 half_p = n / 2;
+  std::string t_first, t_second, f_first, f_second;
+  double cpu = 0;
+  run_side_by_side(*side_by_side, [&] { t_first = check_tetrahedra(P, tets, 0, half_t); },
+                   [&] { t_second = check_tetrahedra(P, tets, half_t, tets.size()); }, cpu);
+  if (cpu_other_threads) *cpu_other_threads += cpu;
+  if (!t_first.empty()) return t_first;
+  if (!t_second.empty()) return t_second;
+  // An index out of range was ruled out above, so every key is below n.
+  run_side_by_side(*side_by_side, [&] { f_first = check_faces(P, tets, boundary, 0, half_p); },
+                   [&] { f_second = check_faces(P, tets, boundary, half_p, n); }, cpu);
+  if (cpu_other_threads) *cpu_other_threads += cpu;
+  return !f_first.empty() ? f_first : f_second;
 }
 
 } // namespace cgal_vasc::aft::internal

@@ -47,10 +47,10 @@ struct Figures {
 
 // Figures of the tetrahedra with `select(t)` (all when select is empty); at the boundary = with a
 // point not movable in the whole mesh.
-Figures figures(const std::vector<Point_3>& P, const std::vector<Tet>& T, const std::vector<std::uint8_t>& movable,
-                const std::vector<std::uint8_t>* select, std::uint8_t value) {
+Figures figures_of_range(const std::vector<Point_3>& P, const std::vector<Tet>& T, const std::vector<std::uint8_t>& movable,
+                         const std::vector<std::uint8_t>* select, std::uint8_t value, std::size_t t0, std::size_t t1) {
   Figures f;
-  for (std::size_t t = 0; t < T.size(); ++t) {
+  for (std::size_t t = t0; t < t1; ++t) {
     if (select && (*select)[t] != value) continue;
     const double q = tet_quality(P, T[t]);
     f.min = std::min(f.min, q);
@@ -63,6 +63,24 @@ Figures figures(const std::vector<Point_3>& P, const std::vector<Tet>& T, const 
     }
   }
   return f;
+}
+
+// The same figures, the tetrahedra in two halves side by side (session 11: five passes over the
+// whole mesh were serial; only the mean's rounding depends on the split, and it is a fixed split).
+Figures figures(const Aft_parameters& prm, Aft_statistics& st, const std::vector<Point_3>& P, const std::vector<Tet>& T,
+                const std::vector<std::uint8_t>& movable, const std::vector<std::uint8_t>* select, std::uint8_t value) {
+  Figures a, b;
+  const std::size_t half = T.size() / 2;
+  double cpu = 0;
+  run_side_by_side(prm, [&] { a = figures_of_range(P, T, movable, select, value, 0, half); },
+                   [&] { b = figures_of_range(P, T, movable, select, value, half, T.size()); }, cpu);
+  st.cpu_seconds_other_threads += cpu;
+  a.min = std::min(a.min, b.min);
+  a.sum += b.sum;
+  a.count += b.count;
+  a.slivers += b.slivers;
+  a.slivers_at_boundary += b.slivers_at_boundary;
+  return a;
 }
 
 void set_mesh_figures(Improve_pass_record& r, const Figures& f) {
@@ -234,7 +252,7 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
 
   st.improve_pass_log.clear();
   Improve_pass_record first;
-  const Figures before = figures(points, tets, movable, nullptr, 0);
+  const Figures before = figures(prm, st, points, tets, movable, nullptr, 0);
   set_mesh_figures(first, before);
   st.improve_pass_log.push_back(first);
 
@@ -250,17 +268,26 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
   }
   Stopwatch clock;
   Sub A, B;
-  extract(points, tets, movable, label, 1, A);
-  extract(points, tets, movable, label, 2, B);
-  const Figures rest1 = figures(points, tets, movable, &label, 0);
+  const Figures rest1 = figures(prm, st, points, tets, movable, &label, 0);
   double cpu_a = 0;
-  run_side_by_side(prm, [&] { run_sub(A, prm); }, [&] { run_sub(B, prm); }, cpu_a);
+  // Each side extracts its own sub-mesh (reads only) and improves it.
+  run_side_by_side(prm, [&] {
+    const Cpu_stopwatch c;
+    extract(points, tets, movable, label, 1, A);
+    run_sub(A, prm);
+    st.cpu_seconds_improve_below = c.seconds();
+  }, [&] {
+    const Cpu_stopwatch c;
+    extract(points, tets, movable, label, 2, B);
+    run_sub(B, prm);
+    st.cpu_seconds_improve_above = c.seconds();
+  }, cpu_a);
   st.cpu_seconds_other_threads += cpu_a;
   add_counts(st, A.st);
   add_counts(st, B.st);
   append_phase_log(st.improve_pass_log, {&A, &B}, rest1);
   merge(points, tets, movable, label, {&A, &B}, {1, 2});
-  if (st.improve_pass_log.size() > 1) set_mesh_figures(st.improve_pass_log.back(), figures(points, tets, movable, nullptr, 0));
+  if (st.improve_pass_log.size() > 1) set_mesh_figures(st.improve_pass_log.back(), figures(prm, st, points, tets, movable, nullptr, 0));
   st.improve_split_axis = axis;
   st.improve_split = split;
   st.improve_below_tetrahedra = A.n_input_tets;
@@ -285,15 +312,17 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
           for (u32 v : tets[t]) near[v] = 1;
   }
   Sub S;
+  const Cpu_stopwatch slab_cpu;
   extract(points, tets, movable, slab, 1, S);
-  const Figures rest2 = figures(points, tets, movable, &slab, 0);
+  const Figures rest2 = figures(prm, st, points, tets, movable, &slab, 0);
   run_sub(S, prm);
+  st.cpu_seconds_improve_slab = slab_cpu.seconds();
   add_counts(st, S.st);
   const std::size_t log_before = st.improve_pass_log.size();
   append_phase_log(st.improve_pass_log, {&S}, rest2);
   merge(points, tets, movable, slab, {&S}, {1});
   if (st.improve_pass_log.size() > log_before)
-    set_mesh_figures(st.improve_pass_log.back(), figures(points, tets, movable, nullptr, 0));
+    set_mesh_figures(st.improve_pass_log.back(), figures(prm, st, points, tets, movable, nullptr, 0));
   st.improve_slab_tetrahedra = S.n_input_tets;
   st.seconds_improve_slab = clock.seconds();
   return before.min;

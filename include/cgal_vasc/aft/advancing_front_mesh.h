@@ -191,6 +191,16 @@ struct Aft_statistics {
   std::size_t region_tetrahedra = 0, seam_tetrahedra = 0, seam_front_faces = 0;
   double seconds_regions = 0, seconds_seam = 0, cpu_seconds_other_threads = 0;
   int threads_used = 1;
+  /// regions = 2 (session 11): thread CPU seconds of the two regions' fronts (below, above the
+  /// plane), wall seconds of the merge of their results (the seam's start).
+  double cpu_seconds_region_below = 0, cpu_seconds_region_above = 0, seconds_merge = 0;
+  /// Thread CPU seconds of the serial seam and of the
+  /// improvement's two sides (below, above the plane) and its serial slab.
+  double cpu_seconds_seam_rest = 0, cpu_seconds_improve_below = 0, cpu_seconds_improve_above = 0,
+         cpu_seconds_improve_slab = 0;
+  /// Wall seconds of the steps after the improvement: the post-condition (verify_tiling) and the
+  /// compaction, conversion to the volume mesh and its dihedral range.
+  double seconds_compact = 0, seconds_verify = 0, seconds_output = 0;
   /// regions = 2, the improvement by regions (session 10): the plane (axis 0/1/2, coordinate), the
   /// tetrahedra below / above it improved side by side, those of the serial slab, wall seconds.
   int improve_split_axis = -1;

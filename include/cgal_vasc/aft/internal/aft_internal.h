@@ -74,9 +74,13 @@ bool triangles_conflict(const std::vector<Point_3>& points, const u32* t1, const
 
 /// \brief Empty string when `tets` tile the region bounded by `boundary` (outward faces): every
 /// tetrahedron positive (exact), every face paired with an opposite one or equal to exactly one
-/// boundary face, every boundary face used once. Otherwise the first problem found.
+/// boundary face, every boundary face used once. Otherwise the first problem found. With
+/// `side_by_side` (the two-region path), two halves of the work run as run_side_by_side does with
+/// those parameters (the second thread's CPU seconds added to *cpu_other_threads); the answer is
+/// the same.
 std::string verify_tiling(const std::vector<Point_3>& points, const std::vector<Tet>& tets,
-                          const std::vector<std::array<u32, 3>>& boundary);
+                          const std::vector<std::array<u32, 3>>& boundary, const Aft_parameters* side_by_side = nullptr,
+                          double* cpu_other_threads = nullptr);
 
 /// \brief Swaps (2-3, 3-2, 4-4, 5-6) and smoothing of points with `movable[p]`, each guarded by
 /// exact positivity; never changes a boundary face. Updates the statistics' swap/smoothing counts.
