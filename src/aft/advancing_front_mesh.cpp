@@ -80,16 +80,17 @@ std::string Aft_statistics::summary() const {
   if (improve_split_axis >= 0) {
     char line[300];
     std::snprintf(line, sizeof line,
-                  "improve by regions: plane %c = %.3f, %zu + %zu tetrahedra side by side (%.3f s wall, cpu %.3f / %.3f s), "
-                  "slab %zu (%.3f s wall, cpu %.3f s)\n",
-                  "xyz"[improve_split_axis], improve_split, improve_below_tetrahedra, improve_above_tetrahedra,
-                  seconds_improve_sides, cpu_seconds_improve_below, cpu_seconds_improve_above, improve_slab_tetrahedra,
-                  seconds_improve_slab, cpu_seconds_improve_slab);
+                  "improve by regions: axis %c, %d pieces %zu tetrahedra (%.3f s wall), %d slabs %zu tetrahedra (%.3f s wall); "
+                  "cpu this thread / worker %.3f / %.3f s\n",
+                  "xyz"[improve_split_axis], improve_pieces, improve_piece_tetrahedra, seconds_improve_pieces,
+                  improve_pieces - 1, improve_slab_tetrahedra, seconds_improve_slabs, cpu_seconds_improve_caller,
+                  cpu_seconds_improve_worker);
     s << line;
   }
   if (region_tetrahedra + seam_tetrahedra > 0) {
     char line[300];
-    std::snprintf(line, sizeof line, "two regions: cpu of the fronts below / above %.3f / %.3f s, merge %.3f s wall, serial seam cpu %.3f s\n",
+    std::snprintf(line, sizeof line, "two regions: plane %c = %.3f, cpu of the fronts below / above %.3f / %.3f s, merge %.3f s wall, serial seam cpu %.3f s\n",
+                  "xyz"[std::max(0, region_split_axis)], region_split,
                   cpu_seconds_region_below, cpu_seconds_region_above, seconds_merge, cpu_seconds_seam_rest);
     s << line;
   }
@@ -1629,6 +1630,8 @@ void mesh_two_regions(Mesher& merged, const std::vector<Point_3>& bpts, const st
   int axis = 0;
   double split = 0;
   internal::region_plane(bpts, axis, split);
+  st.region_split_axis = axis;
+  st.region_split = split;
   double h = prm.size_mm > 0 ? prm.size_mm : mean_edge;
   if (prm.size_field) {
     h = 0;
@@ -1758,6 +1761,8 @@ void check_parameters(const Aft_parameters& p) {
   if (p.regions != 1 && p.regions != 2) bad("regions must be 1 (serial) or 2 (two regions, then the seam)");
   if (!(p.region_margin_rel > 0) || !std::isfinite(p.region_margin_rel)) bad("region_margin_rel must be > 0");
   if (p.threads < 0) bad("threads must be >= 0 (0 = automatic)");
+  if (p.improve_pieces < 0 || p.improve_pieces == 1 || p.improve_pieces > 250)
+    bad("improve_pieces must be 0 (the two sides of the regions' plane) or in 2..250");
   if (!(p.grid_cell_rel > 0) || !std::isfinite(p.grid_cell_rel)) bad("grid_cell_rel must be > 0");
 }
 } // namespace

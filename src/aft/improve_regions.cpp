@@ -1,9 +1,12 @@
-// Quality improvement by regions (Aft_parameters::regions = 2; doc/aft.md, session 10): the
-// tetrahedra are split by the two-region path's plane into A (all four vertices below it), B (all
-// four above) and C (the tetrahedra that straddle it). A and B are improved at the same time by
-// improve_tetrahedra, each as a mesh of its own whose points on its boundary are fixed; then one
-// serial pass improves the slab S = the tetrahedra around C's points (slab_layers rings), in which
-// the former A/C and B/C interface points are interior and may move. The pieces are merged back.
+// Quality improvement by regions (Aft_parameters::regions = 2; doc/aft.md, sessions 10-11): the
+// tetrahedra are cut along the longest axis of the boundary's bounding box into improve_pieces
+// pieces of equal tetrahedron counts (cuts at the quantiles of the centroids); a tetrahedron
+// strictly between two cuts belongs to that piece, one across a cut to none (C). The pieces are
+// improved by improve_tetrahedra, each as a mesh of its own whose points on its boundary are
+// fixed, taken in index order by whichever of the two threads is free (session 11; session 10 had
+// two sides of one plane, and the sides' CPU was 60 / 40 on the aorta); then the slabs around
+// the cuts (the tetrahedra touching a point of C, slab_layers rings), in which the former
+// interface points are interior and may move, the same way. The pieces are merged back.
 //
 // Why a sub-mesh's improvement leaves its boundary as it is (improve_tetrahedra.cpp, checked in
 // session 10): an edge is removed only when the tetrahedra around it (those of the sub-mesh)
@@ -13,17 +16,20 @@
 // sub-mesh is seen once in any cavity that contains its tetrahedron, so it stays as a face of the
 // star; only points with movable = true move, and here a point is movable only when every
 // tetrahedron around it in the whole mesh is in the sub-mesh. So the cut faces, their edges and
-// points are unchanged and the pieces fit together again; A and B change only their own
+// points are unchanged and the pieces fit together again; each piece changes only its own
 // tetrahedra and private points, so they do not interfere. verify_tiling checks the result.
 //
-// Determinism: A and B share nothing mutable (each has its own statistics and copies), the merge
-// numbers A's items before B's, so the mesh does not depend on the thread count.
+// Determinism: the pieces (and the slabs) share nothing mutable (each has its own statistics and
+// copies, and reads the mesh only), so a piece's result does not depend on the thread that ran it
+// or when; the merge numbers them in index order, so the mesh does not depend on the thread count.
 #include <cgal_vasc/aft/internal/aft_internal.h>
 #include <cgal_vasc/core/cpu_time.h>
 #include <cgal_vasc/core/logger.h>
 
 
 #include <algorithm>
+#include <atomic>
+#include <functional>
 #include <cmath>
 
 namespace cgal_vasc::aft::internal {
@@ -236,19 +242,34 @@ void run_sub(Sub& s, const Aft_parameters& prm) {
   if (s.T.empty()) return;
   improve_tetrahedra(s.P, s.T, s.mov, prm, s.st);
 }
+// Tasks 0..n-1, each writing only its own results: with the threads resolved as run_side_by_side
+// does, to 2, this thread and one worker each take the next task in index order until none is left
+// (so the load balances itself); otherwise all in order. Which thread runs a task does not change
+// its result. `cpu[0]`, `cpu[1]`: thread CPU seconds of this thread's and the worker's share.
+void run_tasks(const Aft_parameters& prm, std::size_t n, const std::function<void(std::size_t)>& task, double cpu[2]) {
+  std::atomic<std::size_t> next{0};
+  auto take = [&] {
+    for (std::size_t i; (i = next.fetch_add(1)) < n;) task(i);
+  };
+  const Cpu_stopwatch mine;
+  run_side_by_side(prm, take, take, cpu[1]);
+  cpu[0] = mine.seconds();
+}
 } // namespace
 
 double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<Tet>& tets,
                                      const std::vector<std::uint8_t>& movable_in, const Aft_parameters& prm,
                                      Aft_statistics& st) {
   std::vector<std::uint8_t> movable = movable_in;
-  // The two-region path's plane (region_plane), from the boundary points (the fixed ones).
+  // The axis: the longest of the boundary points' bounding box (region_plane's).
   std::vector<Point_3> bpts;
   for (std::size_t v = 0; v < points.size(); ++v)
     if (!movable[v]) bpts.push_back(points[v]);
   int axis = 0;
   double split = 0;
   region_plane(bpts, axis, split);
+  // improve_pieces 0: the two sides of the regions' plane (session 10); else that many pieces.
+  const std::size_t K = prm.improve_pieces == 0 ? 2 : static_cast<std::size_t>(std::max(2, std::min(prm.improve_pieces, 250)));
 
   st.improve_pass_log.clear();
   Improve_pass_record first;
@@ -256,75 +277,129 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
   set_mesh_figures(first, before);
   st.improve_pass_log.push_back(first);
 
-  // Phase 1: A (label 1) and B (label 2) at once; C (label 0) waits.
-  std::vector<std::uint8_t> label(tets.size(), 0);
-  for (std::size_t t = 0; t < tets.size(); ++t) {
+  // The cuts: K - 1 planes across the axis at the quantiles of the tetrahedra's centroids (equal
+  // counts; nth_element on a copy: deterministic).
+  std::vector<double> cuts;
+  if (prm.improve_pieces == 0) {
+    cuts.push_back(split);
+  } else {
+    std::vector<double> c(tets.size());
+    for (std::size_t t = 0; t < tets.size(); ++t) {
+      const Tet& x = tets[t];
+      c[t] = (points[x[0]][axis] + points[x[1]][axis] + points[x[2]][axis] + points[x[3]][axis]) / 4;
+    }
+    std::size_t from = 0;
+    for (std::size_t j = 1; j < K && !c.empty(); ++j) {
+      const std::size_t r = j * c.size() / K;
+      std::nth_element(c.begin() + static_cast<std::ptrdiff_t>(from), c.begin() + static_cast<std::ptrdiff_t>(r), c.end());
+      cuts.push_back(c[r]);
+      from = r;
+    }
+  }
+  // The first cut at or above a tetrahedron's lowest point, and whether the tetrahedron lies
+  // strictly between two cuts (then it is in piece `k`, label k + 1).
+  auto cut_of = [&](const Tet& x, bool& inside) {
     double lo = 1e300, hi = -1e300;
-    for (u32 v : tets[t]) {
+    for (u32 v : x) {
       lo = std::min(lo, points[v][axis]);
       hi = std::max(hi, points[v][axis]);
     }
-    label[t] = hi < split ? 1 : (lo > split ? 2 : 0);
+    const std::size_t k = static_cast<std::size_t>(std::lower_bound(cuts.begin(), cuts.end(), lo) - cuts.begin());
+    inside = k == cuts.size() || hi < cuts[k];
+    return k;
+  };
+
+  // Phase 1: the pieces (label k + 1) side by side; the tetrahedra across a cut (label 0) wait.
+  std::vector<std::uint8_t> label(tets.size(), 0);
+  for (std::size_t t = 0; t < tets.size(); ++t) {
+    bool inside = false;
+    const std::size_t k = cut_of(tets[t], inside);
+    label[t] = inside ? static_cast<std::uint8_t>(k + 1) : 0;
   }
   Stopwatch clock;
-  Sub A, B;
+  std::vector<Sub> pieces(K);
   const Figures rest1 = figures(prm, st, points, tets, movable, &label, 0);
-  double cpu_a = 0;
-  // Each side extracts its own sub-mesh (reads only) and improves it.
-  run_side_by_side(prm, [&] {
-    const Cpu_stopwatch c;
-    extract(points, tets, movable, label, 1, A);
-    run_sub(A, prm);
-    st.cpu_seconds_improve_below = c.seconds();
-  }, [&] {
-    const Cpu_stopwatch c;
-    extract(points, tets, movable, label, 2, B);
-    run_sub(B, prm);
-    st.cpu_seconds_improve_above = c.seconds();
-  }, cpu_a);
-  st.cpu_seconds_other_threads += cpu_a;
-  add_counts(st, A.st);
-  add_counts(st, B.st);
-  append_phase_log(st.improve_pass_log, {&A, &B}, rest1);
-  merge(points, tets, movable, label, {&A, &B}, {1, 2});
+  double cpu[2] = {0, 0};
+  // Each piece is extracted (reads only) and improved by whichever thread takes it.
+  run_tasks(prm, K, [&](std::size_t k) {
+    extract(points, tets, movable, label, static_cast<std::uint8_t>(k + 1), pieces[k]);
+    run_sub(pieces[k], prm);
+  }, cpu);
+  st.cpu_seconds_other_threads += cpu[1];
+  st.cpu_seconds_improve_caller = cpu[0];
+  st.cpu_seconds_improve_worker = cpu[1];
+  std::vector<Sub*> subs;
+  std::vector<const Sub*> csubs;
+  std::vector<std::uint8_t> values;
+  st.improve_piece_tetrahedra = 0;
+  for (std::size_t k = 0; k < K; ++k) {
+    subs.push_back(&pieces[k]);
+    csubs.push_back(&pieces[k]);
+    values.push_back(static_cast<std::uint8_t>(k + 1));
+    add_counts(st, pieces[k].st);
+    st.improve_piece_tetrahedra += pieces[k].n_input_tets;
+  }
+  append_phase_log(st.improve_pass_log, csubs, rest1);
+  merge(points, tets, movable, label, subs, values);
   if (st.improve_pass_log.size() > 1) set_mesh_figures(st.improve_pass_log.back(), figures(prm, st, points, tets, movable, nullptr, 0));
   st.improve_split_axis = axis;
-  st.improve_split = split;
-  st.improve_below_tetrahedra = A.n_input_tets;
-  st.improve_above_tetrahedra = B.n_input_tets;
-  st.seconds_improve_sides = clock.seconds();
+  st.improve_pieces = static_cast<int>(K);
+  st.seconds_improve_pieces = clock.seconds();
   clock.restart();
 
-  // Phase 2: the slab S (label 1) around C's points, serial. After the merge C's tetrahedra are the
-  // first ones (merge keeps the unlabelled tetrahedra first, in order).
+  // Phase 2: the slabs around the cuts, side by side: slab j (label j + 1) = the tetrahedra touching
+  // a point of a tetrahedron across cut j (the first cut above its lowest point). A tetrahedron
+  // touching the points of two such groups goes to the lower cut's slab: the slabs stay disjoint
+  // (a point shared by two slabs is fixed in both). After the merge the tetrahedra across the cuts
+  // are the first ones (merge keeps the unlabelled tetrahedra first, in order); their points did
+  // not move (each has a tetrahedron outside every piece), so cut_of gives the same cut.
   const std::size_t n_c = static_cast<std::size_t>(std::count(label.begin(), label.end(), std::uint8_t(0)));
-  std::vector<std::uint8_t> near(points.size(), 0);
-  for (std::size_t t = 0; t < n_c; ++t)
-    for (u32 v : tets[t]) near[v] = 1;
+  const std::size_t n_slabs = cuts.size();
+  std::vector<std::uint8_t> near(points.size(), 0); // 1 + the lowest cut index of a tetrahedron across it
+  for (std::size_t t = 0; t < n_c; ++t) {
+    bool inside = false;
+    const auto j = static_cast<std::uint8_t>(std::min(cut_of(tets[t], inside), n_slabs - 1) + 1);
+    for (u32 v : tets[t])
+      if (near[v] == 0 || j < near[v]) near[v] = j;
+  }
   std::vector<std::uint8_t> slab(tets.size(), 0);
   for (int layer = 0; layer < slab_layers; ++layer) {
     for (std::size_t t = 0; t < tets.size(); ++t)
       for (u32 v : tets[t])
-        if (near[v]) slab[t] = 1;
+        if (near[v] && (slab[t] == 0 || near[v] < slab[t])) slab[t] = near[v];
     if (layer + 1 < slab_layers)
       for (std::size_t t = 0; t < tets.size(); ++t)
         if (slab[t])
-          for (u32 v : tets[t]) near[v] = 1;
+          for (u32 v : tets[t])
+            if (near[v] == 0 || slab[t] < near[v]) near[v] = slab[t];
   }
-  Sub S;
-  const Cpu_stopwatch slab_cpu;
-  extract(points, tets, movable, slab, 1, S);
+  std::vector<Sub> slabs(n_slabs);
   const Figures rest2 = figures(prm, st, points, tets, movable, &slab, 0);
-  run_sub(S, prm);
-  st.cpu_seconds_improve_slab = slab_cpu.seconds();
-  add_counts(st, S.st);
+  double cpu2[2] = {0, 0};
+  run_tasks(prm, n_slabs, [&](std::size_t j) {
+    extract(points, tets, movable, slab, static_cast<std::uint8_t>(j + 1), slabs[j]);
+    run_sub(slabs[j], prm);
+  }, cpu2);
+  st.cpu_seconds_other_threads += cpu2[1];
+  st.cpu_seconds_improve_caller += cpu2[0];
+  st.cpu_seconds_improve_worker += cpu2[1];
+  subs.clear();
+  csubs.clear();
+  values.clear();
+  st.improve_slab_tetrahedra = 0;
+  for (std::size_t j = 0; j < n_slabs; ++j) {
+    subs.push_back(&slabs[j]);
+    csubs.push_back(&slabs[j]);
+    values.push_back(static_cast<std::uint8_t>(j + 1));
+    add_counts(st, slabs[j].st);
+    st.improve_slab_tetrahedra += slabs[j].n_input_tets;
+  }
   const std::size_t log_before = st.improve_pass_log.size();
-  append_phase_log(st.improve_pass_log, {&S}, rest2);
-  merge(points, tets, movable, slab, {&S}, {1});
+  append_phase_log(st.improve_pass_log, csubs, rest2);
+  merge(points, tets, movable, slab, subs, values);
   if (st.improve_pass_log.size() > log_before)
     set_mesh_figures(st.improve_pass_log.back(), figures(prm, st, points, tets, movable, nullptr, 0));
-  st.improve_slab_tetrahedra = S.n_input_tets;
-  st.seconds_improve_slab = clock.seconds();
+  st.seconds_improve_slabs = clock.seconds();
   return before.min;
 }
 

@@ -512,6 +512,35 @@ TEST_CASE("aft: two regions give valid meshes, the same bit for bit on 1 and 2 t
   CHECK_THROWS_AS(advancing_front_mesh(s, bad), Invalid_input);
 }
 
+// Session 11: verify_tiling in two halves (the two-region path) gives the serial answer, on a valid
+// tiling and on broken ones (a flipped tetrahedron, a missing one, a duplicated one; first or
+// second half).
+TEST_CASE("aft: verify_tiling side by side gives the serial answer", "[aft][regions]") {
+  const Surface_mesh s = make_icosphere(10.0, 2);
+  const auto vm = advancing_front_mesh(s);
+  std::vector<Point_3> P;
+  for (const auto& p : vm.points) P.emplace_back(p[0], p[1], p[2]);
+  const std::vector<internal::Tet> T(vm.tetrahedra.begin(), vm.tetrahedra.end());
+  Aft_parameters two;
+  two.regions = 2;
+  two.threads = 2;
+  double cpu = 0;
+  CHECK(internal::verify_tiling(P, T, vm.boundary_faces) == "");
+  CHECK(internal::verify_tiling(P, T, vm.boundary_faces, &two, &cpu) == "");
+  for (const std::size_t at : {std::size_t(3), T.size() - 5}) {
+    std::vector<internal::Tet> flipped = T, missing = T, doubled = T;
+    std::swap(flipped[at][0], flipped[at][1]);
+    missing.erase(missing.begin() + static_cast<std::ptrdiff_t>(at));
+    doubled.push_back(T[at]);
+    for (const auto* broken : {&flipped, &missing, &doubled}) {
+      const std::string serial = internal::verify_tiling(P, *broken, vm.boundary_faces);
+      INFO(serial);
+      CHECK(serial != "");
+      CHECK(internal::verify_tiling(P, *broken, vm.boundary_faces, &two, &cpu) == serial);
+    }
+  }
+}
+
 // Session 10: with regions = 2 the improvement runs by regions too (improve_regions.cpp): the two
 // sides of the plane at once with their cut points fixed, then the slab serially. On the front's
 // mesh of the capped Y: a valid tiling with the input's boundary, the same bit for bit on 1 and 2
@@ -571,6 +600,34 @@ TEST_CASE("aft: the improvement by regions keeps the tiling, is thread-independe
     };
     CHECK(end_min(P1, T1, true) > end_min(P0, T0, true));
     CHECK(end_min(P1, T1, false) > end_min(P0, T0, false));
+  }
+  // Session 11: the default (improve_pieces 0) is the two sides of the plane and one slab; N pieces
+  // and N - 1 slabs, each taken by whichever thread is free, are thread-independent too, and a
+  // count outside 0, 2..250 is refused.
+  CHECK(s1.improve_pieces == 2);
+  CHECK(s1.improve_piece_tetrahedra > 0);
+  CHECK(s1.improve_slab_tetrahedra > 0);
+  for (const int pieces : {2, 3, 8}) {
+    INFO("improve_pieces " << pieces);
+    prm.improve_pieces = pieces;
+    std::vector<Point_3> Q1, Q2;
+    std::vector<internal::Tet> U1, U2;
+    Aft_statistics r1, r2;
+    run(1, Q1, U1, r1);
+    run(2, Q2, U2, r2);
+    CHECK(r1.improve_pieces == pieces);
+    CHECK(r1.swaps_2_3 + r1.swaps_3_2 + r1.swaps_4_4 + r1.swaps_5_6 > 0);
+    CHECK(internal::verify_tiling(Q1, U1, front.boundary_faces) == "");
+    REQUIRE(U1 == U2);
+    REQUIRE(Q1.size() == Q2.size());
+    for (std::size_t i = 0; i < Q1.size(); ++i) REQUIRE((Q1[i].x() == Q2[i].x() && Q1[i].y() == Q2[i].y() && Q1[i].z() == Q2[i].z()));
+  }
+  prm.improve_pieces = Aft_parameters{}.improve_pieces;
+  {
+    Aft_parameters bad;
+    bad.regions = 2;
+    bad.improve_pieces = 1;
+    CHECK_THROWS_AS(advancing_front_mesh(y.mesh, bad), Invalid_input);
   }
   // The log: entry 0 is the input mesh (the returned minimum), the last entry the result.
   REQUIRE(s1.improve_pass_log.size() >= 3);

@@ -144,6 +144,12 @@ struct Aft_parameters {
   /// How many regions run at once (0 = min(regions, hardware threads); 1 = one after the other).
   /// With threads > 1 the size field must be safe to call from several threads.
   int threads = 0;
+  /// regions = 2: 0 = the improvement runs on the two sides of the regions' plane, then on the
+  /// slab around it (session 10); N in 2..250 = on N pieces along the same axis (equal tetrahedron
+  /// counts), taken in turn by the threads as each finishes one, then on the slabs around the N - 1
+  /// cuts, the same way (session 11: balances the threads; not the default, see doc/aft-log.md).
+  /// The mesh depends on it, never on the threads.
+  int improve_pieces = 0;
   /// Cell of the front's two uniform grids (front points, front faces), relative to the mean boundary
   /// edge (the grids may enlarge it to stay within 16 cells per boundary point). Speed only: the
   /// scans see every entry overlapping their boxes in any cell layout and their verdicts do not
@@ -194,19 +200,21 @@ struct Aft_statistics {
   /// regions = 2 (session 11): thread CPU seconds of the two regions' fronts (below, above the
   /// plane), wall seconds of the merge of their results (the seam's start).
   double cpu_seconds_region_below = 0, cpu_seconds_region_above = 0, seconds_merge = 0;
-  /// Thread CPU seconds of the serial seam and of the
-  /// improvement's two sides (below, above the plane) and its serial slab.
-  double cpu_seconds_seam_rest = 0, cpu_seconds_improve_below = 0, cpu_seconds_improve_above = 0,
-         cpu_seconds_improve_slab = 0;
+  int region_split_axis = -1; ///< the regions' plane (axis 0/1/2, coordinate)
+  double region_split = 0;
+  /// Thread CPU seconds of the serial seam.
+  double cpu_seconds_seam_rest = 0;
   /// Wall seconds of the steps after the improvement: the post-condition (verify_tiling) and the
   /// compaction, conversion to the volume mesh and its dihedral range.
   double seconds_compact = 0, seconds_verify = 0, seconds_output = 0;
-  /// regions = 2, the improvement by regions (session 10): the plane (axis 0/1/2, coordinate), the
-  /// tetrahedra below / above it improved side by side, those of the serial slab, wall seconds.
-  int improve_split_axis = -1;
-  double improve_split = 0;
-  std::size_t improve_below_tetrahedra = 0, improve_above_tetrahedra = 0, improve_slab_tetrahedra = 0;
-  double seconds_improve_sides = 0, seconds_improve_slab = 0;
+  /// regions = 2, the improvement by regions (sessions 10-11): the axis (0/1/2), the pieces along
+  /// it (improved side by side: tetrahedra, wall seconds), the slabs around the cuts between them
+  /// (side by side: tetrahedra, wall seconds), and the thread CPU seconds of the calling thread and
+  /// of the worker over both phases (their balance).
+  int improve_split_axis = -1, improve_pieces = 0;
+  std::size_t improve_piece_tetrahedra = 0, improve_slab_tetrahedra = 0;
+  double seconds_improve_pieces = 0, seconds_improve_slabs = 0;
+  double cpu_seconds_improve_caller = 0, cpu_seconds_improve_worker = 0;
   std::string summary() const; ///< multi-line human-readable report
 };
 
