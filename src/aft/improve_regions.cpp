@@ -255,6 +255,42 @@ void run_tasks(const Aft_parameters& prm, std::size_t n, const std::function<voi
   run_side_by_side(prm, take, take, cpu[1]);
   cpu[0] = mine.seconds();
 }
+
+// One phase: the sub-meshes labelled 1..n (label[t] = k + 1; 0 = left alone) extracted (reads only)
+// and improved by whichever thread takes each (run_tasks), merged back in label order; their counts
+// summed into `st`, their pass records appended as the phase's (the last replaced by the merged
+// mesh's exact figures), the threads' CPU added. Returns the tetrahedra the sub-meshes held.
+std::size_t improve_labelled(const Aft_parameters& prm, Aft_statistics& st, std::vector<Point_3>& points,
+                             std::vector<Tet>& tets, std::vector<std::uint8_t>& movable,
+                             const std::vector<std::uint8_t>& label, std::size_t n) {
+  std::vector<Sub> parts(n);
+  const Figures rest = figures(prm, st, points, tets, movable, &label, 0);
+  double cpu[2] = {0, 0};
+  run_tasks(prm, n, [&](std::size_t k) {
+    extract(points, tets, movable, label, static_cast<std::uint8_t>(k + 1), parts[k]);
+    run_sub(parts[k], prm);
+  }, cpu);
+  st.cpu_seconds_other_threads += cpu[1];
+  st.cpu_seconds_improve_caller += cpu[0];
+  st.cpu_seconds_improve_worker += cpu[1];
+  std::vector<Sub*> subs;
+  std::vector<const Sub*> csubs;
+  std::vector<std::uint8_t> values;
+  std::size_t held = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    subs.push_back(&parts[k]);
+    csubs.push_back(&parts[k]);
+    values.push_back(static_cast<std::uint8_t>(k + 1));
+    add_counts(st, parts[k].st);
+    held += parts[k].n_input_tets;
+  }
+  const std::size_t log_before = st.improve_pass_log.size();
+  append_phase_log(st.improve_pass_log, csubs, rest);
+  merge(points, tets, movable, label, subs, values);
+  if (st.improve_pass_log.size() > log_before)
+    set_mesh_figures(st.improve_pass_log.back(), figures(prm, st, points, tets, movable, nullptr, 0));
+  return held;
+}
 } // namespace
 
 double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<Tet>& tets,
@@ -317,31 +353,8 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
     label[t] = inside ? static_cast<std::uint8_t>(k + 1) : 0;
   }
   Stopwatch clock;
-  std::vector<Sub> pieces(K);
-  const Figures rest1 = figures(prm, st, points, tets, movable, &label, 0);
-  double cpu[2] = {0, 0};
-  // Each piece is extracted (reads only) and improved by whichever thread takes it.
-  run_tasks(prm, K, [&](std::size_t k) {
-    extract(points, tets, movable, label, static_cast<std::uint8_t>(k + 1), pieces[k]);
-    run_sub(pieces[k], prm);
-  }, cpu);
-  st.cpu_seconds_other_threads += cpu[1];
-  st.cpu_seconds_improve_caller = cpu[0];
-  st.cpu_seconds_improve_worker = cpu[1];
-  std::vector<Sub*> subs;
-  std::vector<const Sub*> csubs;
-  std::vector<std::uint8_t> values;
-  st.improve_piece_tetrahedra = 0;
-  for (std::size_t k = 0; k < K; ++k) {
-    subs.push_back(&pieces[k]);
-    csubs.push_back(&pieces[k]);
-    values.push_back(static_cast<std::uint8_t>(k + 1));
-    add_counts(st, pieces[k].st);
-    st.improve_piece_tetrahedra += pieces[k].n_input_tets;
-  }
-  append_phase_log(st.improve_pass_log, csubs, rest1);
-  merge(points, tets, movable, label, subs, values);
-  if (st.improve_pass_log.size() > 1) set_mesh_figures(st.improve_pass_log.back(), figures(prm, st, points, tets, movable, nullptr, 0));
+  st.cpu_seconds_improve_caller = st.cpu_seconds_improve_worker = 0;
+  st.improve_piece_tetrahedra = improve_labelled(prm, st, points, tets, movable, label, K);
   st.improve_split_axis = axis;
   st.improve_pieces = static_cast<int>(K);
   st.seconds_improve_pieces = clock.seconds();
@@ -373,32 +386,7 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
           for (u32 v : tets[t])
             if (near[v] == 0 || slab[t] < near[v]) near[v] = slab[t];
   }
-  std::vector<Sub> slabs(n_slabs);
-  const Figures rest2 = figures(prm, st, points, tets, movable, &slab, 0);
-  double cpu2[2] = {0, 0};
-  run_tasks(prm, n_slabs, [&](std::size_t j) {
-    extract(points, tets, movable, slab, static_cast<std::uint8_t>(j + 1), slabs[j]);
-    run_sub(slabs[j], prm);
-  }, cpu2);
-  st.cpu_seconds_other_threads += cpu2[1];
-  st.cpu_seconds_improve_caller += cpu2[0];
-  st.cpu_seconds_improve_worker += cpu2[1];
-  subs.clear();
-  csubs.clear();
-  values.clear();
-  st.improve_slab_tetrahedra = 0;
-  for (std::size_t j = 0; j < n_slabs; ++j) {
-    subs.push_back(&slabs[j]);
-    csubs.push_back(&slabs[j]);
-    values.push_back(static_cast<std::uint8_t>(j + 1));
-    add_counts(st, slabs[j].st);
-    st.improve_slab_tetrahedra += slabs[j].n_input_tets;
-  }
-  const std::size_t log_before = st.improve_pass_log.size();
-  append_phase_log(st.improve_pass_log, csubs, rest2);
-  merge(points, tets, movable, slab, subs, values);
-  if (st.improve_pass_log.size() > log_before)
-    set_mesh_figures(st.improve_pass_log.back(), figures(prm, st, points, tets, movable, nullptr, 0));
+  st.improve_slab_tetrahedra = improve_labelled(prm, st, points, tets, movable, slab, n_slabs);
   st.seconds_improve_slabs = clock.seconds();
   return before.min;
 }
