@@ -128,47 +128,44 @@ inline float float_up(double x) {
   return f;
 }
 
-// A front face as stored in the grid cells: its vertices and a conservative float box, so a scan
-// filters by box without touching the face array or the points (streaming, no pointer chasing).
-// The box comes first: lo[0..2], hi[0] and hi[0..2], id are the two 16-byte loads of the SSE2 test.
-struct Face_entry {
+// A front face as the face grid's cells hold it, in two arrays side by side (structure of arrays):
+// its conservative float box (Face_box, 24 bytes), which the scan's filter streams without touching
+// the face array or the points, and its id and vertices (Face_ref, 16 bytes), read only for the
+// entries whose box overlaps the query (session 11: about 24 of the ~136 entries a query reads).
+struct Face_box {
   float lo[3], hi[3];
-  u32 id, v[3];
-  bool overlaps(const double* qlo, const double* qhi) const {
-    return !(hi[0] < qlo[0] || lo[0] > qhi[0] || hi[1] < qlo[1] || lo[1] > qhi[1] || hi[2] < qlo[2] ||
-             lo[2] > qhi[2]);
-  }
-  std::array<double, 3> dlo() const { return {lo[0], lo[1], lo[2]}; }
-  std::array<double, 3> dhi() const { return {hi[0], hi[1], hi[2]}; }
-  // Same test against a query box rounded outward to floats (no conversion per entry; a superset
-  // of the faces overlapping the double box, so a scan that tests every face it sees decides the same).
   bool overlaps(const float* qlo, const float* qhi) const {
     return !(hi[0] < qlo[0] || lo[0] > qhi[0] || hi[1] < qlo[1] || lo[1] > qhi[1] || hi[2] < qlo[2] ||
              lo[2] > qhi[2]);
   }
 };
-static_assert(sizeof(Face_entry) == 40 && offsetof(Face_entry, hi) == 12, "Face_entry layout (SSE2 loads)");
+static_assert(sizeof(Face_box) == 24, "Face_box layout (SSE2 loads)");
+struct Face_ref {
+  u32 id, v[3];
+};
 
-// The float query box of a face scan, as the branch-free test of an entry uses it.
+// The float query box of a face scan (rounded outward from the double box: no conversion per
+// entry; a superset of the faces overlapping the double box, so a scan that tests every face it
+// sees decides the same), as the branch-free test of an entry uses it.
 struct Float_box {
   float lo[3], hi[3];
 #if defined(__SSE2__)
-  __m128 l4, h4; // (lo, -inf), (hi, +inf): the fourth lanes never decide
+  __m128 l4, h4; // (-inf, lo), (hi, +inf): the infinite lanes never decide
   void prepare() {
     const float inf = std::numeric_limits<float>::infinity();
-    l4 = _mm_setr_ps(lo[0], lo[1], lo[2], -inf);
+    l4 = _mm_setr_ps(-inf, lo[0], lo[1], lo[2]);
     h4 = _mm_setr_ps(hi[0], hi[1], hi[2], inf);
   }
-  // Face_entry::overlaps(lo, hi) without branches: lanes (lo[0..2], hi[0]) against (hi, +inf) and
-  // (hi[0..2], id's bits) against (lo, -inf); a comparison with an infinity (or a NaN pattern of
-  // the id's bits) is false, so only the six box comparisons count.
-  bool overlapped_by(const Face_entry& e) const {
-    const __m128 elo = _mm_loadu_ps(e.lo), ehi = _mm_loadu_ps(e.hi);
+  // Face_box::overlaps(lo, hi) without branches, two 16-byte loads inside the 24 bytes:
+  // (lo[0..2], hi[0]) against (hi, +inf) and (lo[2], hi[0..2]) against (-inf, lo); a comparison
+  // with an infinity is false, so only the six box comparisons count.
+  bool overlapped_by(const Face_box& e) const {
+    const __m128 elo = _mm_loadu_ps(e.lo), ehi = _mm_loadu_ps(e.lo + 2);
     return _mm_movemask_ps(_mm_or_ps(_mm_cmpgt_ps(elo, h4), _mm_cmplt_ps(ehi, l4))) == 0;
   }
 #else
   void prepare() {}
-  bool overlapped_by(const Face_entry& e) const { return e.overlaps(lo, hi); }
+  bool overlapped_by(const Face_box& e) const { return e.overlaps(lo, hi); }
 #endif
 };
 // An active front point as stored in the grid cells (a copy of its coordinates).
@@ -185,16 +182,16 @@ struct Point_entry {
   }
 };
 
-// Uniform grid whose cells are contiguous arrays of entries, updated eagerly (an entry is removed
-// from the cells it was inserted in, with the same box), so scans see live entries only.
-template <class Entry>
-class Grid {
-public:
-  void init(const Point_3& lo, const Point_3& hi, double cell, std::size_t max_cells) {
+// The cells of a uniform grid over a box: the index of a point's cell per axis, clamped.
+class Grid_index {
+protected:
+  // Sets the cell size (cell, grown until there are at most max_cells) and returns the number of cells.
+  std::size_t init_index(const Point_3& lo, const Point_3& hi, double cell, std::size_t max_cells) {
     const double ext[3] = {hi.x() - lo.x(), hi.y() - lo.y(), hi.z() - lo.z()};
     double c = cell;
+    std::size_t total;
     while (true) {
-      std::size_t total = 1;
+      total = 1;
       for (int k = 0; k < 3; ++k) {
         m_n[k] = std::max(1, static_cast<int>(std::ceil(ext[k] / c)));
         total *= static_cast<std::size_t>(m_n[k]);
@@ -204,7 +201,33 @@ public:
     }
     m_lo[0] = lo.x(); m_lo[1] = lo.y(); m_lo[2] = lo.z();
     m_inv = 1.0 / c;
-    m_cells.assign(static_cast<std::size_t>(m_n[0]) * m_n[1] * m_n[2], {});
+    return total;
+  }
+  int first(float lo, int k) const {
+    return clampi(static_cast<int>(std::floor((static_cast<double>(lo) - m_lo[k]) * m_inv)), k);
+  }
+  void range(const double* lo, const double* hi, int* a, int* b) const {
+    for (int k = 0; k < 3; ++k) {
+      a[k] = clampi(static_cast<int>(std::floor((lo[k] - m_lo[k]) * m_inv)), k);
+      b[k] = clampi(static_cast<int>(std::floor((hi[k] - m_lo[k]) * m_inv)), k);
+    }
+  }
+  int clampi(int i, int k) const { return i < 0 ? 0 : (i >= m_n[k] ? m_n[k] - 1 : i); }
+  std::size_t index(int x, int y, int z) const {
+    return (static_cast<std::size_t>(z) * m_n[1] + y) * m_n[0] + x;
+  }
+  double m_lo[3] = {0, 0, 0};
+  double m_inv = 1;
+  int m_n[3] = {1, 1, 1};
+};
+
+// Uniform grid whose cells are contiguous arrays of entries, updated eagerly (an entry is removed
+// from the cells it was inserted in, with the same box), so scans see live entries only.
+template <class Entry>
+class Grid : public Grid_index {
+public:
+  void init(const Point_3& lo, const Point_3& hi, double cell, std::size_t max_cells) {
+    m_cells.assign(init_index(lo, hi, cell, max_cells), {});
   }
   void insert(const double* lo, const double* hi, const Entry& e) {
     int a[3], b[3];
@@ -248,38 +271,6 @@ public:
           }
   }
 
-  // For entries inserted with their float box (lo, hi members): f sees each entry overlapping the
-  // float query box q once, in the first cell of the scan that holds it (the corner max(a, the
-  // entry's first cell) of the two cell ranges), in the order a scan of every cell with a
-  // deduplication stamp would see it, without touching memory outside the cells; stops (and
-  // returns true) as soon as f returns true. Per cell, the entries overlapping q are listed first
-  // without branches (Float_box), then visited in cell order.
-  template <class F>
-  bool any_once(const double* lo, const double* hi, const Float_box& q, F&& f) const {
-    int a[3], b[3];
-    range(lo, hi, a, b);
-    prefetch(a, b);
-    for (int z = a[2]; z <= b[2]; ++z)
-      for (int y = a[1]; y <= b[1]; ++y)
-        for (int x = a[0]; x <= b[0]; ++x) {
-          const std::vector<Entry>& c = m_cells[index(x, y, z)];
-          if (m_hits.size() < c.size()) m_hits.resize(c.size());
-          u32 n = 0;
-          for (u32 k = 0; k < c.size(); ++k) {
-            m_hits[n] = k;
-            n += q.overlapped_by(c[k]);
-          }
-          for (u32 j = 0; j < n; ++j) {
-            const Entry& e = c[m_hits[j]];
-            if ((x != a[0] && x != first(e.lo[0], 0)) || (y != a[1] && y != first(e.lo[1], 1)) ||
-                (z != a[2] && z != first(e.lo[2], 2)))
-              continue; // seen in an earlier cell of this scan
-            if (f(e)) return true;
-          }
-        }
-    return false;
-  }
-
 private:
   // Prefetches the first entries of every cell of the range (the cells' arrays then load side by
   // side instead of one after the other) and returns how many entries the cells hold.
@@ -296,23 +287,105 @@ private:
         }
     return total;
   }
-  int first(float lo, int k) const {
-    return clampi(static_cast<int>(std::floor((static_cast<double>(lo) - m_lo[k]) * m_inv)), k);
-  }
-  void range(const double* lo, const double* hi, int* a, int* b) const {
-    for (int k = 0; k < 3; ++k) {
-      a[k] = clampi(static_cast<int>(std::floor((lo[k] - m_lo[k]) * m_inv)), k);
-      b[k] = clampi(static_cast<int>(std::floor((hi[k] - m_lo[k]) * m_inv)), k);
-    }
-  }
-  int clampi(int i, int k) const { return i < 0 ? 0 : (i >= m_n[k] ? m_n[k] - 1 : i); }
-  std::size_t index(int x, int y, int z) const {
-    return (static_cast<std::size_t>(z) * m_n[1] + y) * m_n[0] + x;
-  }
-  double m_lo[3] = {0, 0, 0};
-  double m_inv = 1;
-  int m_n[3] = {1, 1, 1};
   std::vector<std::vector<Entry>> m_cells;
+};
+
+// The grid of the front faces: a face is in every cell its float box overlaps; a cell holds the
+// boxes and the references (id, vertices) of its faces in two arrays, index k of one matching
+// index k of the other (structure of arrays: the filter of a scan streams the boxes only).
+class Face_grid : public Grid_index {
+public:
+  void init(const Point_3& lo, const Point_3& hi, double cell, std::size_t max_cells) {
+    m_cells.assign(init_index(lo, hi, cell, max_cells), {});
+  }
+  void insert(const Face_box& e, const Face_ref& r) {
+    int a[3], b[3];
+    range(e, a, b);
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x) {
+          Cell& c = m_cells[index(x, y, z)];
+          c.box.push_back(e);
+          c.ref.push_back(r);
+        }
+  }
+  // `e` must be the box the face was inserted with.
+  void erase(const Face_box& e, u32 id) {
+    int a[3], b[3];
+    range(e, a, b);
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x) {
+          // From the back: the entry leaving is most often a recent one (ids are unique in a
+          // cell, so the cell ends the same whichever end the search starts from).
+          Cell& c = m_cells[index(x, y, z)];
+          for (std::size_t k = c.ref.size(); k-- > 0;)
+            if (c.ref[k].id == id) {
+              c.ref[k] = c.ref.back();
+              c.ref.pop_back();
+              c.box[k] = c.box.back();
+              c.box.pop_back();
+              break;
+            }
+        }
+  }
+  // f sees each face whose box overlaps the float query box q once, in the first cell of the scan
+  // that holds it (the corner max(a, the face's first cell) of the two cell ranges), in the order a
+  // scan of every cell with a deduplication stamp would see it, without touching memory outside the
+  // cells; stops (and returns true) as soon as f returns true. Per cell, the boxes overlapping q are
+  // listed first without branches (Float_box), then visited in cell order.
+  template <class F>
+  bool any_once(const double* lo, const double* hi, const Float_box& q, F&& f) const {
+    int a[3], b[3];
+    range(lo, hi, a, b);
+    prefetch(a, b);
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x) {
+          const Cell& c = m_cells[index(x, y, z)];
+          const u32 size = static_cast<u32>(c.box.size());
+          if (m_hits.size() < size) m_hits.resize(size);
+          u32 n = 0;
+          for (u32 k = 0; k < size; ++k) {
+            m_hits[n] = k;
+            n += q.overlapped_by(c.box[k]);
+          }
+          for (u32 j = 0; j < n; ++j) {
+            const Face_box& e = c.box[m_hits[j]];
+            if ((x != a[0] && x != first(e.lo[0], 0)) || (y != a[1] && y != first(e.lo[1], 1)) ||
+                (z != a[2] && z != first(e.lo[2], 2)))
+              continue; // seen in an earlier cell of this scan
+            if (f(c.ref[m_hits[j]])) return true;
+          }
+        }
+    return false;
+  }
+
+private:
+  struct Cell {
+    std::vector<Face_box> box;
+    std::vector<Face_ref> ref;
+  };
+  void range(const Face_box& e, int* a, int* b) const {
+    const double lo[3] = {e.lo[0], e.lo[1], e.lo[2]}, hi[3] = {e.hi[0], e.hi[1], e.hi[2]};
+    Grid_index::range(lo, hi, a, b);
+  }
+  using Grid_index::range;
+  // Prefetches the first boxes and references of every cell of the range (the cells' arrays then
+  // load side by side instead of one after the other).
+  void prefetch(const int* a, const int* b) const {
+#if defined(__GNUC__)
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x) {
+          const Cell& c = m_cells[index(x, y, z)];
+          if (!c.box.empty()) __builtin_prefetch(c.box.data()), __builtin_prefetch(c.ref.data());
+        }
+#else
+    (void)a, (void)b;
+#endif
+  }
+  std::vector<Cell> m_cells;
   mutable std::vector<u32> m_hits; // any_once: the overlapping entries of one cell
 };
 
@@ -593,7 +666,7 @@ private:
   Vface_lists m_vfaces;
   Face_heap m_heap;
   Grid<Point_entry> m_point_grid; // active front points (with a front face), one cell each
-  Grid<Face_entry> m_face_grid;   // front faces, in every cell their box overlaps
+  Face_grid m_face_grid;          // front faces, in every cell their box overlaps
 
   std::vector<u32> m_face_stamp;
   std::vector<u32> m_point_stamp; // component(): points visited (same clock as m_face_stamp)
@@ -731,10 +804,10 @@ private:
     ++m_front_size;
     double lo[3], hi[3];
     face_box(f.v, lo, hi);
-    Face_entry e{{}, {}, id, {a, b, c}};
+    Face_box e;
     for (int k = 0; k < 3; ++k) e.lo[k] = float_down(lo[k]), e.hi[k] = float_up(hi[k]);
-    // In the cells of its float box (what Grid::any_once reads back from the entry).
-    m_face_grid.insert(e.dlo().data(), e.dhi().data(), e);
+    // In the cells of its float box (what Face_grid::any_once reads back from the box).
+    m_face_grid.insert(e, Face_ref{id, {a, b, c}});
     m_heap.push({f.key * (level > 0 ? 4.0f : 1.0f), id, f.gen});
     return id;
   }
@@ -747,9 +820,9 @@ private:
     for (int k = 0; k < 3; ++k) m_vfaces.erase(f.v[k], id);
     double lo[3], hi[3];
     face_box(f.v, lo, hi);
-    Face_entry e{{}, {}, id, {}};
+    Face_box e;
     for (int k = 0; k < 3; ++k) e.lo[k] = float_down(lo[k]), e.hi[k] = float_up(hi[k]);
-    m_face_grid.erase(e.dlo().data(), e.dhi().data(), id);
+    m_face_grid.erase(e, id);
     for (int k = 0; k < 3; ++k) front_point_removed(f.v[k]);
     --m_front_size;
     m_free_faces.push_back(id);
@@ -883,7 +956,7 @@ private:
     Float_box q;
     for (int k = 0; k < 3; ++k) q.lo[k] = float_down(flo[k]), q.hi[k] = float_up(fhi[k]);
     q.prepare();
-    m_face_grid.any_once(flo, fhi, q, [&](const Face_entry& F) {
+    m_face_grid.any_once(flo, fhi, q, [&](const Face_ref& F) {
       const u32 e = F.id;
       if (e == fid || e == closes[0] || e == closes[1] || e == closes[2]) return false;
       const Point_3 &x = pts[F.v[0]], &y = pts[F.v[1]], &z = pts[F.v[2]];
