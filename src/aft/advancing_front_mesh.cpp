@@ -128,45 +128,25 @@ inline float float_up(double x) {
   return f;
 }
 
-// A front face as the face grid's cells hold it, in two arrays side by side (structure of arrays):
-// its conservative float box (Face_box, 24 bytes), which the scan's filter streams without touching
-// the face array or the points, and its id and vertices (Face_ref, 16 bytes), read only for the
-// entries whose box overlaps the query (session 11: about 24 of the ~136 entries a query reads).
+// A front face's conservative float box (rounded outward from its double box).
 struct Face_box {
   float lo[3], hi[3];
-  bool overlaps(const float* qlo, const float* qhi) const {
-    return !(hi[0] < qlo[0] || lo[0] > qhi[0] || hi[1] < qlo[1] || lo[1] > qhi[1] || hi[2] < qlo[2] ||
-             lo[2] > qhi[2]);
-  }
 };
-static_assert(sizeof(Face_box) == 24, "Face_box layout (SSE2 loads)");
-struct Face_ref {
+// A front face as a cell of the face grid holds it (24 bytes): its box quantised to the cell,
+// rounded outward (bins of 1/256 of the cell per axis, clamped to the cell: the filter is a
+// superset of the float test, and the exact tests decide the same), whether the face starts in an
+// earlier cell per axis (any_once's deduplication), and its id and vertices, so that a scan
+// filters without touching the face array or the points (streaming, no pointer chasing).
+struct Face_entry {
+  std::uint8_t q[8]; // lo bins (x, y, z), hi bins (x, y, z), bit k: starts before this cell on axis k, 0
   u32 id, v[3];
 };
+static_assert(sizeof(Face_entry) == 24, "Face_entry layout (8-byte SSE2 load)");
 
-// The float query box of a face scan (rounded outward from the double box: no conversion per
-// entry; a superset of the faces overlapping the double box, so a scan that tests every face it
-// sees decides the same), as the branch-free test of an entry uses it.
+// The float query box of a face scan (rounded outward from the double box: a superset of the
+// faces overlapping the double box, so a scan that tests every face it sees decides the same).
 struct Float_box {
   float lo[3], hi[3];
-#if defined(__SSE2__)
-  __m128 l4, h4; // (-inf, lo), (hi, +inf): the infinite lanes never decide
-  void prepare() {
-    const float inf = std::numeric_limits<float>::infinity();
-    l4 = _mm_setr_ps(-inf, lo[0], lo[1], lo[2]);
-    h4 = _mm_setr_ps(hi[0], hi[1], hi[2], inf);
-  }
-  // Face_box::overlaps(lo, hi) without branches, two 16-byte loads inside the 24 bytes:
-  // (lo[0..2], hi[0]) against (hi, +inf) and (lo[2], hi[0..2]) against (-inf, lo); a comparison
-  // with an infinity is false, so only the six box comparisons count.
-  bool overlapped_by(const Face_box& e) const {
-    const __m128 elo = _mm_loadu_ps(e.lo), ehi = _mm_loadu_ps(e.lo + 2);
-    return _mm_movemask_ps(_mm_or_ps(_mm_cmpgt_ps(elo, h4), _mm_cmplt_ps(ehi, l4))) == 0;
-  }
-#else
-  void prepare() {}
-  bool overlapped_by(const Face_box& e) const { return e.overlaps(lo, hi); }
-#endif
 };
 // An active front point as stored in the grid cells (a copy of its coordinates).
 struct Point_entry {
@@ -290,24 +270,28 @@ private:
   std::vector<std::vector<Entry>> m_cells;
 };
 
-// The grid of the front faces: a face is in every cell its float box overlaps; a cell holds the
-// boxes and the references (id, vertices) of its faces in two arrays, index k of one matching
-// index k of the other (structure of arrays: the filter of a scan streams the boxes only).
+// The grid of the front faces: a face is in every cell its float box overlaps, with its box
+// quantised to that cell (Face_entry).
 class Face_grid : public Grid_index {
 public:
   void init(const Point_3& lo, const Point_3& hi, double cell, std::size_t max_cells) {
     m_cells.assign(init_index(lo, hi, cell, max_cells), {});
   }
-  void insert(const Face_box& e, const Face_ref& r) {
+  void insert(const Face_box& e, u32 id, const u32* v) {
     int a[3], b[3];
     range(e, a, b);
-    for (int z = a[2]; z <= b[2]; ++z)
-      for (int y = a[1]; y <= b[1]; ++y)
+    Face_entry f{{}, id, {v[0], v[1], v[2]}};
+    for (int z = a[2]; z <= b[2]; ++z) {
+      f.q[2] = bin(e.lo[2], 2, z), f.q[5] = bin(e.hi[2], 2, z);
+      for (int y = a[1]; y <= b[1]; ++y) {
+        f.q[1] = bin(e.lo[1], 1, y), f.q[4] = bin(e.hi[1], 1, y);
         for (int x = a[0]; x <= b[0]; ++x) {
-          Cell& c = m_cells[index(x, y, z)];
-          c.box.push_back(e);
-          c.ref.push_back(r);
+          f.q[0] = bin(e.lo[0], 0, x), f.q[3] = bin(e.hi[0], 0, x);
+          f.q[6] = static_cast<std::uint8_t>((x > a[0]) | (y > a[1]) << 1 | (z > a[2]) << 2);
+          m_cells[index(x, y, z)].push_back(f);
         }
+      }
+    }
   }
   // `e` must be the box the face was inserted with.
   void erase(const Face_box& e, u32 id) {
@@ -318,74 +302,95 @@ public:
         for (int x = a[0]; x <= b[0]; ++x) {
           // From the back: the entry leaving is most often a recent one (ids are unique in a
           // cell, so the cell ends the same whichever end the search starts from).
-          Cell& c = m_cells[index(x, y, z)];
-          for (std::size_t k = c.ref.size(); k-- > 0;)
-            if (c.ref[k].id == id) {
-              c.ref[k] = c.ref.back();
-              c.ref.pop_back();
-              c.box[k] = c.box.back();
-              c.box.pop_back();
+          std::vector<Face_entry>& c = m_cells[index(x, y, z)];
+          for (std::size_t k = c.size(); k-- > 0;)
+            if (c[k].id == id) {
+              c[k] = c.back();
+              c.pop_back();
               break;
             }
         }
   }
-  // f sees each face whose box overlaps the float query box q once, in the first cell of the scan
-  // that holds it (the corner max(a, the face's first cell) of the two cell ranges), in the order a
-  // scan of every cell with a deduplication stamp would see it, without touching memory outside the
-  // cells; stops (and returns true) as soon as f returns true. Per cell, the boxes overlapping q are
-  // listed first without branches (Float_box), then visited in cell order.
+  // f sees each face whose quantised box overlaps the float query box q quantised the same way
+  // once, in the first cell of the scan that holds it (the corner max(a, the face's first cell) of
+  // the two cell ranges), in the order a scan of every cell with a deduplication stamp would see
+  // it, without touching memory outside the cells; stops (and returns true) as soon as f returns
+  // true. (Every face whose float box overlaps q is seen: the quantisation is monotone.) Per cell,
+  // the entries overlapping q are listed first without branches, then visited in cell order.
   template <class F>
   bool any_once(const double* lo, const double* hi, const Float_box& q, F&& f) const {
     int a[3], b[3];
     range(lo, hi, a, b);
     prefetch(a, b);
-    for (int z = a[2]; z <= b[2]; ++z)
-      for (int y = a[1]; y <= b[1]; ++y)
+    for (int z = a[2]; z <= b[2]; ++z) {
+      const std::uint8_t zlo = bin(q.lo[2], 2, z), zhi = bin(q.hi[2], 2, z);
+      for (int y = a[1]; y <= b[1]; ++y) {
+        const std::uint8_t ylo = bin(q.lo[1], 1, y), yhi = bin(q.hi[1], 1, y);
         for (int x = a[0]; x <= b[0]; ++x) {
-          const Cell& c = m_cells[index(x, y, z)];
-          const u32 size = static_cast<u32>(c.box.size());
+          const std::uint8_t xlo = bin(q.lo[0], 0, x), xhi = bin(q.hi[0], 0, x);
+          const std::vector<Face_entry>& c = m_cells[index(x, y, z)];
+          const u32 size = static_cast<u32>(c.size());
           if (m_hits.size() < size) m_hits.resize(size);
           u32 n = 0;
+#if defined(__SSE2__)
+          // Entry bytes (lo, hi, flags, 0): lo - (q's hi) and (q's lo) - hi, saturated, all zero.
+          const __m128i qh = _mm_setr_epi8(static_cast<char>(xhi), static_cast<char>(yhi), static_cast<char>(zhi), -1, -1, -1,
+                                           -1, -1, 0, 0, 0, 0, 0, 0, 0, 0);
+          const __m128i ql = _mm_setr_epi8(0, 0, 0, static_cast<char>(xlo), static_cast<char>(ylo), static_cast<char>(zlo), 0,
+                                           0, 0, 0, 0, 0, 0, 0, 0, 0);
+          const __m128i zero = _mm_setzero_si128();
           for (u32 k = 0; k < size; ++k) {
+            const __m128i e = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(c[k].q));
+            const __m128i d = _mm_or_si128(_mm_subs_epu8(e, qh), _mm_subs_epu8(ql, e));
             m_hits[n] = k;
-            n += q.overlapped_by(c.box[k]);
+            n += _mm_movemask_epi8(_mm_cmpeq_epi8(d, zero)) == 0xffff;
           }
+#else
+          for (u32 k = 0; k < size; ++k) {
+            const std::uint8_t* e = c[k].q;
+            m_hits[n] = k;
+            n += (e[0] <= xhi) & (e[1] <= yhi) & (e[2] <= zhi) & (e[3] >= xlo) & (e[4] >= ylo) & (e[5] >= zlo);
+          }
+#endif
           for (u32 j = 0; j < n; ++j) {
-            const Face_box& e = c.box[m_hits[j]];
-            if ((x != a[0] && x != first(e.lo[0], 0)) || (y != a[1] && y != first(e.lo[1], 1)) ||
-                (z != a[2] && z != first(e.lo[2], 2)))
+            const Face_entry& e = c[m_hits[j]];
+            const int before = e.q[6];
+            if ((x != a[0] && (before & 1)) || (y != a[1] && (before & 2)) || (z != a[2] && (before & 4)))
               continue; // seen in an earlier cell of this scan
-            if (f(c.ref[m_hits[j]])) return true;
+            if (f(e)) return true;
           }
         }
+      }
+    }
     return false;
   }
 
 private:
-  struct Cell {
-    std::vector<Face_box> box;
-    std::vector<Face_ref> ref;
-  };
+  // The bin of coordinate t along axis k in cell i (0..255, clamped): monotone in t.
+  std::uint8_t bin(float t, int k, int i) const {
+    const double u = ((static_cast<double>(t) - m_lo[k]) * m_inv - i) * 256.0;
+    return static_cast<std::uint8_t>(u < 0 ? 0 : (u >= 255 ? 255 : static_cast<int>(u)));
+  }
   void range(const Face_box& e, int* a, int* b) const {
     const double lo[3] = {e.lo[0], e.lo[1], e.lo[2]}, hi[3] = {e.hi[0], e.hi[1], e.hi[2]};
     Grid_index::range(lo, hi, a, b);
   }
   using Grid_index::range;
-  // Prefetches the first boxes and references of every cell of the range (the cells' arrays then
-  // load side by side instead of one after the other).
+  // Prefetches the first entries of every cell of the range (the cells' arrays then load side by
+  // side instead of one after the other).
   void prefetch(const int* a, const int* b) const {
 #if defined(__GNUC__)
     for (int z = a[2]; z <= b[2]; ++z)
       for (int y = a[1]; y <= b[1]; ++y)
         for (int x = a[0]; x <= b[0]; ++x) {
-          const Cell& c = m_cells[index(x, y, z)];
-          if (!c.box.empty()) __builtin_prefetch(c.box.data()), __builtin_prefetch(c.ref.data());
+          const std::vector<Face_entry>& c = m_cells[index(x, y, z)];
+          if (!c.empty()) __builtin_prefetch(c.data());
         }
 #else
     (void)a, (void)b;
 #endif
   }
-  std::vector<Cell> m_cells;
+  std::vector<std::vector<Face_entry>> m_cells;
   mutable std::vector<u32> m_hits; // any_once: the overlapping entries of one cell
 };
 
@@ -807,7 +812,7 @@ private:
     Face_box e;
     for (int k = 0; k < 3; ++k) e.lo[k] = float_down(lo[k]), e.hi[k] = float_up(hi[k]);
     // In the cells of its float box (what Face_grid::any_once reads back from the box).
-    m_face_grid.insert(e, Face_ref{id, {a, b, c}});
+    m_face_grid.insert(e, id, f.v);
     m_heap.push({f.key * (level > 0 ? 4.0f : 1.0f), id, f.gen});
     return id;
   }
@@ -955,8 +960,7 @@ private:
     Candidate_refusal refusal = Candidate_refusal::accepted;
     Float_box q;
     for (int k = 0; k < 3; ++k) q.lo[k] = float_down(flo[k]), q.hi[k] = float_up(fhi[k]);
-    q.prepare();
-    m_face_grid.any_once(flo, fhi, q, [&](const Face_ref& F) {
+    m_face_grid.any_once(flo, fhi, q, [&](const Face_entry& F) {
       const u32 e = F.id;
       if (e == fid || e == closes[0] || e == closes[1] || e == closes[2]) return false;
       const Point_3 &x = pts[F.v[0]], &y = pts[F.v[1]], &z = pts[F.v[2]];
