@@ -193,6 +193,23 @@ protected:
     }
   }
   int clampi(int i, int k) const { return i < 0 ? 0 : (i >= m_n[k] ? m_n[k] - 1 : i); }
+  // Removes the entry `id` from every cell of the range [a, b] (each cell holds it once): the last
+  // entry takes its place. From the back: the entry leaving is most often a recent one (ids are
+  // unique in a cell, so the cell ends the same whichever end the search starts from).
+  template <class Entry>
+  void erase_in_cells(std::vector<std::vector<Entry>>& cells, const int* a, const int* b, u32 id) const {
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x) {
+          std::vector<Entry>& c = cells[index(x, y, z)];
+          for (std::size_t k = c.size(); k-- > 0;)
+            if (c[k].id == id) {
+              c[k] = c.back();
+              c.pop_back();
+              break;
+            }
+        }
+  }
   std::size_t index(int x, int y, int z) const {
     return (static_cast<std::size_t>(z) * m_n[1] + y) * m_n[0] + x;
   }
@@ -220,19 +237,7 @@ public:
   void erase(const double* lo, const double* hi, u32 id) {
     int a[3], b[3];
     range(lo, hi, a, b);
-    for (int z = a[2]; z <= b[2]; ++z)
-      for (int y = a[1]; y <= b[1]; ++y)
-        for (int x = a[0]; x <= b[0]; ++x) {
-          // From the back: the entry leaving is most often a recent one (ids are unique in a
-          // cell, so the cell ends the same whichever end the search starts from).
-          std::vector<Entry>& c = m_cells[index(x, y, z)];
-          for (std::size_t k = c.size(); k-- > 0;)
-            if (c[k].id == id) {
-              c[k] = c.back();
-              c.pop_back();
-              break;
-            }
-        }
+    erase_in_cells(m_cells, a, b, id);
   }
   // The entries inside the closed box [lo, hi] (Point_entry::inside), in scan order, into
   // buf[0, n) (buf only grows). Branch-free: every entry is copied, the count advances when inside.
@@ -297,19 +302,7 @@ public:
   void erase(const Face_box& e, u32 id) {
     int a[3], b[3];
     range(e, a, b);
-    for (int z = a[2]; z <= b[2]; ++z)
-      for (int y = a[1]; y <= b[1]; ++y)
-        for (int x = a[0]; x <= b[0]; ++x) {
-          // From the back: the entry leaving is most often a recent one (ids are unique in a
-          // cell, so the cell ends the same whichever end the search starts from).
-          std::vector<Face_entry>& c = m_cells[index(x, y, z)];
-          for (std::size_t k = c.size(); k-- > 0;)
-            if (c[k].id == id) {
-              c[k] = c.back();
-              c.pop_back();
-              break;
-            }
-        }
+    erase_in_cells(m_cells, a, b, id);
   }
   // f sees each face whose quantised box overlaps the float query box q quantised the same way
   // once, in the first cell of the scan that holds it (the corner max(a, the face's first cell) of
