@@ -53,6 +53,7 @@ public:
     m_st.improve_pass_log.clear();
     m_st.improve_pass_log.push_back(mesh_record());
     for (int pass = 0; pass < m_prm.improve_passes; ++pass) {
+      m_pass = pass;
       std::size_t swap_tries = 0, smooth_tries = 0, insert_tries = 0;
       Cpu_stopwatch clock;
       const std::size_t swaps = swap_pass(swap_tries);
@@ -114,6 +115,7 @@ private:
   // then, so is the outcome (nothing to do), and skipping it gives the identical mesh.
   std::vector<std::uint64_t> m_vstamp;
   std::uint64_t m_clock = 1, m_swap_since = 0, m_smooth_since = 0, m_insert_since = 0;
+  int m_pass = 0; // the pass run() is in (the insertion's threshold depends on it)
   // best_apex per oriented face, with the coordinates it was computed for (boundary faces of
   // slivers come back every pass unchanged).
   struct Apex_entry {
@@ -509,9 +511,14 @@ private:
     m_touched.assign(n_old, 0);
     const std::uint64_t since = m_insert_since;
     m_insert_since = m_clock;
+    // The first pass's targets are below improve_insert_below_deg, the later passes' below the lower
+    // improve_insert_later_below_deg as well: most targets between the two failed in the first pass
+    // and keep failing (doc/aft.md, session 12).
+    const double below = m_pass == 0 ? m_prm.improve_insert_below_deg
+                                     : std::min(m_prm.improve_insert_below_deg, m_prm.improve_insert_later_below_deg);
     std::vector<std::pair<double, u32>> order;
     for (u32 t = 0; t < n_old; ++t)
-      if (m_q[t] < m_prm.improve_insert_below_deg && tet_dirty(m_T[t], since)) order.push_back({m_q[t], t});
+      if (m_q[t] < below && tet_dirty(m_T[t], since)) order.push_back({m_q[t], t});
     std::sort(order.begin(), order.end());
     tries = order.size();
     // The two cavities of a try: [0] the target and its face neighbours (the same for every face of

@@ -175,6 +175,37 @@ TEST_CASE("aft: the capped Y-bifurcation meshes, slivers removed", "[aft]") {
   CHECK(st.inserted_points > 0);
 }
 
+// Session 12: from the second pass on, the insertion's targets are only those below
+// improve_insert_later_below_deg (5) as well; the first pass is the same as with one threshold.
+TEST_CASE("aft: later insertion passes target only the tetrahedra below the later threshold", "[aft]") {
+  const auto y = volume::make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24);
+  Aft_statistics two, one;
+  Aft_parameters p_one;
+  p_one.improve_insert_later_below_deg = p_one.improve_insert_below_deg; // one threshold
+  advancing_front_mesh(y.mesh, {}, &two);
+  advancing_front_mesh(y.mesh, p_one, &one);
+  REQUIRE(two.improve_pass_log.size() >= 3);
+  REQUIRE(one.improve_pass_log.size() >= 3);
+  // Pass 1 (log entry 1) is the same run: the same targets.
+  CHECK(two.improve_pass_log[1].insert_tries == one.improve_pass_log[1].insert_tries);
+  CHECK(two.improve_pass_log[1].inserted == one.improve_pass_log[1].inserted);
+  // Pass 2 starts from the same mesh and tries fewer targets.
+  CHECK(two.improve_pass_log[2].insert_tries > 0);
+  CHECK(two.improve_pass_log[2].insert_tries < one.improve_pass_log[2].insert_tries);
+  std::size_t later_two = 0, later_one = 0;
+  for (std::size_t i = 2; i < two.improve_pass_log.size(); ++i) later_two += two.improve_pass_log[i].insert_tries;
+  for (std::size_t i = 2; i < one.improve_pass_log.size(); ++i) later_one += one.improve_pass_log[i].insert_tries;
+  CHECK(later_two < later_one);
+  // The later threshold above the first one changes nothing (it is a threshold "as well").
+  Aft_parameters p_high;
+  p_high.improve_insert_later_below_deg = 20;
+  Aft_statistics high;
+  advancing_front_mesh(y.mesh, p_high, &high);
+  REQUIRE(high.improve_pass_log.size() == one.improve_pass_log.size());
+  for (std::size_t i = 0; i < one.improve_pass_log.size(); ++i)
+    CHECK(high.improve_pass_log[i].insert_tries == one.improve_pass_log[i].insert_tries);
+}
+
 // Session 11: the sliver insertion refuses a cavity before the apex search when its tetrahedra's
 // dihedral angles at one edge add up to less than twice its worst quality (the star's two
 // tetrahedra on the faces at that edge split that angle). Speed only: the same mesh with it off;

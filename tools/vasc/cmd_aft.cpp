@@ -51,7 +51,7 @@ struct Bench_options {
   int repeat = 1;
   bool reorient = false, mesh3 = true, tetgen_quality = true;
   int worst = 8;
-  double optimise_below = -1, insert_below = -1, smooth_below = -1;
+  double optimise_below = -1, insert_below = -1, insert_later_below = -1, smooth_below = -1;
   bool only_aft = false;
   bool no_tetgen_cavity_fill = false; // the default of vasc volume --mesher aft: aft::tool_cavity_filler
   int regions = 1, threads = 0;        // aft's two-region path (session 9)
@@ -151,6 +151,7 @@ void run_bench(const Bench_options& o) {
   if (o.improve_pieces > 0) prm.improve_pieces = o.improve_pieces;
   if (o.optimise_below >= 0) prm.improve_optimise_below_deg = o.optimise_below;
   if (o.insert_below >= 0) prm.improve_insert_below_deg = o.insert_below;
+  if (o.insert_later_below >= 0) prm.improve_insert_later_below_deg = o.insert_later_below;
   if (o.smooth_below >= 0) prm.improve_smooth_below_deg = o.smooth_below;
   const aft::Tool_cavity_filler last_resort = aft::tool_cavity_filler(o.no_tetgen_cavity_fill);
   prm.cavity_filler = last_resort.filler; // counted in aft's time (its forked children's CPU too)
@@ -336,6 +337,7 @@ void setup_bench_aft(CLI::App& app) {
   app.add_option("--optimise-below", o->optimise_below, "aft: max-min smoothing of points whose worst tetrahedron is below this, degrees (default: the library's)");
   app.add_option("--smooth-below", o->smooth_below, "aft: smoothing tries points whose worst tetrahedron is below this, degrees (0: swap target + 10; default: the library's)");
   app.add_option("--insert-below", o->insert_below, "aft: sliver removal by point insertion below this, degrees (0: off; default: the library's)");
+  app.add_option("--insert-later-below", o->insert_later_below, "aft: from the second improvement pass on, insertion targets only below this too, degrees (default: the library's)");
   app.add_flag("--only-aft", o->only_aft, "run our mesher only (no TetGen, no Mesh_3)");
   app.add_flag("--no-tetgen-cavity-fill", o->no_tetgen_cavity_fill, cgal_vasc::aft::tool_cavity_filler_flag_help());
   app.add_option("--worst", o->worst, "list this many of our worst tetrahedra (what forces them)");

@@ -119,6 +119,12 @@ struct Aft_parameters {
   /// Tetrahedra with a minimum dihedral angle (degrees) below this get a point inserted at the best
   /// apex of one of their faces when that improves the cavity (0 = no insertion; project choice).
   double improve_insert_below_deg = 10.0;
+  /// From the second pass on, only tetrahedra below this (degrees, and below
+  /// improve_insert_below_deg) are insertion targets (session 12: on the capped aorta, passes 2-4
+  /// at 10 degrees tried ~3 000 targets for 17 insertions, 30 % of the improvement's CPU; at 5 the
+  /// same minimum at ~100 K and 1.36 M; project choice). A value >= improve_insert_below_deg keeps
+  /// one threshold for every pass.
+  double improve_insert_later_below_deg = 5.0;
   /// Speed only, the same mesh either way (tested): the sliver insertion refuses, before the apex
   /// search, a cavity whose tetrahedra's dihedral angles at one edge add up to less than twice its
   /// worst quality (no star can beat it there; doc/aft.md, session 11).
