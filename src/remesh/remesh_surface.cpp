@@ -1284,39 +1284,44 @@ std::size_t collapse_folds(const std::vector<Point_3>& points, const std::vector
   for (std::size_t t = 0; t < triangles.size(); ++t)
     if (alive[t]) link_in(int(t));
   const auto P = [&](int v) -> const Point_3& { return points[std::size_t(v)]; };
-  // The largest normal angle (as the smallest cosine) over the sides of the given triangles, each
-  // side against the triangle across it (`repl`: point r read as k, triangles in `dead` absent).
+  // Triangle t's points with point r read as k (the triangle after the collapse of r into k).
+  auto relabel = [&](int t, int r, int k) {
+    std::array<int, 3> O = triangles[std::size_t(t)];
+    for (int& v : O)
+      if (v == r) v = k;
+    return O;
+  };
+  // The largest normal angle (as the smallest cosine) over the sides of the given triangles after
+  // the collapse of r into k (`dead`: the two triangles on side (r, k), gone), each side against
+  // the triangle across it: the alive triangle with the reversed side, found in edge_tri under the
+  // reversed side itself or, for a side at k, under the same side at r (the link condition leaves
+  // at most one of the two).
   auto worst_cos = [&](const std::vector<int>& tris, int r, int k, const std::vector<int>& dead) {
     double w = 1.0;
-    auto vert = [&](int v) { return v == r ? k : v; };
     auto is_dead = [&](int t) { return std::find(dead.begin(), dead.end(), t) != dead.end(); };
+    auto across_of = [&](int t, int x, int y) {
+      const int keys[3][2] = {{y, x}, {y == k ? r : -1, x}, {y, x == k ? r : -1}};
+      for (const auto& kk : keys) {
+        if (kk[0] < 0 || kk[1] < 0) continue;
+        const auto it = edge_tri.find(directed_key(kk[0], kk[1]));
+        if (it == edge_tri.end()) continue;
+        const int o = it->second;
+        if (o != t && alive[std::size_t(o)] && !is_dead(o)) return o;
+      }
+      return -1;
+    };
     for (int t : tris) {
       if (is_dead(t)) continue;
-      const auto& T = triangles[std::size_t(t)];
-      const int a = vert(T[0]), b = vert(T[1]), c = vert(T[2]);
-      const int v[3] = {a, b, c};
+      const std::array<int, 3> v = relabel(t, r, k);
       for (int i = 0; i < 3; ++i) {
-        const int x = v[i], y = v[(i + 1) % 3], z = v[(i + 2) % 3];
-        // The triangle across side (x, y): one of the stars of x with side (y, x), after the collapse.
-        int across = -1, apex = -1;
-        for (int u : {x, y}) {
-          const std::vector<int>& su = star[std::size_t(u)];
-          auto scan = [&](const std::vector<int>& list) {
-            for (int o : list) {
-              if (o == t || is_dead(o)) continue;
-              const auto& O = triangles[std::size_t(o)];
-              for (int m = 0; m < 3; ++m)
-                if (vert(O[m]) == y && vert(O[(m + 1) % 3]) == x) {
-                  across = o;
-                  apex = vert(O[(m + 2) % 3]);
-                }
-            }
-          };
-          scan(su);
-          if (across < 0 && (u == k)) scan(star[std::size_t(r)]);
-          if (across >= 0) break;
-        }
+        const int x = v[std::size_t(i)], y = v[std::size_t((i + 1) % 3)], z = v[std::size_t((i + 2) % 3)];
+        const int across = across_of(t, x, y);
         if (across < 0) continue;
+        const std::array<int, 3> O = relabel(across, r, k);
+        int apex = -1;
+        for (int m = 0; m < 3; ++m)
+          if (O[std::size_t(m)] != x && O[std::size_t(m)] != y) apex = O[std::size_t(m)];
+        if (apex < 0) continue;
         w = std::min(w, normal_cos(P(x), P(y), P(z), P(y), P(x), P(apex)));
       }
     }
@@ -1375,9 +1380,8 @@ std::size_t collapse_folds(const std::vector<Point_3>& points, const std::vector
             bool degenerate = false;
             for (int o : after) {
               if (std::find(dead.begin(), dead.end(), o) != dead.end()) continue;
-              const auto& O = triangles[std::size_t(o)];
-              const int a = O[0] == r ? k : O[0], b = O[1] == r ? k : O[1], c = O[2] == r ? k : O[2];
-              if (min_angle_deg(P(a), P(b), P(c)) < 1.0) degenerate = true;
+              const std::array<int, 3> O = relabel(o, r, k);
+              if (min_angle_deg(P(O[0]), P(O[1]), P(O[2])) < 1.0) degenerate = true;
             }
             if (degenerate) continue;
             const double wc = worst_cos(after, r, k, dead);
@@ -1390,16 +1394,20 @@ std::size_t collapse_folds(const std::vector<Point_3>& points, const std::vector
         if (best_r < 0) continue;
         // No new triangle may cross another triangle (exact), those sharing a point with it aside.
         const int r = best_r, k = best_k;
+        // (A box test first: triangles apart from the new ones' box cannot cross them.)
         std::vector<std::array<int, 3>> fresh;
+        CGAL::Bbox_3 fresh_box;
         for (int o : star[std::size_t(r)]) {
           const auto& O = triangles[std::size_t(o)];
           if (O[0] == k || O[1] == k || O[2] == k) continue;
-          fresh.push_back({O[0] == r ? k : O[0], O[1] == r ? k : O[1], O[2] == r ? k : O[2]});
+          fresh.push_back(relabel(o, r, k));
+          for (int v : fresh.back()) fresh_box += P(v).bbox();
         }
         bool crosses = false;
         for (std::size_t o = 0; o < triangles.size() && !crosses; ++o) {
           if (!alive[o]) continue;
           const auto& O = triangles[o];
+          if (!CGAL::do_overlap(fresh_box, P(O[0]).bbox() + P(O[1]).bbox() + P(O[2]).bbox())) continue;
           for (const auto& F : fresh) {
             bool shares = false;
             for (int m = 0; m < 3; ++m)
