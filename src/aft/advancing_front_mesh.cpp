@@ -310,8 +310,10 @@ public:
   // it, without touching memory outside the cells; stops (and returns true) as soon as f returns
   // true. (Every face whose float box overlaps q is seen: the quantisation is monotone.) Per cell,
   // the entries overlapping q are listed first without branches, then visited in cell order.
+  // Before f runs on a cell's kept entries, their vertices' points (pts) are prefetched (f reads
+  // them: the plane certificate), so their loads overlap instead of one miss after the other.
   template <class F>
-  bool any_once(const double* lo, const double* hi, const Float_box& q, F&& f) const {
+  bool any_once(const double* lo, const double* hi, const Float_box& q, const Point_3* pts, F&& f) const {
     int a[3], b[3];
     range(lo, hi, a, b);
     prefetch(a, b);
@@ -345,13 +347,25 @@ public:
             n += (e[0] <= xhi) & (e[1] <= yhi) & (e[2] <= zhi) & (e[3] >= xlo) & (e[4] >= ylo) & (e[5] >= zlo);
           }
 #endif
+          // The entries not seen in an earlier cell of this scan (the face starts before this
+          // cell on an axis where the scan does too), in cell order; their points prefetched.
+          const int skip = (x != a[0]) | (y != a[1]) << 1 | (z != a[2]) << 2;
+          u32 m = 0;
           for (u32 j = 0; j < n; ++j) {
             const Face_entry& e = c[m_hits[j]];
-            const int before = e.q[6];
-            if ((x != a[0] && (before & 1)) || (y != a[1] && (before & 2)) || (z != a[2] && (before & 4)))
-              continue; // seen in an earlier cell of this scan
-            if (f(e)) return true;
+            m_hits[m] = m_hits[j];
+            const bool keep = (e.q[6] & skip) == 0;
+            m += keep;
+#if defined(__GNUC__)
+            if (keep) {
+              __builtin_prefetch(&pts[e.v[0]]);
+              __builtin_prefetch(&pts[e.v[1]]);
+              __builtin_prefetch(&pts[e.v[2]]);
+            }
+#endif
           }
+          for (u32 j = 0; j < m; ++j)
+            if (f(c[m_hits[j]])) return true;
         }
       }
     }
@@ -410,6 +424,18 @@ public:
   std::size_t size(u32 v) const {
     const u32 s = m_slot[v];
     return s == none_slot ? 0 : m_slots[s].n;
+  }
+  // Prefetches v's slot (its two lines): a list about to be read or changed.
+  void prefetch(u32 v) const {
+#if defined(__GNUC__)
+    const u32 s = m_slot[v];
+    if (s == none_slot) return;
+    const char* line = reinterpret_cast<const char*>(&m_slots[s]);
+    __builtin_prefetch(line);
+    __builtin_prefetch(line + 64);
+#else
+    (void)v;
+#endif
   }
   // The entries of v's list, oldest first (size(v) of them).
   const Vface* data(u32 v) const {
@@ -899,6 +925,9 @@ private:
           if (ef.apex == p) {
             if (!ef.across) return Candidate_refusal::wrong_closure;
             closes[i] = ef.face;
+#if defined(__GNUC__)
+            __builtin_prefetch(&m_faces[ef.face]); // commit removes it if the candidate is taken
+#endif
             break;
           }
       }
@@ -929,7 +958,7 @@ private:
       if (!qe.inside(lo, hi)) continue;
       const u32 q = qe.id;
       if (q == a || q == b || q == c || q == p) continue;
-      const Point_3& Q = pts[q];
+      const Point_3 Q(qe.p[0], qe.p[1], qe.p[2]); // the entry's copy of pts[q] (no load of pts)
       if (is_new && CGAL::squared_distance(Q, P) < margin2) return Candidate_refusal::too_close;
       const bool outside = planes[0].side(Q) < 0 || planes[1].side(Q) < 0 || planes[2].side(Q) < 0 ||
                            planes[3].side(Q) < 0;
@@ -953,7 +982,7 @@ private:
     Candidate_refusal refusal = Candidate_refusal::accepted;
     Float_box q;
     for (int k = 0; k < 3; ++k) q.lo[k] = float_down(flo[k]), q.hi[k] = float_up(fhi[k]);
-    m_face_grid.any_once(flo, fhi, q, [&](const Face_entry& F) {
+    m_face_grid.any_once(flo, fhi, q, pts.data(), [&](const Face_entry& F) {
       const u32 e = F.id;
       if (e == fid || e == closes[0] || e == closes[1] || e == closes[2]) return false;
       const Point_3 &x = pts[F.v[0]], &y = pts[F.v[1]], &z = pts[F.v[2]];
@@ -994,6 +1023,11 @@ private:
 
   bool try_face(u32 fid, int level) {
     const u32 a = m_faces[fid].v[0], b = m_faces[fid].v[1], c = m_faces[fid].v[2];
+    // The lists of a and b are read below (collect_edge_faces), c's by commit: their loads start
+    // now, under the geometry and the point scan.
+    m_vfaces.prefetch(a);
+    m_vfaces.prefetch(b);
+    m_vfaces.prefetch(c);
     const Point_3 A = pts[a], B = pts[b], C = pts[c]; // copies: pts grows below
     Vector_3 n = CGAL::cross_product(B - A, C - A);
     const double nl = std::sqrt(n.squared_length());
@@ -1037,7 +1071,7 @@ private:
     for (const Point_entry& qe : near_points()) {
       const u32 q = qe.id;
       if (q == a || q == b || q == c) continue;
-      const Point_3& Q = pts[q];
+      const Point_3 Q(qe.p[0], qe.p[1], qe.p[2]); // the entry's copy of pts[q] (no load of pts)
       if (CGAL::squared_distance(Q, ideal) > R2) continue;
       const double quality = internal::mean_ratio(A, B, C, Q);
       if (quality <= 0) continue;
@@ -1133,6 +1167,9 @@ private:
         p = static_cast<u32>(pts.size());
         pts.push_back(cand.position);
       }
+      // An existing point's list changes if the candidate is taken (commit): its load starts
+      // under validate.
+      if (!is_new) m_vfaces.prefetch(p);
       if (CGAL::orientation(A, B, C, pts[p]) != CGAL::POSITIVE) {
         ++m_st.refusals[static_cast<int>(Candidate_refusal::not_positive)];
         if (m_trace && level == max_level) std::fprintf(stderr, "trace face %u cand %u q %.3g: not_positive\n", fid, cand.point, cand.quality);
