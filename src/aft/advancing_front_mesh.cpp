@@ -705,6 +705,14 @@ private:
   };
   Near_points near_points() const { return {m_near_buf.data(), m_near_buf.data() + m_n_near}; }
   std::vector<Candidate> m_candidates;
+  // validate's face scan: the memo of vertex_mask (per candidate, by m_vmask_clock; 0 = never).
+  struct Vmask_slot {
+    u32 v = 0, clock = 0;
+    unsigned mask = 0;
+  };
+  static constexpr u32 vmask_slots = 256;
+  std::array<Vmask_slot, vmask_slots> m_vmask{};
+  u32 m_vmask_clock = 0;
   // The front faces on each edge i = (v[i], v[i+1]) of the face try_face advances, from the
   // per-point lists (latest added first, as the lists hold them): its far vertex, and whether it
   // holds the edge in the opposite direction (the neighbour across the edge). One walk of two
@@ -911,6 +919,24 @@ private:
     return dot > 0 && dot * dot > m_cos2_min_wedge * va.squared_length() * vb.squared_length();
   }
 
+  static int popcount4(unsigned x) { return (x & 1) + (x >> 1 & 1) + (x >> 2 & 1) + (x >> 3 & 1); }
+  // The face scan's per-vertex facts for one candidate (validate), memoised for the scan (a front
+  // point is a vertex of several faces the scan keeps): bit k (0..3) when v is a vertex of
+  // planes[k] or certainly outside it (Plane::side < 0), bits 4..7 when v is a, b, c, p. A small
+  // direct-mapped table stamped per candidate (m_vmask_clock); a collision recomputes.
+  unsigned vertex_mask(u32 v, const Point_3& X, const Plane* planes, u32 a, u32 b, u32 c, u32 p) {
+    Vmask_slot& s = m_vmask[v & (vmask_slots - 1)];
+    if (s.v == v && s.clock == m_vmask_clock) return s.mask;
+    unsigned m = 0;
+    for (int k = 0; k < 4; ++k) m |= static_cast<unsigned>(planes[k].has(v) || planes[k].side(X) < 0) << k;
+    m |= static_cast<unsigned>(v == a) << 4 | static_cast<unsigned>(v == b) << 5 | static_cast<unsigned>(v == c) << 6 |
+         static_cast<unsigned>(v == p) << 7;
+    s.v = v;
+    s.clock = m_vmask_clock;
+    s.mask = m;
+    return m;
+  }
+
   Candidate_refusal validate(u32 fid, u32 p, bool is_new, int level, double h, u32* closes) {
     const u32 a = m_faces[fid].v[0], b = m_faces[fid].v[1], c = m_faces[fid].v[2];
     const Point_3& P = pts[p];
@@ -980,17 +1006,27 @@ private:
     // (A query of the face grid per candidate: the candidate's box is much smaller than the
     // search box of the face, and most faces take their first valid candidate.)
     Candidate_refusal refusal = Candidate_refusal::accepted;
+    if (++m_vmask_clock == 0) { // wrapped: no slot may match a stale stamp
+      for (Vmask_slot& s : m_vmask) s.clock = 0;
+      m_vmask_clock = 1;
+    }
     Float_box q;
     for (int k = 0; k < 3; ++k) q.lo[k] = float_down(flo[k]), q.hi[k] = float_up(fhi[k]);
     m_face_grid.any_once(flo, fhi, q, pts.data(), [&](const Face_entry& F) {
       const u32 e = F.id;
       if (e == fid || e == closes[0] || e == closes[1] || e == closes[2]) return false;
       const Point_3 &x = pts[F.v[0]], &y = pts[F.v[1]], &z = pts[F.v[2]];
+      const unsigned m0 = vertex_mask(F.v[0], x, planes, a, b, c, p), m1 = vertex_mask(F.v[1], y, planes, a, b, c, p),
+                     m2 = vertex_mask(F.v[2], z, planes, a, b, c, p);
+      // F's vertices among a, b, c, p (bits 4-7; F's vertices are distinct, so each bit is one of them).
+      const unsigned shared = (m0 | m1 | m2) >> 4;
       // A new face folded onto a front face across a shared edge (wedge angle below
       // min_wedge_deg): the gap between them could only be filled by a flat tetrahedron (planar
       // caps: faces of cap points at 1e-9 degrees from a cap face). Exact tests allow it; refuse it.
+      // (thin_wedge needs exactly two shared vertices: the faces with fewer are not asked.)
+      static constexpr unsigned nf_bits[3] = {1u | 2u | 8u, 2u | 4u | 8u, 4u | 1u | 8u}; // {a,b,p}, {b,c,p}, {c,a,p}
       for (int i = 0; i < 3; ++i)
-        if (closes[i] == none && thin_wedge(nf[i], F.v)) {
+        if (closes[i] == none && popcount4(shared & nf_bits[i]) == 2 && thin_wedge(nf[i], F.v)) {
           refusal = Candidate_refusal::thin_wedge;
           return true;
         }
@@ -1001,12 +1037,8 @@ private:
       // Certificate of no conflict: for one face plane of the tetrahedron, every vertex of F is a
       // vertex of that face or certainly outside. Then F meets the closed tetrahedron only in
       // the hull of the vertices it shares with it (by index), which the conflict rules allow.
-      const Point_3* fv[3] = {&x, &y, &z};
-      for (const Plane& pl : planes) {
-        bool out = true;
-        for (int m = 0; m < 3 && out; ++m) out = pl.has(F.v[m]) || pl.side(*fv[m]) < 0;
-        if (out) return false;
-      }
+      // (Bit k of a vertex's mask: a vertex of plane k or certainly outside it.)
+      if (m0 & m1 & m2 & 15u) return false;
       for (int i = 0; i < 3; ++i)
         if (closes[i] == none && !certainly_separated(pts, nf[i], F.v) && internal::triangles_conflict(pts, nf[i], F.v)) {
           if (m_trace && level == max_level)
