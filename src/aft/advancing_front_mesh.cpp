@@ -15,6 +15,7 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <exception>
 #include <thread>
@@ -47,6 +48,11 @@ std::string Aft_statistics::summary() const {
   s << "retreats " << retreats << " (tetrahedra removed " << tetrahedra_removed_by_retreat << "), star fills "
     << star_fills << ", cavity fills " << cavity_fills << ", postponed faces " << postponed_faces
     << ", deferred faces " << deferred_faces << "\n";
+  if (cavity_fills > 0) {
+    char line[120];
+    std::snprintf(line, sizeof line, "cavity filler %.3f s wall in %zu calls\n", seconds_cavity_filler, cavity_filler_calls);
+    s << line;
+  }
   s << "refusals:";
   for (int r = 1; r < static_cast<int>(Candidate_refusal::count); ++r)
     s << " " << to_string(static_cast<Candidate_refusal>(r)) << "=" << refusals[r];
@@ -92,6 +98,12 @@ std::string Aft_statistics::summary() const {
     std::snprintf(line, sizeof line, "two regions: plane %c = %.3f, cpu of the fronts below / above %.3f / %.3f s, merge %.3f s wall, serial seam cpu %.3f s\n",
                   "xyz"[std::max(0, region_split_axis)], region_split,
                   cpu_seconds_region_below, cpu_seconds_region_above, seconds_merge, cpu_seconds_seam_rest);
+    s << line;
+    std::snprintf(line, sizeof line,
+                  "two regions: faces left to the seam: %zu with a point outside, %zu best candidate outside, %zu margin, "
+                  "%zu stalled; the regions' retreats %zu, star fills %zu; the seam's retreats %zu, star fills %zu\n",
+                  region_left_outside, region_left_candidate, region_left_margin, region_left_stalled, region_retreats,
+                  region_star_fills, retreats - region_retreats, star_fills - region_star_fills);
     s << line;
   }
   s << std::fixed << std::setprecision(3) << "time: input check " << seconds_input_check << " s, front " << seconds_front
@@ -731,7 +743,17 @@ private:
   // below (side -1) or above (side +1) m_region_limit. side 0: no restriction (the serial path).
   int m_region_axis = 0, m_region_side = 0;
   double m_region_limit = 0, m_region_margin = 0; // the slab's half-width (m)
-  bool m_region_deferred = false; // set by try_face: the face is left to the seam phase
+  // Set by try_face: the face is left to the seam phase (1: its best candidate leaves the region,
+  // 2: its distance margin is not below 2m).
+  int m_region_deferred = 0;
+  // Session 12: a region handles its own stalls (Aft_parameters::region_stalls; region_advance()
+  // below): retreats (every tetrahedron of a region has its four vertices in it, so the removed
+  // tetrahedra, their points and the faces they return lie in it, beyond the slab) and star fills
+  // of cavities whose points and centre lie in it; never the cavity filler (a fork from a thread).
+  // What it cannot solve is left to the seam.
+  bool m_region_stalls = false;
+  int m_region_round = 0; // region_advance(): 0 the first advance, 1 the second (stalls handled)
+  std::vector<std::pair<u32, u32>> m_region_stalled; // (face, generation) left after a stall
   bool in_region(const Point_3& p) const {
     return m_region_side < 0 ? p[m_region_axis] < m_region_limit : p[m_region_axis] > m_region_limit;
   }
@@ -1089,7 +1111,7 @@ private:
     // In a region, validate's distance margin must stay below the slab's width 2m (so the other
     // region's points and faces, all farther than 2m, could not have changed its verdict).
     if (m_region_side != 0 && !(margin < 2 * m_region_margin)) {
-      m_region_deferred = true;
+      m_region_deferred = 2;
       return false;
     }
     double lo[3], hi[3];
@@ -1190,7 +1212,7 @@ private:
       // In a region: the best remaining candidate leaves the half-space: the face is left to the
       // seam (taking a worse candidate inside would bend the mesh towards the slab).
       if (m_region_side != 0 && !in_region(cand.position)) {
-        m_region_deferred = true;
+        m_region_deferred = 1;
         return false;
       }
       u32 p = cand.point;
@@ -1264,6 +1286,11 @@ private:
       for (int k = 0; k < 3; ++k) verts.push_back(m_faces[f].v[k]);
     std::sort(verts.begin(), verts.end());
     verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+    // In a region: only a cavity of the region's points (then its star lies in the region, with a
+    // centre in it, checked below: the other region's items are farther than 2m).
+    if (m_region_side != 0)
+      for (u32 v : verts)
+        if (!in_region(pts[v])) return false;
     for (u32 v : verts) {
       sum = sum + (pts[v] - CGAL::ORIGIN);
       for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], pts[v][k]), hi[k] = std::max(hi[k], pts[v][k]);
@@ -1320,6 +1347,7 @@ private:
     for (std::size_t ci = 0; ci < centres.size(); ++ci) {
       const u32 cv = centres[ci].first;
       const Point_3 cp = centres[ci].second;
+      if (m_region_side != 0 && !in_region(cp)) continue;
       bool ok = true;
       double worst = 1;
       for (u32 f : comp) {
@@ -1372,7 +1400,14 @@ private:
   }
 
   bool filler_fill(const std::vector<u32>& comp) {
-    if (!m_prm.cavity_filler) return false;
+    if (!m_prm.cavity_filler || m_region_side != 0) return false; // never from a region's thread
+    ++m_st.cavity_filler_calls;
+    const Stopwatch filler_clock;
+    struct Add_seconds {
+      const Stopwatch& c;
+      double& s;
+      ~Add_seconds() { s += c.seconds(); }
+    } add_seconds{filler_clock, m_st.seconds_cavity_filler};
     Cavity cav;
     std::vector<u32> verts;
     for (u32 f : comp)
@@ -1504,6 +1539,8 @@ private:
       if (star_fill(comp)) return;
       if (filler_fill(comp)) return;
     }
+    // (In a region the retreat stays in it: the face's vertices are in the region, so is every
+    // tetrahedron around them and every vertex of those, ring after ring.)
     if (m_st.retreats < m_retreats_allowed) {
       const Front_face& f = m_faces[fid];
       // Depth from the retreat counters of the face's vertices and of every vertex of the
@@ -1542,6 +1579,10 @@ private:
     if (comp.size() <= 8 * static_cast<std::size_t>(m_prm.star_fill_max_faces)) {
       if (star_fill(comp)) return; // our own fill first, the optional filler last
       if (filler_fill(comp)) return;
+    }
+    if (m_region_side != 0) { // left to the seam (like a deferred face, without the final rounds)
+      m_region_stalled.push_back({fid, m_faces[fid].gen});
+      return;
     }
     if (!m_final) {
       // Defer: the face stays in the front (an obstacle the others respect) but leaves the heap;
@@ -1640,12 +1681,17 @@ public:
       if (++steps > 1000000 + 20 * (tets.size() + m_faces.size())) stalled(e.face, "step limit");
       // In a region, a face with a vertex outside the half-space is left to the seam (it stays in
       // the front, an obstacle like any other, but leaves the heap).
-      if (m_region_side != 0 && !(in_region(pts[f.v[0]]) && in_region(pts[f.v[1]]) && in_region(pts[f.v[2]])))
+      if (m_region_side != 0 && !(in_region(pts[f.v[0]]) && in_region(pts[f.v[1]]) && in_region(pts[f.v[2]]))) {
+        ++m_st.region_left_outside;
         continue;
+      }
       const int level = f.level;
-      m_region_deferred = false;
+      m_region_deferred = 0;
       if (try_face(e.face, level)) continue;
-      if (m_region_deferred) continue;
+      if (m_region_deferred) {
+        ++(m_region_deferred == 1 ? m_st.region_left_candidate : m_st.region_left_margin);
+        continue;
+      }
       if (level < max_level) {
         Front_face& f = m_faces[e.face]; // try_face may have grown m_faces
         f.level = static_cast<std::uint8_t>(level + 1);
@@ -1653,13 +1699,43 @@ public:
         m_heap.push({f.key * static_cast<float>(std::pow(4.0, level + 1)), e.face, f.gen});
         continue;
       }
-      if (m_region_side != 0) continue; // a stall in a region: no retreat, no fill; left to the seam
+      if (m_region_side != 0 && m_region_round == 0) { // a stall in a region, first round: no retreat, no fill
+        m_region_stalled.push_back({e.face, m_faces[e.face].gen});
+        continue;
+      }
       handle_stall(e.face);
     }
   }
 
+  // Phase 1 of a region: advance; the faces that stalled (failed every level) are left in the
+  // front, out of the heap. With Aft_parameters::region_stalls, once the heap is empty, they go back
+  // to it at level 0 and the region advances again, now handling a stall as the serial path does
+  // (handle_stall: star fill, retreat; restricted to the region, no cavity filler). Measured at
+  // 1.36 M (session 12): handling a stall as it happens cost the regions 246 retreats (77 K
+  // tetrahedra removed) against the seam's 55; at the end most stalled faces bound small closed
+  // cavities, filled as stars (378 star fills, 83 retreats), and the seam's CPU fell 1.17 -> 0.32 s.
+  // The faces still stalled after that are left to the seam.
+  void region_advance() {
+    m_region_round = 0;
+    advance();
+    if (m_region_stalls) {
+      std::vector<std::pair<u32, u32>> again;
+      again.swap(m_region_stalled);
+      for (const auto& [f, gen] : again)
+        if (m_faces[f].alive && m_faces[f].gen == gen && m_faces[f].level == max_level) {
+          m_faces[f].level = 0;
+          m_heap.push({m_faces[f].key, f, gen});
+        }
+      m_region_round = 1;
+      advance();
+    }
+    std::sort(m_region_stalled.begin(), m_region_stalled.end());
+    m_region_stalled.erase(std::unique(m_region_stalled.begin(), m_region_stalled.end()), m_region_stalled.end());
+    for (const auto& [f, gen] : m_region_stalled) m_st.region_left_stalled += m_faces[f].alive && m_faces[f].gen == gen;
+  }
   // Phase 1 restriction (see m_region_side).
   void set_region(int axis, int side, double limit, double margin) {
+    m_region_stalls = m_prm.region_stalls;
     m_region_axis = axis;
     m_region_side = side;
     m_region_limit = limit;
@@ -1782,12 +1858,13 @@ void mesh_two_regions(Mesher& merged, const std::vector<Point_3>& bpts, const st
   }
   const double m = prm.region_margin_rel * h;
   Aft_statistics sa, sb;
-  Mesher A(prm, sa), B(prm, sb);
+  auto pa = std::make_unique<Mesher>(prm, sa), pb = std::make_unique<Mesher>(prm, sb);
+  Mesher &A = *pa, &B = *pb;
   auto run = [&](Mesher& M, int side, double& cpu) {
     const double c0 = thread_cpu_seconds();
     M.init(bpts, bfaces, mean_edge);
     M.set_region(axis, side, split + side * m, m);
-    M.advance();
+    M.region_advance();
     cpu = thread_cpu_seconds() - c0;
   };
   st.threads_used = internal::run_side_by_side(prm, [&] { run(A, -1, st.cpu_seconds_region_below); },
@@ -1801,11 +1878,29 @@ void mesh_two_regions(Mesher& merged, const std::vector<Point_3>& bpts, const st
   for (const Aft_statistics* r : {&sa, &sb}) {
     st.tetrahedra_by_front += r->tetrahedra_by_front;
     st.postponed_faces += r->postponed_faces;
+    st.retreats += r->retreats;
+    st.tetrahedra_removed_by_retreat += r->tetrahedra_removed_by_retreat;
+    st.star_fills += r->star_fills;
+    st.tetrahedra_by_star_fill += r->tetrahedra_by_star_fill;
+    st.region_retreats += r->retreats;
+    st.region_star_fills += r->star_fills;
+    st.region_left_outside += r->region_left_outside;
+    st.region_left_candidate += r->region_left_candidate;
+    st.region_left_margin += r->region_left_margin;
+    st.region_left_stalled += r->region_left_stalled;
     for (std::size_t k = 0; k < st.refusals.size(); ++k) st.refusals[k] += r->refusals[k];
   }
-  const Cpu_stopwatch seam_cpu;
-  merged.mesh_front();
-  st.cpu_seconds_seam_rest = seam_cpu.seconds();
+  // The seam on this thread; meanwhile the other thread frees the regions' meshers (at 1.36 M
+  // ~0.3 s of serial wall before, session 12: the free lists and the page faults of their heaps).
+  double cpu_free = 0;
+  internal::run_side_by_side(prm, [&] { pa.reset(); pb.reset(); },
+                             [&] {
+                               const Cpu_stopwatch seam_cpu;
+                               merged.mesh_front();
+                               st.cpu_seconds_seam_rest = seam_cpu.seconds();
+                             },
+                             cpu_free);
+  st.cpu_seconds_other_threads += cpu_free;
   std::size_t region_alive = 0, alive = 0;
   for (std::size_t t = 0; t < merged.tets.size(); ++t)
     if (merged.talive[t]) {

@@ -143,6 +143,13 @@ struct Aft_parameters {
   /// retreat, no fill), then the union's front (the seam) finished by the serial path. The mesh
   /// depends on `regions` (and the other options) only, never on `threads` or timing.
   int regions = 1;
+  /// regions = 2 (session 12): once a region's heap is empty, the faces that failed every level go
+  /// back to it and the region advances again, handling a stall as the serial path does where that
+  /// stays inside the region: retreats (always: a region's tetrahedra have their four vertices in
+  /// it) and star fills of cavities whose points and centre lie in it; never the cavity filler.
+  /// What is still stalled is left to the seam. false = session 9's rule: a face that fails every
+  /// level is left to the seam.
+  bool region_stalls = true;
   /// Half-width of the slab between the regions, relative to the default size (size_mm, else the
   /// mean boundary edge); with a size field, relative to the largest size the field returns at the
   /// boundary points. Must be > max(margin_rel) / 2 (the validity argument of doc/aft.md).
@@ -210,6 +217,15 @@ struct Aft_statistics {
   double region_split = 0;
   /// Thread CPU seconds of the serial seam.
   double cpu_seconds_seam_rest = 0;
+  /// regions = 2 (session 12): the faces the regions left to the seam (summed over both), by
+  /// reason: a point outside the region, the best remaining candidate outside it, the distance
+  /// margin not below 2m, a stall the region did not solve; the regions' own retreats and star
+  /// fills (included in `retreats`, `star_fills`).
+  std::size_t region_left_outside = 0, region_left_candidate = 0, region_left_margin = 0, region_left_stalled = 0;
+  std::size_t region_retreats = 0, region_star_fills = 0;
+  /// Calls of the cavity filler and their wall seconds (TetGen in a forked child, session 12).
+  std::size_t cavity_filler_calls = 0;
+  double seconds_cavity_filler = 0;
   /// Wall seconds of the steps after the improvement: the post-condition (verify_tiling) and the
   /// compaction, conversion to the volume mesh and its dihedral range.
   double seconds_compact = 0, seconds_verify = 0, seconds_output = 0;
