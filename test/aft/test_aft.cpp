@@ -879,6 +879,29 @@ TEST_CASE("real data: the capped VMTK aorta meshes by two regions and the seam",
   CHECK(st.seam_tetrahedra < st.region_tetrahedra / 4);
   CHECK(st.min_dihedral_deg > 0.0117); // TetGen -pq1.414 -Y's minimum on this surface
   WARN("capped VMTK aorta by aft, two regions: " << st.summary());
+  // Session 12: the regions handle their own stalls (the aorta's wall has the spots that stall):
+  // star fills and retreats inside each region, bit for bit the same on 1 thread; with
+  // region_stalls = false (session 9's rule) they leave every stalled face to the seam.
+  CHECK(st.region_star_fills > 0);
+  CHECK(st.region_retreats > 0);
+  CHECK(st.region_retreats <= st.retreats);
+  CHECK(st.cavity_fills <= st.cavity_filler_calls);
+  Aft_parameters one = prm;
+  one.threads = 1;
+  Aft_statistics s1;
+  const auto v1 = advancing_front_mesh(s.mesh, one, &s1);
+  REQUIRE(v1.tetrahedra == vm.tetrahedra);
+  REQUIRE(std::memcmp(v1.points.data(), vm.points.data(), vm.points.size() * sizeof(vm.points[0])) == 0);
+  Aft_parameters off = prm;
+  off.region_stalls = false;
+  Aft_statistics so;
+  const auto vo = advancing_front_mesh(s.mesh, off, &so);
+  INFO(so.summary());
+  require_valid(s.mesh, vo);
+  CHECK(so.region_star_fills + so.region_retreats == 0);
+  CHECK(so.region_left_stalled > st.region_left_stalled);
+  CHECK(so.seam_front_faces > st.seam_front_faces);
+  CHECK(so.region_left_outside == st.region_left_outside); // the first advance is the same
 }
 
 #if defined(CGAL_VASC_HAVE_TETGEN)
