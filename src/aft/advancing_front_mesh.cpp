@@ -84,11 +84,12 @@ std::string Aft_statistics::summary() const {
     s << line;
   }
   if (improve_split_axis >= 0) {
-    char line[300];
+    char line[360], cut[64] = "";
+    if (improve_pieces == 2) std::snprintf(cut, sizeof cut, " cut %c = %.3f,", "xyz"[improve_split_axis], improve_cut);
     std::snprintf(line, sizeof line,
-                  "improve by regions: axis %c, %d pieces %zu tetrahedra (%.3f s wall), %d slabs %zu tetrahedra (%.3f s wall); "
+                  "improve by regions: axis %c,%s %d pieces %zu tetrahedra (%.3f s wall), %d slabs %zu tetrahedra (%.3f s wall); "
                   "cpu this thread / worker %.3f / %.3f s\n",
-                  "xyz"[improve_split_axis], improve_pieces, improve_piece_tetrahedra, seconds_improve_pieces,
+                  "xyz"[improve_split_axis], cut, improve_pieces, improve_piece_tetrahedra, seconds_improve_pieces,
                   improve_pieces - 1, improve_slab_tetrahedra, seconds_improve_slabs, cpu_seconds_improve_caller,
                   cpu_seconds_improve_worker);
     s << line;

@@ -1,10 +1,11 @@
-// Quality improvement by regions (Aft_parameters::regions = 2; doc/aft.md, sessions 10-11): the
-// tetrahedra are cut along the longest axis of the boundary's bounding box into improve_pieces
-// pieces of equal tetrahedron counts (cuts at the quantiles of the centroids); a tetrahedron
+// Quality improvement by regions (Aft_parameters::regions = 2; doc/aft.md, sessions 10-12): the
+// tetrahedra are cut along the longest axis of the boundary's bounding box into two sides of the
+// plane that halves the estimated work (improve_pieces 0, session 12: improvement_work_cut) or into
+// improve_pieces pieces of equal tetrahedron counts (cuts at the quantiles of the centroids); a tetrahedron
 // strictly between two cuts belongs to that piece, one across a cut to none (C). The pieces are
 // improved by improve_tetrahedra, each as a mesh of its own whose points on its boundary are
 // fixed, taken in index order by whichever of the two threads is free (session 11; session 10 had
-// two sides of one plane, and the sides' CPU was 60 / 40 on the aorta); then the slabs around
+// two sides of the regions' plane, and the sides' CPU was 60 / 40 on the aorta); then the slabs around
 // the cuts (the tetrahedra touching a point of C, slab_layers rings), in which the former
 // interface points are interior and may move, the same way. The pieces are merged back.
 //
@@ -54,11 +55,13 @@ struct Figures {
 // Figures of the tetrahedra with `select(t)` (all when select is empty); at the boundary = with a
 // point not movable in the whole mesh.
 Figures figures_of_range(const std::vector<Point_3>& P, const std::vector<Tet>& T, const std::vector<std::uint8_t>& movable,
-                         const std::vector<std::uint8_t>* select, std::uint8_t value, std::size_t t0, std::size_t t1) {
+                         const std::vector<std::uint8_t>* select, std::uint8_t value, std::size_t t0, std::size_t t1,
+                         std::vector<double>* quality) {
   Figures f;
   for (std::size_t t = t0; t < t1; ++t) {
     if (select && (*select)[t] != value) continue;
     const double q = tet_quality(P, T[t]);
+    if (quality) (*quality)[t] = q;
     f.min = std::min(f.min, q);
     f.sum += q;
     ++f.count;
@@ -73,13 +76,15 @@ Figures figures_of_range(const std::vector<Point_3>& P, const std::vector<Tet>& 
 
 // The same figures, the tetrahedra in two halves side by side (session 11: five passes over the
 // whole mesh were serial; only the mean's rounding depends on the split, and it is a fixed split).
+// `quality` (when given, of T's size): each selected tetrahedron's quality.
 Figures figures(const Aft_parameters& prm, Aft_statistics& st, const std::vector<Point_3>& P, const std::vector<Tet>& T,
-                const std::vector<std::uint8_t>& movable, const std::vector<std::uint8_t>* select, std::uint8_t value) {
+                const std::vector<std::uint8_t>& movable, const std::vector<std::uint8_t>* select, std::uint8_t value,
+                std::vector<double>* quality = nullptr) {
   Figures a, b;
   const std::size_t half = T.size() / 2;
   double cpu = 0;
-  run_side_by_side(prm, [&] { a = figures_of_range(P, T, movable, select, value, 0, half); },
-                   [&] { b = figures_of_range(P, T, movable, select, value, half, T.size()); }, cpu);
+  run_side_by_side(prm, [&] { a = figures_of_range(P, T, movable, select, value, 0, half, quality); },
+                   [&] { b = figures_of_range(P, T, movable, select, value, half, T.size(), quality); }, cpu);
   st.cpu_seconds_other_threads += cpu;
   a.min = std::min(a.min, b.min);
   a.sum += b.sum;
@@ -291,7 +296,61 @@ std::size_t improve_labelled(const Aft_parameters& prm, Aft_statistics& st, std:
     set_mesh_figures(st.improve_pass_log.back(), figures(prm, st, points, tets, movable, nullptr, 0));
   return held;
 }
+
 } // namespace
+
+std::uint64_t improvement_work(double quality, bool fixed_point, double target_deg) {
+  return 1 + (quality < target_deg ? improvement_work_target : 0) +
+         (quality < improvement_work_sliver_deg && fixed_point ? improvement_work_fixed_sliver : 0);
+}
+
+// The histogram of the centroids in 4096 bins over [lo, hi] (the boundary's extent, which holds
+// every point) is summed in two halves side by side (integer weights: the same sums in any order),
+// then the bin where the sum reaches half is sorted by (centroid, index).
+double improvement_work_cut(const Aft_parameters& prm, const std::vector<Point_3>& P, const std::vector<Tet>& T,
+                            const std::vector<std::uint8_t>& movable, const std::vector<double>& quality, int axis,
+                            double lo, double hi, double fallback, double* cpu_other_threads) {
+  constexpr int bins = 4096;
+  if (T.empty() || !(hi > lo)) return fallback;
+  const double scale = bins / (hi - lo);
+  auto centroid = [&](const Tet& x) { return (P[x[0]][axis] + P[x[1]][axis] + P[x[2]][axis] + P[x[3]][axis]) / 4; };
+  auto bin_of = [&](double c) {
+    return static_cast<int>(std::min<double>(bins - 1, std::max<double>(0, std::floor((c - lo) * scale))));
+  };
+  auto work = [&](std::size_t t) {
+    const Tet& x = T[t];
+    return improvement_work(quality[t], !movable[x[0]] || !movable[x[1]] || !movable[x[2]] || !movable[x[3]],
+                            prm.improve_target_dihedral_deg);
+  };
+  std::vector<std::uint16_t> bin(T.size());
+  std::vector<std::uint64_t> ha(bins, 0), hb(bins, 0);
+  auto weigh = [&](std::size_t t0, std::size_t t1, std::vector<std::uint64_t>& h) {
+    for (std::size_t t = t0; t < t1; ++t) {
+      const int b = bin_of(centroid(T[t]));
+      bin[t] = static_cast<std::uint16_t>(b);
+      h[static_cast<std::size_t>(b)] += work(t);
+    }
+  };
+  const std::size_t half = T.size() / 2;
+  double cpu = 0;
+  run_side_by_side(prm, [&] { weigh(0, half, ha); }, [&] { weigh(half, T.size(), hb); }, cpu);
+  if (cpu_other_threads) *cpu_other_threads += cpu;
+  std::uint64_t total = 0;
+  for (int b = 0; b < bins; ++b) total += ha[b] += hb[b];
+  // The first bin at which the sum reaches half, then the tetrahedron in it at which it does.
+  std::uint64_t below = 0;
+  int b = 0;
+  while (b < bins - 1 && 2 * (below + ha[b]) < total) below += ha[b++];
+  std::vector<std::pair<double, std::size_t>> in;
+  for (std::size_t t = 0; t < T.size(); ++t)
+    if (bin[t] == b) in.emplace_back(centroid(T[t]), t);
+  std::sort(in.begin(), in.end());
+  for (const auto& [c, t] : in) {
+    below += work(t);
+    if (2 * below >= total) return c;
+  }
+  return in.empty() ? fallback : in.back().first;
+}
 
 double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<Tet>& tets,
                                      const std::vector<std::uint8_t>& movable_in, const Aft_parameters& prm,
@@ -304,12 +363,18 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
   int axis = 0;
   double split = 0;
   region_plane(bpts, axis, split);
+  double lo = 1e300, hi = -1e300;
+  for (const Point_3& p : bpts) {
+    lo = std::min(lo, p[axis]);
+    hi = std::max(hi, p[axis]);
+  }
   // improve_pieces 0: the two sides of the regions' plane (session 10); else that many pieces.
   const std::size_t K = prm.improve_pieces == 0 ? 2 : static_cast<std::size_t>(std::max(2, std::min(prm.improve_pieces, 250)));
 
   st.improve_pass_log.clear();
   Improve_pass_record first;
-  const Figures before = figures(prm, st, points, tets, movable, nullptr, 0);
+  std::vector<double> quality(tets.size());
+  const Figures before = figures(prm, st, points, tets, movable, nullptr, 0, &quality);
   set_mesh_figures(first, before);
   st.improve_pass_log.push_back(first);
 
@@ -317,7 +382,7 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
   // counts; nth_element on a copy: deterministic).
   std::vector<double> cuts;
   if (prm.improve_pieces == 0) {
-    cuts.push_back(split);
+    cuts.push_back(improvement_work_cut(prm, points, tets, movable, quality, axis, lo, hi, split, &st.cpu_seconds_other_threads));
   } else {
     std::vector<double> c(tets.size());
     for (std::size_t t = 0; t < tets.size(); ++t) {
@@ -356,6 +421,7 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
   st.cpu_seconds_improve_caller = st.cpu_seconds_improve_worker = 0;
   st.improve_piece_tetrahedra = improve_labelled(prm, st, points, tets, movable, label, K);
   st.improve_split_axis = axis;
+  st.improve_cut = cuts.size() == 1 ? cuts.front() : 0;
   st.improve_pieces = static_cast<int>(K);
   st.seconds_improve_pieces = clock.seconds();
   clock.restart();

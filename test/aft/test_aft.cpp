@@ -674,6 +674,49 @@ TEST_CASE("aft: the improvement by regions keeps the tiling, is thread-independe
   CHECK(s1.improve_pass_log.back().min_dihedral_deg == Approx(mn).epsilon(1e-3));
   CHECK(s1.improve_pass_log.back().slivers == slivers);
   CHECK(mn > before);
+  // Session 12: the two sides' cut (improve_pieces 0) halves the estimated work of the front's mesh,
+  // not its tetrahedra: the work of the tetrahedra whose centroid is below the cut is under half
+  // the total, with those at the cut at least half; the driver cut there.
+  {
+    std::vector<Point_3> bpts(P0.begin(), P0.begin() + static_cast<std::ptrdiff_t>(y.mesh.number_of_vertices()));
+    int ax = 0;
+    double split = 0, lo = 1e300, hi = -1e300;
+    internal::region_plane(bpts, ax, split);
+    for (const Point_3& p : bpts) {
+      lo = std::min(lo, p[ax]);
+      hi = std::max(hi, p[ax]);
+    }
+    std::vector<double> quality(T0.size());
+    for (std::size_t t = 0; t < T0.size(); ++t) {
+      const auto& x = T0[t];
+      double q = internal::min_dihedral(P0[x[0]], P0[x[1]], P0[x[2]], P0[x[3]]);
+      quality[t] = q < 1 ? min_dihedral_deg(P0[x[0]], P0[x[1]], P0[x[2]], P0[x[3]]) : q;
+    }
+    const double cut = internal::improvement_work_cut(prm, P0, T0, movable, quality, ax, lo, hi, split);
+    std::uint64_t total = 0, below = 0, at_or_below = 0;
+    std::size_t n_below = 0, targets_below = 0, targets = 0;
+    for (std::size_t t = 0; t < T0.size(); ++t) {
+      const auto& x = T0[t];
+      const double c = (P0[x[0]][ax] + P0[x[1]][ax] + P0[x[2]][ax] + P0[x[3]][ax]) / 4;
+      const bool fixed = !movable[x[0]] || !movable[x[1]] || !movable[x[2]] || !movable[x[3]];
+      const std::uint64_t w = internal::improvement_work(quality[t], fixed, prm.improve_target_dihedral_deg);
+      total += w;
+      const bool target = quality[t] < prm.improve_target_dihedral_deg;
+      targets += target;
+      if (c < cut) {
+        below += w;
+        ++n_below;
+        targets_below += target;
+      }
+      if (c <= cut) at_or_below += w;
+    }
+    CHECK(2 * below < total);
+    CHECK(2 * at_or_below >= total);
+    CHECK(s1.improve_cut == cut);
+    INFO("tetrahedra below the cut " << n_below << " of " << T0.size() << ", swap targets " << targets_below << " of " << targets);
+    CHECK(internal::improvement_work(5, true, 35) > internal::improvement_work(5, false, 35));
+    CHECK(internal::improvement_work(20, false, 35) > internal::improvement_work(40, false, 35));
+  }
 }
 
 TEST_CASE("aft: a size function smaller than the boundary edges refines the interior", "[aft]") {

@@ -237,6 +237,9 @@ struct Aft_statistics {
   std::size_t improve_piece_tetrahedra = 0, improve_slab_tetrahedra = 0;
   double seconds_improve_pieces = 0, seconds_improve_slabs = 0;
   double cpu_seconds_improve_caller = 0, cpu_seconds_improve_worker = 0;
+  /// improve_pieces 0: where the two sides' cut lies along the axis (the plane that halves the
+  /// improvement's estimated work, session 12).
+  double improve_cut = 0;
   std::string summary() const; ///< multi-line human-readable report
 };
 

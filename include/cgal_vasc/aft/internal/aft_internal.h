@@ -98,18 +98,41 @@ bool cavity_wedge_refuses(const std::vector<Point_3>& points, const std::vector<
                           std::vector<std::uint64_t>& scratch_edges);
 
 /// \brief improve_tetrahedra by regions (regions = 2; src/aft/improve_regions.cpp, doc/aft.md): the
-/// tetrahedra below and above the two-region plane improved at the same time (threads as for the
-/// regions), their cut points fixed, then the slab around the plane serially. Same contract and
+/// tetrahedra below and above a cut across the two-region plane's axis (improvement_work_cut; or
+/// improve_pieces pieces) improved at the same time (threads as for the regions), their cut points
+/// fixed, then the slab around the cut. Same contract and
 /// return value; the mesh does not depend on the thread count. Sums the statistics' counts; the
 /// pass log is entry 0 (whole mesh), the side-by-side passes, then the slab's passes.
 double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<Tet>& tets,
                                      const std::vector<std::uint8_t>& movable, const Aft_parameters& parameters,
                                      Aft_statistics& statistics);
 
+/// \brief The improvement's estimated work on one tetrahedron (improvement by regions, session 12):
+/// improve_tetrahedra's CPU is in its tries, not in its tetrahedra: a swap target (quality below
+/// `target_deg`) is tried by the swaps and the smoothing, and a sliver (below
+/// improvement_work_sliver_deg) with a fixed point, which the smoothing cannot lift, comes back to
+/// every pass's swaps and insertion. Measured per side of the capped aorta (doc/aft-log.md, session
+/// 12): ~20 us per swap target, ~150-200 us per such sliver, ~0.05 us per other tetrahedron; the
+/// weights below are those ratios, rounded.
+constexpr std::uint64_t improvement_work_target = 400, improvement_work_fixed_sliver = 4000;
+constexpr double improvement_work_sliver_deg = 10;
+std::uint64_t improvement_work(double quality, bool fixed_point, double target_deg);
+
+/// \brief improve_pieces 0: the cut of the improvement's two sides along `axis`, computed from the
+/// mesh alone (never from timing or threads): the centroid (along the axis) of the tetrahedron at
+/// which the improvement_work of the tetrahedra taken by (centroid, index) first reaches half the
+/// total. `quality[t]` is t's quality (the improvement's measure), `movable` as for
+/// improve_tetrahedra (fixed = not movable), [lo, hi] holds every point along the axis; `fallback`
+/// when there is no tetrahedron. Two halves run as run_side_by_side does with `parameters`.
+double improvement_work_cut(const Aft_parameters& parameters, const std::vector<Point_3>& points,
+                            const std::vector<Tet>& tets, const std::vector<std::uint8_t>& movable,
+                            const std::vector<double>& quality, int axis, double lo, double hi, double fallback,
+                            double* cpu_other_threads = nullptr);
+
 /// \brief The two-region path's plane: perpendicular to the longest axis of the bounding box of
-/// `points` (the boundary points), through their median along it. One definition for the regions'
-/// fronts and the improvement by regions, which must split by the same plane. Empty input: axis 0,
-/// split 0.
+/// `points` (the boundary points), through their median along it. The regions' fronts split by it;
+/// the improvement by regions takes its axis (and cuts where the work halves, session 12). Empty
+/// input: axis 0, split 0.
 void region_plane(const std::vector<Point_3>& points, int& axis, double& split);
 
 /// \brief The two-region path's runner (the regions' fronts and their improvement): with
