@@ -94,6 +94,43 @@ Figures figures(const Aft_parameters& prm, Aft_statistics& st, const std::vector
   return a;
 }
 
+// One pass for two figures (session 12: the phase after the pieces needs both): of the whole mesh
+// and of the tetrahedra with label[t] == 0, in two halves side by side.
+void figures_whole_and_unlabelled(const Aft_parameters& prm, Aft_statistics& st, const std::vector<Point_3>& P,
+                                  const std::vector<Tet>& T, const std::vector<std::uint8_t>& movable,
+                                  const std::vector<std::uint8_t>& label, Figures& whole, Figures& unlabelled) {
+  Figures w[2], u[2];
+  auto run = [&](std::size_t t0, std::size_t t1, Figures& fw, Figures& fu) {
+    for (std::size_t t = t0; t < t1; ++t) {
+      const double q = tet_quality(P, T[t]);
+      const Tet& x = T[t];
+      const bool sliver = q < 10;
+      const bool at_boundary = sliver && (!movable[x[0]] || !movable[x[1]] || !movable[x[2]] || !movable[x[3]]);
+      for (Figures* f : {&fw, label[t] == 0 ? &fu : nullptr}) {
+        if (!f) continue;
+        f->min = std::min(f->min, q);
+        f->sum += q;
+        ++f->count;
+        f->slivers += sliver;
+        f->slivers_at_boundary += at_boundary;
+      }
+    }
+  };
+  const std::size_t half = T.size() / 2;
+  double cpu = 0;
+  run_side_by_side(prm, [&] { run(0, half, w[0], u[0]); }, [&] { run(half, T.size(), w[1], u[1]); }, cpu);
+  st.cpu_seconds_other_threads += cpu;
+  for (Figures* f : {w, u}) {
+    f[0].min = std::min(f[0].min, f[1].min);
+    f[0].sum += f[1].sum;
+    f[0].count += f[1].count;
+    f[0].slivers += f[1].slivers;
+    f[0].slivers_at_boundary += f[1].slivers_at_boundary;
+  }
+  whole = w[0];
+  unlabelled = u[0];
+}
+
 void set_mesh_figures(Improve_pass_record& r, const Figures& f) {
   r.min_dihedral_deg = f.min;
   r.mean_min_dihedral_deg = f.count ? f.sum / f.count : 0;
@@ -263,13 +300,16 @@ void run_tasks(const Aft_parameters& prm, std::size_t n, const std::function<voi
 
 // One phase: the sub-meshes labelled 1..n (label[t] = k + 1; 0 = left alone) extracted (reads only)
 // and improved by whichever thread takes each (run_tasks), merged back in label order; their counts
-// summed into `st`, their pass records appended as the phase's (the last replaced by the merged
-// mesh's exact figures), the threads' CPU added. Returns the tetrahedra the sub-meshes held.
+// summed into `st`, their pass records appended as the phase's, the threads' CPU added. `rest`: the
+// figures of the tetrahedra labelled 0 when known (else computed here). With `exact_last`, the last
+// record appended is replaced by the merged mesh's exact figures; otherwise the caller does that
+// (`appended` tells whether there is one). Returns the tetrahedra the sub-meshes held.
 std::size_t improve_labelled(const Aft_parameters& prm, Aft_statistics& st, std::vector<Point_3>& points,
                              std::vector<Tet>& tets, std::vector<std::uint8_t>& movable,
-                             const std::vector<std::uint8_t>& label, std::size_t n) {
+                             const std::vector<std::uint8_t>& label, std::size_t n, const Figures* known_rest,
+                             bool exact_last, bool& appended) {
   std::vector<Sub> parts(n);
-  const Figures rest = figures(prm, st, points, tets, movable, &label, 0);
+  const Figures rest = known_rest ? *known_rest : figures(prm, st, points, tets, movable, &label, 0);
   double cpu[2] = {0, 0};
   run_tasks(prm, n, [&](std::size_t k) {
     extract(points, tets, movable, label, static_cast<std::uint8_t>(k + 1), parts[k]);
@@ -292,8 +332,8 @@ std::size_t improve_labelled(const Aft_parameters& prm, Aft_statistics& st, std:
   const std::size_t log_before = st.improve_pass_log.size();
   append_phase_log(st.improve_pass_log, csubs, rest);
   merge(points, tets, movable, label, subs, values);
-  if (st.improve_pass_log.size() > log_before)
-    set_mesh_figures(st.improve_pass_log.back(), figures(prm, st, points, tets, movable, nullptr, 0));
+  appended = st.improve_pass_log.size() > log_before;
+  if (appended && exact_last) set_mesh_figures(st.improve_pass_log.back(), figures(prm, st, points, tets, movable, nullptr, 0));
   return held;
 }
 
@@ -419,7 +459,8 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
   }
   Stopwatch clock;
   st.cpu_seconds_improve_caller = st.cpu_seconds_improve_worker = 0;
-  st.improve_piece_tetrahedra = improve_labelled(prm, st, points, tets, movable, label, K);
+  bool pieces_logged = false, slabs_logged = false;
+  st.improve_piece_tetrahedra = improve_labelled(prm, st, points, tets, movable, label, K, nullptr, false, pieces_logged);
   st.improve_split_axis = axis;
   st.improve_cut = cuts.size() == 1 ? cuts.front() : 0;
   st.improve_pieces = static_cast<int>(K);
@@ -452,7 +493,11 @@ double improve_tetrahedra_by_regions(std::vector<Point_3>& points, std::vector<T
           for (u32 v : tets[t])
             if (near[v] == 0 || slab[t] < near[v]) near[v] = slab[t];
   }
-  st.improve_slab_tetrahedra = improve_labelled(prm, st, points, tets, movable, slab, n_slabs);
+  // The pieces' last record (the merged mesh) and the figures outside the slabs in one pass.
+  Figures merged, outside;
+  figures_whole_and_unlabelled(prm, st, points, tets, movable, slab, merged, outside);
+  if (pieces_logged) set_mesh_figures(st.improve_pass_log.back(), merged);
+  st.improve_slab_tetrahedra = improve_labelled(prm, st, points, tets, movable, slab, n_slabs, &outside, true, slabs_logged);
   st.seconds_improve_slabs = clock.seconds();
   return before.min;
 }
