@@ -157,8 +157,9 @@ struct Aft_parameters {
   /// How many regions run at once (0 = min(regions, hardware threads); 1 = one after the other).
   /// With threads > 1 the size field must be safe to call from several threads.
   int threads = 0;
-  /// regions = 2: 0 = the improvement runs on the two sides of the regions' plane, then on the
-  /// slab around it (session 10); N in 2..250 = on N pieces along the same axis (equal tetrahedron
+  /// regions = 2: 0 = the improvement runs on the two sides of a cut across the regions' axis where
+  /// the estimated work halves (session 12; the regions' plane in sessions 10-11), then on the
+  /// slab around it; N in 2..250 = on N pieces along the same axis (equal tetrahedron
   /// counts), taken in turn by the threads as each finishes one, then on the slabs around the N - 1
   /// cuts, the same way (session 11: balances the threads; not the default, see doc/aft-log.md).
   /// The mesh depends on it, never on the threads.
