@@ -206,6 +206,17 @@ protected:
     }
   }
   int clampi(int i, int k) const { return i < 0 ? 0 : (i >= m_n[k] ? m_n[k] - 1 : i); }
+  // Prefetches the lines of a cell's array (at most 16: a scan's first loads of every cell then
+  // overlap instead of one cell's misses after the other's).
+  static void prefetch_lines(const void* data, std::size_t bytes) {
+#if defined(__GNUC__)
+    const char* p = static_cast<const char*>(data);
+    const std::size_t n = std::min<std::size_t>(bytes, 16 * 64);
+    for (std::size_t o = 0; o < n; o += 64) __builtin_prefetch(p + o);
+#else
+    (void)data, (void)bytes;
+#endif
+  }
   // Removes the entry `id` from every cell of the range [a, b] (each cell holds it once): the last
   // entry takes its place. From the back: the entry leaving is most often a recent one (ids are
   // unique in a cell, so the cell ends the same whichever end the search starts from).
@@ -279,9 +290,7 @@ private:
         for (int x = a[0]; x <= b[0]; ++x) {
           const std::vector<Entry>& c = m_cells[index(x, y, z)];
           total += c.size();
-#if defined(__GNUC__)
-          if (!c.empty()) __builtin_prefetch(c.data());
-#endif
+          prefetch_lines(c.data(), c.size() * sizeof(Entry));
         }
     return total;
   }
@@ -325,6 +334,12 @@ public:
   // the entries overlapping q are listed first without branches, then visited in cell order.
   // Before f runs on a cell's kept entries, their vertices' points (pts) are prefetched (f reads
   // them: the plane certificate), so their loads overlap instead of one miss after the other.
+  // Prefetches the cells of the box (a scan of about that box will follow).
+  void prefetch_box(const double* lo, const double* hi) const {
+    int a[3], b[3];
+    range(lo, hi, a, b);
+    prefetch(a, b);
+  }
   template <class F>
   bool any_once(const double* lo, const double* hi, const Float_box& q, const Point_3* pts, F&& f) const {
     int a[3], b[3];
@@ -399,16 +414,12 @@ private:
   // Prefetches the first entries of every cell of the range (the cells' arrays then load side by
   // side instead of one after the other).
   void prefetch(const int* a, const int* b) const {
-#if defined(__GNUC__)
     for (int z = a[2]; z <= b[2]; ++z)
       for (int y = a[1]; y <= b[1]; ++y)
         for (int x = a[0]; x <= b[0]; ++x) {
           const std::vector<Face_entry>& c = m_cells[index(x, y, z)];
-          if (!c.empty()) __builtin_prefetch(c.data());
+          prefetch_lines(c.data(), c.size() * sizeof(Face_entry));
         }
-#else
-    (void)a, (void)b;
-#endif
   }
   std::vector<std::vector<Face_entry>> m_cells;
   mutable std::vector<u32> m_hits; // any_once: the overlapping entries of one cell
@@ -1115,11 +1126,17 @@ private:
       m_region_deferred = 2;
       return false;
     }
-    double lo[3], hi[3];
+    double lo[3], hi[3], tlo[3], thi[3];
     for (int k = 0; k < 3; ++k) {
       lo[k] = std::min({A[k], B[k], C[k], ideal[k] - R}) - margin;
       hi[k] = std::max({A[k], B[k], C[k], ideal[k] + R}) + margin;
+      tlo[k] = std::min({A[k], B[k], C[k], ideal[k]}) - margin;
+      thi[k] = std::max({A[k], B[k], C[k], ideal[k]}) + margin;
     }
+    // The face grid's cells around the tetrahedron of the ideal point (about what the first
+    // candidate's scan in validate reads): their loads start under the point scan and the
+    // candidates' sorting.
+    m_face_grid.prefetch_box(tlo, thi);
     gather(lo, hi);
     m_candidates.clear();
     const double R2 = R * R;
