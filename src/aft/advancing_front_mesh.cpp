@@ -217,6 +217,20 @@ protected:
     (void)data, (void)bytes;
 #endif
   }
+  // Prefetches the lines of every cell of the range [a, b] (the cells' arrays then load side by
+  // side instead of one after the other); returns how many entries the cells hold.
+  template <class Entry>
+  std::size_t prefetch_cells(const std::vector<std::vector<Entry>>& cells, const int* a, const int* b) const {
+    std::size_t total = 0;
+    for (int z = a[2]; z <= b[2]; ++z)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x) {
+          const std::vector<Entry>& c = cells[index(x, y, z)];
+          total += c.size();
+          prefetch_lines(c.data(), c.size() * sizeof(Entry));
+        }
+    return total;
+  }
   // Removes the entry `id` from every cell of the range [a, b] (each cell holds it once): the last
   // entry takes its place. From the back: the entry leaving is most often a recent one (ids are
   // unique in a cell, so the cell ends the same whichever end the search starts from).
@@ -281,19 +295,7 @@ public:
   }
 
 private:
-  // Prefetches the first entries of every cell of the range (the cells' arrays then load side by
-  // side instead of one after the other) and returns how many entries the cells hold.
-  std::size_t prefetch(const int* a, const int* b) const {
-    std::size_t total = 0;
-    for (int z = a[2]; z <= b[2]; ++z)
-      for (int y = a[1]; y <= b[1]; ++y)
-        for (int x = a[0]; x <= b[0]; ++x) {
-          const std::vector<Entry>& c = m_cells[index(x, y, z)];
-          total += c.size();
-          prefetch_lines(c.data(), c.size() * sizeof(Entry));
-        }
-    return total;
-  }
+  std::size_t prefetch(const int* a, const int* b) const { return prefetch_cells(m_cells, a, b); }
   std::vector<std::vector<Entry>> m_cells;
 };
 
@@ -411,16 +413,7 @@ private:
     Grid_index::range(lo, hi, a, b);
   }
   using Grid_index::range;
-  // Prefetches the first entries of every cell of the range (the cells' arrays then load side by
-  // side instead of one after the other).
-  void prefetch(const int* a, const int* b) const {
-    for (int z = a[2]; z <= b[2]; ++z)
-      for (int y = a[1]; y <= b[1]; ++y)
-        for (int x = a[0]; x <= b[0]; ++x) {
-          const std::vector<Face_entry>& c = m_cells[index(x, y, z)];
-          prefetch_lines(c.data(), c.size() * sizeof(Face_entry));
-        }
-  }
+  void prefetch(const int* a, const int* b) const { prefetch_cells(m_cells, a, b); }
   std::vector<std::vector<Face_entry>> m_cells;
   mutable std::vector<u32> m_hits; // any_once: the overlapping entries of one cell
 };
