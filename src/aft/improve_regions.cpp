@@ -50,7 +50,26 @@ double tet_quality(const std::vector<Point_3>& P, const Tet& t) {
 struct Figures {
   double min = 180, sum = 0;
   std::size_t count = 0, slivers = 0, slivers_at_boundary = 0;
+  // One tetrahedron of quality q (a sliver below 10 degrees; at the boundary: a fixed point).
+  void add(double q, bool at_boundary) {
+    min = std::min(min, q);
+    sum += q;
+    ++count;
+    slivers += q < 10;
+    slivers_at_boundary += q < 10 && at_boundary;
+  }
+  // The figures of another range after this one's.
+  void merge(const Figures& o) {
+    min = std::min(min, o.min);
+    sum += o.sum;
+    count += o.count;
+    slivers += o.slivers;
+    slivers_at_boundary += o.slivers_at_boundary;
+  }
 };
+bool has_fixed_point(const std::vector<std::uint8_t>& movable, const Tet& x) {
+  return !movable[x[0]] || !movable[x[1]] || !movable[x[2]] || !movable[x[3]];
+}
 
 // Figures of the tetrahedra with `select(t)` (all when select is empty); at the boundary = with a
 // point not movable in the whole mesh.
@@ -62,14 +81,7 @@ Figures figures_of_range(const std::vector<Point_3>& P, const std::vector<Tet>& 
     if (select && (*select)[t] != value) continue;
     const double q = tet_quality(P, T[t]);
     if (quality) (*quality)[t] = q;
-    f.min = std::min(f.min, q);
-    f.sum += q;
-    ++f.count;
-    if (q < 10) {
-      ++f.slivers;
-      const Tet& x = T[t];
-      if (!movable[x[0]] || !movable[x[1]] || !movable[x[2]] || !movable[x[3]]) ++f.slivers_at_boundary;
-    }
+    f.add(q, q < 10 && has_fixed_point(movable, T[t]));
   }
   return f;
 }
@@ -86,11 +98,7 @@ Figures figures(const Aft_parameters& prm, Aft_statistics& st, const std::vector
   run_side_by_side(prm, [&] { a = figures_of_range(P, T, movable, select, value, 0, half, quality); },
                    [&] { b = figures_of_range(P, T, movable, select, value, half, T.size(), quality); }, cpu);
   st.cpu_seconds_other_threads += cpu;
-  a.min = std::min(a.min, b.min);
-  a.sum += b.sum;
-  a.count += b.count;
-  a.slivers += b.slivers;
-  a.slivers_at_boundary += b.slivers_at_boundary;
+  a.merge(b);
   return a;
 }
 
@@ -103,30 +111,17 @@ void figures_whole_and_unlabelled(const Aft_parameters& prm, Aft_statistics& st,
   auto run = [&](std::size_t t0, std::size_t t1, Figures& fw, Figures& fu) {
     for (std::size_t t = t0; t < t1; ++t) {
       const double q = tet_quality(P, T[t]);
-      const Tet& x = T[t];
-      const bool sliver = q < 10;
-      const bool at_boundary = sliver && (!movable[x[0]] || !movable[x[1]] || !movable[x[2]] || !movable[x[3]]);
-      for (Figures* f : {&fw, label[t] == 0 ? &fu : nullptr}) {
-        if (!f) continue;
-        f->min = std::min(f->min, q);
-        f->sum += q;
-        ++f->count;
-        f->slivers += sliver;
-        f->slivers_at_boundary += at_boundary;
-      }
+      const bool at_boundary = q < 10 && has_fixed_point(movable, T[t]);
+      fw.add(q, at_boundary);
+      if (label[t] == 0) fu.add(q, at_boundary);
     }
   };
   const std::size_t half = T.size() / 2;
   double cpu = 0;
   run_side_by_side(prm, [&] { run(0, half, w[0], u[0]); }, [&] { run(half, T.size(), w[1], u[1]); }, cpu);
   st.cpu_seconds_other_threads += cpu;
-  for (Figures* f : {w, u}) {
-    f[0].min = std::min(f[0].min, f[1].min);
-    f[0].sum += f[1].sum;
-    f[0].count += f[1].count;
-    f[0].slivers += f[1].slivers;
-    f[0].slivers_at_boundary += f[1].slivers_at_boundary;
-  }
+  w[0].merge(w[1]);
+  u[0].merge(u[1]);
   whole = w[0];
   unlabelled = u[0];
 }
@@ -358,9 +353,7 @@ double improvement_work_cut(const Aft_parameters& prm, const std::vector<Point_3
     return static_cast<int>(std::min<double>(bins - 1, std::max<double>(0, std::floor((c - lo) * scale))));
   };
   auto work = [&](std::size_t t) {
-    const Tet& x = T[t];
-    return improvement_work(quality[t], !movable[x[0]] || !movable[x[1]] || !movable[x[2]] || !movable[x[3]],
-                            prm.improve_target_dihedral_deg);
+    return improvement_work(quality[t], has_fixed_point(movable, T[t]), prm.improve_target_dihedral_deg);
   };
   std::vector<std::uint16_t> bin(T.size());
   std::vector<std::uint64_t> ha(bins, 0), hb(bins, 0);
