@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <cmath>
 #include <iomanip>
@@ -18,7 +19,11 @@
 #include <memory>
 #include <sstream>
 #include <exception>
+#include <new>
 #include <thread>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -175,6 +180,140 @@ struct Point_entry {
   }
 };
 
+// Memory on transparent huge pages (session 13). The front's structures (the grids' cells, the
+// faces, the heap, the per-point lists) are read at random over megabytes: with 4 KB pages most of
+// those reads also miss the TLB (a two-level walk in a VM). huge_map returns `bytes` (a multiple of
+// 2 MB) of anonymous memory aligned to 2 MB and advised MADV_HUGEPAGE (Linux, where the system's
+// THP mode is "madvise" or "always"; elsewhere, or if the kernel refuses, plain memory).
+constexpr std::size_t huge_page = std::size_t(2) << 20;
+inline std::size_t huge_round(std::size_t bytes) { return (bytes + huge_page - 1) & ~(huge_page - 1); }
+inline void* huge_map(std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  const std::size_t len = bytes + huge_page;
+  void* m = mmap(nullptr, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (m == MAP_FAILED) throw std::bad_alloc();
+  char* const b = static_cast<char*>(m);
+  char* const a = reinterpret_cast<char*>((reinterpret_cast<std::uintptr_t>(b) + huge_page - 1) & ~(huge_page - 1));
+  if (a > b) munmap(b, static_cast<std::size_t>(a - b));
+  if (b + len > a + bytes) munmap(a + bytes, static_cast<std::size_t>(b + len - (a + bytes)));
+  madvise(a, bytes, MADV_HUGEPAGE); // advice: failure leaves ordinary pages
+  return a;
+#else
+  return ::operator new(bytes, std::align_val_t(64));
+#endif
+}
+inline void huge_unmap(void* p, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  munmap(p, bytes);
+#else
+  (void)bytes;
+  ::operator delete(p, std::align_val_t(64));
+#endif
+}
+
+// The allocator of the front's large arrays: an array of 1 MB or more on huge pages of its own
+// (huge_map), a smaller one from operator new.
+template <class T>
+struct Huge_allocator {
+  using value_type = T;
+  static constexpr std::size_t min_bytes = huge_page / 2;
+  Huge_allocator() = default;
+  template <class U>
+  Huge_allocator(const Huge_allocator<U>&) noexcept {}
+  T* allocate(std::size_t n) {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes >= min_bytes) return static_cast<T*>(huge_map(huge_round(bytes)));
+    return static_cast<T*>(::operator new(bytes, std::align_val_t(alignof(T))));
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes >= min_bytes)
+      huge_unmap(p, huge_round(bytes));
+    else
+      ::operator delete(p, std::align_val_t(alignof(T)));
+  }
+  friend bool operator==(const Huge_allocator&, const Huge_allocator&) { return true; }
+  friend bool operator!=(const Huge_allocator&, const Huge_allocator&) { return false; }
+};
+template <class T>
+using Huge_vector = std::vector<T, Huge_allocator<T>>;
+
+// The arrays of the grids' cells (many small arrays that grow and shrink) carved from 2 MB chunks
+// of huge pages: blocks of size classes 16, 24, 32, 48, 64, ... bytes (2^j and 3 x 2^(j-1): the
+// capacities of a cell's array double, so arrays of 24-byte face entries and 32-byte point entries
+// fill their blocks exactly), a free list per class; a block larger than a quarter chunk gets a
+// mapping of its own. Memory returns to the system when the arena is destroyed (with its grid).
+class Huge_arena {
+public:
+  Huge_arena() = default;
+  Huge_arena(const Huge_arena&) = delete;
+  Huge_arena& operator=(const Huge_arena&) = delete;
+  ~Huge_arena() {
+    for (const Chunk& c : m_chunks) huge_unmap(c.p, c.bytes);
+  }
+  void* allocate(std::size_t bytes) {
+    const unsigned k = size_class(bytes);
+    if (void* p = m_free[k]) {
+      m_free[k] = *static_cast<void**>(p);
+      return p;
+    }
+    const std::size_t b = class_bytes(k);
+    if (b > huge_page / 4) {
+      void* p = huge_map(huge_round(b));
+      m_chunks.push_back({p, huge_round(b)});
+      return p;
+    }
+    if (b > m_left) {
+      m_next = static_cast<char*>(huge_map(huge_page));
+      m_chunks.push_back({m_next, huge_page});
+      m_left = huge_page; // the rest of the previous chunk (under a quarter) is not used
+    }
+    void* p = m_next;
+    m_next += b;
+    m_left -= b;
+    return p;
+  }
+  void deallocate(void* p, std::size_t bytes) noexcept {
+    const unsigned k = size_class(bytes);
+    *static_cast<void**>(p) = m_free[k];
+    m_free[k] = p;
+  }
+
+private:
+  // Class 2m: 16 x 2^m bytes; class 2m + 1: 24 x 2^m bytes (blocks of multiples of 8 bytes: every
+  // block is 8-byte aligned).
+  static std::size_t class_bytes(unsigned k) { return (k % 2 == 0 ? std::size_t(16) : std::size_t(24)) << (k / 2); }
+  static unsigned size_class(std::size_t bytes) {
+    if (bytes <= 16) return 0;
+    unsigned j = 0; // 2^(j-1) < bytes <= 2^j, j >= 5
+    while ((std::size_t(1) << j) < bytes) ++j;
+    return (std::size_t(3) << (j - 2)) >= bytes ? 2 * (j - 5) + 1 : 2 * (j - 4);
+  }
+  struct Chunk {
+    void* p;
+    std::size_t bytes;
+  };
+  std::vector<Chunk> m_chunks;
+  char* m_next = nullptr;
+  std::size_t m_left = 0;
+  void* m_free[128] = {};
+};
+
+// The allocator of a cell's array (from its grid's Huge_arena).
+template <class T>
+struct Arena_allocator {
+  static_assert(alignof(T) <= 8, "Huge_arena blocks are 8-byte aligned");
+  using value_type = T;
+  Huge_arena* arena;
+  explicit Arena_allocator(Huge_arena* a) noexcept : arena(a) {}
+  template <class U>
+  Arena_allocator(const Arena_allocator<U>& o) noexcept : arena(o.arena) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(arena->allocate(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t n) noexcept { arena->deallocate(p, n * sizeof(T)); }
+  friend bool operator==(const Arena_allocator& x, const Arena_allocator& y) { return x.arena == y.arena; }
+  friend bool operator!=(const Arena_allocator& x, const Arena_allocator& y) { return x.arena != y.arena; }
+};
+
 // The cells of a uniform grid over a box: the index of a point's cell per axis, clamped.
 class Grid_index {
 protected:
@@ -219,27 +358,27 @@ protected:
   }
   // Prefetches the lines of every cell of the range [a, b] (the cells' arrays then load side by
   // side instead of one after the other); returns how many entries the cells hold.
-  template <class Entry>
-  std::size_t prefetch_cells(const std::vector<std::vector<Entry>>& cells, const int* a, const int* b) const {
+  template <class Cells>
+  std::size_t prefetch_cells(const Cells& cells, const int* a, const int* b) const {
     std::size_t total = 0;
     for (int z = a[2]; z <= b[2]; ++z)
       for (int y = a[1]; y <= b[1]; ++y)
         for (int x = a[0]; x <= b[0]; ++x) {
-          const std::vector<Entry>& c = cells[index(x, y, z)];
+          const auto& c = cells[index(x, y, z)];
           total += c.size();
-          prefetch_lines(c.data(), c.size() * sizeof(Entry));
+          prefetch_lines(c.data(), c.size() * sizeof(c[0]));
         }
     return total;
   }
   // Removes the entry `id` from every cell of the range [a, b] (each cell holds it once): the last
   // entry takes its place. From the back: the entry leaving is most often a recent one (ids are
   // unique in a cell, so the cell ends the same whichever end the search starts from).
-  template <class Entry>
-  void erase_in_cells(std::vector<std::vector<Entry>>& cells, const int* a, const int* b, u32 id) const {
+  template <class Cells>
+  void erase_in_cells(Cells& cells, const int* a, const int* b, u32 id) const {
     for (int z = a[2]; z <= b[2]; ++z)
       for (int y = a[1]; y <= b[1]; ++y)
         for (int x = a[0]; x <= b[0]; ++x) {
-          std::vector<Entry>& c = cells[index(x, y, z)];
+          auto& c = cells[index(x, y, z)];
           for (std::size_t k = c.size(); k-- > 0;)
             if (c[k].id == id) {
               c[k] = c.back();
@@ -262,7 +401,7 @@ template <class Entry>
 class Grid : public Grid_index {
 public:
   void init(const Point_3& lo, const Point_3& hi, double cell, std::size_t max_cells) {
-    m_cells.assign(init_index(lo, hi, cell, max_cells), {});
+    m_cells.assign(init_index(lo, hi, cell, max_cells), Cell(Arena_allocator<Entry>(&m_arena)));
   }
   void insert(const double* lo, const double* hi, const Entry& e) {
     int a[3], b[3];
@@ -296,7 +435,9 @@ public:
 
 private:
   std::size_t prefetch(const int* a, const int* b) const { return prefetch_cells(m_cells, a, b); }
-  std::vector<std::vector<Entry>> m_cells;
+  using Cell = std::vector<Entry, Arena_allocator<Entry>>;
+  Huge_arena m_arena; // the cells' arrays (before m_cells: destroyed after them)
+  Huge_vector<Cell> m_cells;
 };
 
 // The grid of the front faces: a face is in every cell its float box overlaps, with its box
@@ -304,7 +445,7 @@ private:
 class Face_grid : public Grid_index {
 public:
   void init(const Point_3& lo, const Point_3& hi, double cell, std::size_t max_cells) {
-    m_cells.assign(init_index(lo, hi, cell, max_cells), {});
+    m_cells.assign(init_index(lo, hi, cell, max_cells), Cell(Arena_allocator<Face_entry>(&m_arena)));
   }
   void insert(const Face_box& e, u32 id, const u32* v) {
     int a[3], b[3];
@@ -353,7 +494,7 @@ public:
         const std::uint8_t ylo = bin(q.lo[1], 1, y), yhi = bin(q.hi[1], 1, y);
         for (int x = a[0]; x <= b[0]; ++x) {
           const std::uint8_t xlo = bin(q.lo[0], 0, x), xhi = bin(q.hi[0], 0, x);
-          const std::vector<Face_entry>& c = m_cells[index(x, y, z)];
+          const Cell& c = m_cells[index(x, y, z)];
           const u32 size = static_cast<u32>(c.size());
           if (m_hits.size() < size) m_hits.resize(size);
           u32 n = 0;
@@ -414,7 +555,9 @@ private:
   }
   using Grid_index::range;
   void prefetch(const int* a, const int* b) const { prefetch_cells(m_cells, a, b); }
-  std::vector<std::vector<Face_entry>> m_cells;
+  using Cell = std::vector<Face_entry, Arena_allocator<Face_entry>>;
+  Huge_arena m_arena; // the cells' arrays (before m_cells: destroyed after them)
+  Huge_vector<Cell> m_cells;
   mutable std::vector<u32> m_hits; // any_once: the overlapping entries of one cell
 };
 
@@ -516,8 +659,8 @@ private:
     m_slots.emplace_back();
     return static_cast<u32>(m_slots.size() - 1);
   }
-  std::vector<u32> m_slot; // per point: its slot, none_slot when it has no front face
-  std::vector<Slot> m_slots;
+  Huge_vector<u32> m_slot; // per point: its slot, none_slot when it has no front face
+  Huge_vector<Slot> m_slots;
   std::vector<u32> m_free;
   std::vector<std::vector<Vface>> m_over;
   std::vector<u32> m_over_free;
@@ -572,7 +715,7 @@ private:
   static bool before(const Heap_entry& x, const Heap_entry& y) {
     return x.key != y.key ? x.key < y.key : x.face < y.face;
   }
-  std::vector<Heap_entry> m_h;
+  Huge_vector<Heap_entry> m_h;
 };
 
 struct Candidate {
@@ -694,11 +837,11 @@ private:
   Aft_statistics& m_st;
   double m_h0 = 1;
 
-  std::vector<u32> m_vhead;   // first tet of each point (linked through m_tnext)
-  std::vector<std::array<u32, 4>> m_tnext;
+  Huge_vector<u32> m_vhead;   // first tet of each point (linked through m_tnext)
+  Huge_vector<std::array<u32, 4>> m_tnext;
   std::vector<std::uint8_t> m_pretreat;
 
-  std::vector<Front_face> m_faces;
+  Huge_vector<Front_face> m_faces;
   std::vector<u32> m_free_faces;
   std::size_t m_front_size = 0;
   // Per-point lists of the front faces containing the point (Vface_lists): they find a face by
@@ -709,7 +852,7 @@ private:
   Grid<Point_entry> m_point_grid; // active front points (with a front face), one cell each
   Face_grid m_face_grid;          // front faces, in every cell their box overlaps
 
-  std::vector<u32> m_face_stamp;
+  Huge_vector<u32> m_face_stamp;
   std::vector<u32> m_point_stamp; // component(): points visited (same clock as m_face_stamp)
   u32 m_stamp = 0;
   // The active front points of the last gather: m_near_buf[0, m_n_near) (the buffer only grows).
