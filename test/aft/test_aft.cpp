@@ -3,6 +3,7 @@
 
 #include <cgal_vasc/aft/advancing_front_mesh.h>
 #include <cgal_vasc/aft/internal/aft_internal.h>
+#include <cgal_vasc/aft/internal/huge_pages.h>
 #include <cgal_vasc/aft/test_surfaces.h>
 #include <cgal_vasc/aft/tetgen_cavity_filler.h>
 #include <cgal_vasc/core/exceptions.h>
@@ -982,3 +983,49 @@ TEST_CASE("tools: vasc volume --mesher aft reports the last-resort cavity fills 
   CHECK(std::filesystem::exists(out));
 }
 #endif
+
+TEST_CASE("aft: the huge-page arena gives disjoint fitting blocks and reuses released ones", "[aft]") {
+  using internal::Huge_arena;
+  // Block sizes: at least the request, the next class at most 1.5 x above it; the cells' arrays of
+  // 24- and 32-byte entries (capacities doubling) fit exactly.
+  for (std::size_t b = 1; b <= (std::size_t(1) << 20); b += (b < 4096 ? 1 : 997)) {
+    const std::size_t k = Huge_arena::block_bytes(b);
+    CHECK(k >= b);
+    CHECK((k <= 16 || 2 * k <= 3 * b + 16));
+  }
+  for (std::size_t n = 1; n <= (std::size_t(1) << 16); n *= 2) {
+    CHECK(Huge_arena::block_bytes(24 * n) == 24 * n);
+    CHECK(Huge_arena::block_bytes(32 * n) == 32 * n);
+  }
+  // Many blocks (also larger than a quarter chunk), each filled with its own byte: none overwrites
+  // another (the blocks are disjoint and as large as asked), all 8-byte aligned.
+  Huge_arena arena;
+  std::mt19937 rng(7);
+  std::vector<std::pair<unsigned char*, std::size_t>> blocks;
+  for (int i = 0; i < 3000; ++i) {
+    const std::size_t b = i % 500 == 0 ? 600000 + rng() % 400000 : 1 + rng() % 3000;
+    auto* p = static_cast<unsigned char*>(arena.allocate(b));
+    CHECK(reinterpret_cast<std::uintptr_t>(p) % 8 == 0);
+    std::memset(p, i % 251, b);
+    blocks.push_back({p, b});
+  }
+  auto intact = [&](std::size_t i) {
+    for (std::size_t j = 0; j < blocks[i].second; ++j)
+      if (blocks[i].first[j] != static_cast<unsigned char>(i % 251)) return false;
+    return true;
+  };
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < blocks.size(); ++i) bad += !intact(i);
+  CHECK(bad == 0);
+  // A released block is what the next request of its class gets (last released first).
+  unsigned char* p = blocks[10].first;
+  arena.deallocate(p, blocks[10].second);
+  CHECK(arena.allocate(Huge_arena::block_bytes(blocks[10].second)) == p);
+  // A vector on the arena and a large Huge_vector keep their contents through growth.
+  std::vector<std::uint32_t, internal::Arena_allocator<std::uint32_t>> v{internal::Arena_allocator<std::uint32_t>(&arena)};
+  internal::Huge_vector<std::uint32_t> w;
+  for (std::uint32_t i = 0; i < 1000000; ++i) v.push_back(i), w.push_back(3 * i);
+  bool same = true;
+  for (std::uint32_t i = 0; i < 1000000; ++i) same = same && v[i] == i && w[i] == 3 * i;
+  CHECK(same);
+}
