@@ -84,19 +84,20 @@ bool triangles_conflict(const std::vector<Point_3>& P, const u32* t1, const u32*
 }
 
 namespace {
+// One oriented face in check_faces' buckets: the bucket is the face's smallest point index, the
+// entry holds the other two (ascending) and source << 1 | parity (source: the tetrahedron's index,
+// or tets.size() + the boundary face's index; parity: of the permutation sorting the face's points,
+// i.e. its orientation class). 12 bytes (session 13: 20 before, written twice).
 struct Tiling_entry {
-  std::array<u32, 3> key; // sorted
-  bool parity;            // orientation class of the oriented face
-  u32 source;             // tet index, or tets.size() + boundary index
+  u32 k1, k2, sp;
 };
-Tiling_entry tiling_entry(u32 a, u32 b, u32 c, u32 source) {
-  // parity of the permutation sorting (a,b,c)
-  std::array<u32, 3> k{a, b, c};
-  bool parity = false;
-  if (k[0] > k[1]) std::swap(k[0], k[1]), parity = !parity;
-  if (k[1] > k[2]) std::swap(k[1], k[2]), parity = !parity;
-  if (k[0] > k[1]) std::swap(k[0], k[1]), parity = !parity;
-  return Tiling_entry{k, parity, source};
+// The sorted points of face (a, b, c) and the parity of the permutation sorting it.
+inline void sorted_face(u32 a, u32 b, u32 c, u32 k[3], u32& parity) {
+  k[0] = a, k[1] = b, k[2] = c;
+  parity = 0;
+  if (k[0] > k[1]) std::swap(k[0], k[1]), parity ^= 1;
+  if (k[1] > k[2]) std::swap(k[1], k[2]), parity ^= 1;
+  if (k[0] > k[1]) std::swap(k[0], k[1]), parity ^= 1;
 }
 
 // The first tetrahedron of [t0, t1) with a point index out of range or not positive (exact).
@@ -121,56 +122,70 @@ std::string check_tetrahedra(const std::vector<Point_3>& P, const std::vector<Te
 
 // The face pairing of the faces whose smallest point index is in [lo, hi) (every entry of one face
 // has the same smallest index, so the ranges can be checked apart): the first problem in key order.
+// A counting sort by the smallest index straight into the buckets (a pass counting, a pass filling,
+// both in source order, so each bucket starts in source order), then each bucket (the faces of one
+// point, a few dozen) sorted by the rest (session 11: one sort of 4 entries per tetrahedron was
+// most of the check's time; session 13: no intermediate copy, 12-byte entries).
 std::string check_faces(const std::vector<Point_3>& P, const std::vector<Tet>& tets,
                         const std::vector<std::array<u32, 3>>& boundary, u32 lo, u32 hi) {
-  std::vector<Tiling_entry> entries;
-  entries.reserve(hi - lo == P.size() ? 4 * tets.size() + boundary.size() : 2 * tets.size() + boundary.size() / 2);
-  auto push = [&](const Tiling_entry& e) {
-    if (e.key[0] >= lo && e.key[0] < hi) entries.push_back(e);
-  };
-  for (std::size_t t = 0; t < tets.size(); ++t) {
-    const Tet& T = tets[t];
-    const u32 src = static_cast<u32>(t);
-    push(tiling_entry(T[0], T[2], T[1], src));
-    push(tiling_entry(T[0], T[1], T[3], src));
-    push(tiling_entry(T[1], T[2], T[3], src));
-    push(tiling_entry(T[0], T[3], T[2], src));
-  }
-  // Boundary faces enter reversed: a boundary face must cancel exactly one tetrahedron face.
-  for (std::size_t f = 0; f < boundary.size(); ++f)
-    push(tiling_entry(boundary[f][0], boundary[f][2], boundary[f][1], static_cast<u32>(tets.size() + f)));
-  // In (key, source) order: a stable counting sort by the smallest index (the entries were made in
-  // source order), then each bucket (the faces of one point, a few dozen) sorted by the rest
-  // (session 11: one sort of 4 entries per tetrahedron was most of the check's time).
-  {
-    std::vector<std::size_t> start(static_cast<std::size_t>(hi - lo) + 1, 0);
-    for (const Tiling_entry& e : entries) ++start[e.key[0] - lo + 1];
-    for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
-    std::vector<Tiling_entry> sorted(entries.size());
-    std::vector<std::size_t> at(start.begin(), start.end() - 1);
-    for (const Tiling_entry& e : entries) sorted[at[e.key[0] - lo]++] = e;
-    entries.swap(sorted);
-    for (std::size_t b = 0; b + 1 < start.size(); ++b)
-      if (start[b + 1] - start[b] > 1)
-        std::sort(entries.begin() + static_cast<std::ptrdiff_t>(start[b]), entries.begin() + static_cast<std::ptrdiff_t>(start[b + 1]),
-                  [](const Tiling_entry& x, const Tiling_entry& y) {
-                    return x.key != y.key ? x.key < y.key : x.source < y.source;
-                  });
-  }
-  for (std::size_t i = 0; i < entries.size();) {
-    std::size_t j = i + 1;
-    while (j < entries.size() && entries[j].key == entries[i].key)
-      ++j;
-    const bool ok = (j - i == 2) && entries[i].parity != entries[i + 1].parity &&
-                    !(entries[i].source >= tets.size() && entries[i + 1].source >= tets.size());
-    if (!ok) {
-      std::ostringstream s;
-      s << "face (" << entries[i].key[0] << "," << entries[i].key[1] << "," << entries[i].key[2] << ") near "
-        << P[entries[i].key[0]] << " is used " << (j - i) << " times"
-        << ((j - i == 2) ? " with the same orientation" : "") << " (tetrahedra + reversed boundary faces)";
-      return s.str();
+  // Every face of the tetrahedra, then the boundary faces reversed (a boundary face must cancel
+  // exactly one tetrahedron face), each as (a, b, c, source).
+  auto each_face = [&](auto&& f) {
+    for (std::size_t t = 0; t < tets.size(); ++t) {
+      const Tet& T = tets[t];
+      const u32 src = static_cast<u32>(t);
+      f(T[0], T[2], T[1], src);
+      f(T[0], T[1], T[3], src);
+      f(T[1], T[2], T[3], src);
+      f(T[0], T[3], T[2], src);
     }
-    i = j;
+    for (std::size_t b = 0; b < boundary.size(); ++b)
+      f(boundary[b][0], boundary[b][2], boundary[b][1], static_cast<u32>(tets.size() + b));
+  };
+  const std::size_t n_buckets = static_cast<std::size_t>(hi - lo);
+  std::vector<std::size_t> start(n_buckets + 1, 0);
+  each_face([&](u32 a, u32 b, u32 c, u32) {
+    const u32 m = std::min(a, std::min(b, c));
+    if (m >= lo && m < hi) ++start[m - lo + 1];
+  });
+  for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+  std::vector<Tiling_entry> entries(start[n_buckets]);
+  {
+    std::vector<std::size_t> at(start.begin(), start.end() - 1);
+    each_face([&](u32 a, u32 b, u32 c, u32 src) {
+      u32 k[3], parity;
+      sorted_face(a, b, c, k, parity);
+      if (k[0] >= lo && k[0] < hi) entries[at[k[0] - lo]++] = Tiling_entry{k[1], k[2], src << 1 | parity};
+    });
+  }
+  // Within a bucket: by (k1, k2), then source (then parity: only a tetrahedron with a repeated point
+  // has two faces with one key, and it fails either way).
+  auto less = [](const Tiling_entry& x, const Tiling_entry& y) {
+    return x.k1 != y.k1 ? x.k1 < y.k1 : (x.k2 != y.k2 ? x.k2 < y.k2 : x.sp < y.sp);
+  };
+  for (std::size_t bkt = 0; bkt < n_buckets; ++bkt) {
+    Tiling_entry* const first = entries.data() + start[bkt];
+    Tiling_entry* const last = entries.data() + start[bkt + 1];
+    if (last - first <= 32) {
+      for (Tiling_entry* i = first + (first != last); i < last; ++i) // insertion sort (small buckets)
+        for (Tiling_entry* j = i; j > first && less(*j, *(j - 1)); --j) std::swap(*j, *(j - 1));
+    } else {
+      std::sort(first, last, less);
+    }
+    const u32 k0 = lo + static_cast<u32>(bkt);
+    for (Tiling_entry* i = first; i < last;) {
+      Tiling_entry* j = i + 1;
+      while (j < last && j->k1 == i->k1 && j->k2 == i->k2) ++j;
+      const std::size_t uses = static_cast<std::size_t>(j - i);
+      const bool ok = uses == 2 && (i[0].sp & 1) != (i[1].sp & 1) && !((i[0].sp >> 1) >= tets.size() && (i[1].sp >> 1) >= tets.size());
+      if (!ok) {
+        std::ostringstream s;
+        s << "face (" << k0 << "," << i->k1 << "," << i->k2 << ") near " << P[k0] << " is used " << uses << " times"
+          << (uses == 2 ? " with the same orientation" : "") << " (tetrahedra + reversed boundary faces)";
+        return s.str();
+      }
+      i = j;
+    }
   }
   return {};
 }
@@ -180,6 +195,8 @@ std::string verify_tiling(const std::vector<Point_3>& P, const std::vector<Tet>&
                           const std::vector<std::array<u32, 3>>& boundary, const Aft_parameters* side_by_side,
                           double* cpu_other_threads) {
   const u32 n = static_cast<u32>(P.size());
+  if (tets.size() + boundary.size() >= (std::size_t(1) << 31))
+    return "too many tetrahedra and boundary faces for the tiling check (2^31 or more)";
   if (!side_by_side) {
     std::string problem = check_tetrahedra(P, tets, 0, tets.size());
     return problem.empty() ? check_faces(P, tets, boundary, 0, n) : problem;
