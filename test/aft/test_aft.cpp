@@ -919,7 +919,7 @@ TEST_CASE("real data: the capped VMTK aorta meshes by two regions and the seam",
   CHECK(label_counts(vm.boundary_labels) == input_labels);
   CHECK(vm.tetrahedra.size() > 100000);
   // Most of the volume is meshed by the regions (the seam share was 6.5 % at +-3 h in the session 8
-  // estimate; the slab here is +-2.5 h, plus the faces the regions deferred).
+  // estimate; the slab here is +-1.5 h, plus the faces the regions deferred).
   CHECK(st.seam_tetrahedra < st.region_tetrahedra / 4);
   CHECK(st.min_dihedral_deg > 0.0117); // TetGen -pq1.414 -Y's minimum on this surface
   WARN("capped VMTK aorta by aft, two regions: " << st.summary());

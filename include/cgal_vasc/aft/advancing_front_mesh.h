@@ -153,7 +153,9 @@ struct Aft_parameters {
   /// Half-width of the slab between the regions, relative to the default size (size_mm, else the
   /// mean boundary edge); with a size field, relative to the largest size the field returns at the
   /// boundary points. Must be > max(margin_rel) / 2 (the validity argument of doc/aft.md).
-  double region_margin_rel = 2.5;
+  /// 1.5 since session 13 (2.5 before): the seam is smaller (aorta ~100 K: 8 298 instead of
+  /// 13 663 tetrahedra, seam CPU 0.12 -> 0.05 s; 1.36 M: 0.31 -> 0.16 s), the regions do the rest.
+  double region_margin_rel = 1.5;
   /// How many regions run at once (0 = min(regions, hardware threads); 1 = one after the other).
   /// With threads > 1 the size field must be safe to call from several threads.
   int threads = 0;
