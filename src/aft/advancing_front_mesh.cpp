@@ -447,6 +447,7 @@ struct Vface {
 class Vface_lists {
 public:
   void add_point() { m_slot.push_back(none_slot); }
+  void reserve_points(std::size_t n) { m_slot.reserve(n); }
   std::size_t size(u32 v) const {
     const u32 s = m_slot[v];
     return s == none_slot ? 0 : m_slots[s].n;
@@ -1773,6 +1774,15 @@ public:
   void init_merged(const Mesher& A, const Mesher& B, const std::vector<Point_3>& boundary_points, std::size_t n_boundary_faces,
                    double mean_edge) {
     init_grids(boundary_points, mean_edge);
+    // Session 13: the union's arrays reserved at once, with room for the seam's work (an eighth
+    // more: the seam makes 2-6 % of the tetrahedra); at 1.36 M the merge's pushes with their regrowth
+    // were most of its 0.24 s serial wall, and an exact reserve made the seam's first push copy it all.
+    std::size_t n_points = A.pts.size() + B.pts.size() - boundary_points.size();
+    n_points += n_points / 8 + 1024;
+    pts.reserve(n_points);
+    m_vfaces.reserve_points(n_points);
+    m_vhead.reserve(n_points);
+    m_pretreat.reserve(n_points);
     for (const Point_3& p : boundary_points) add_point(p);
     n_boundary_points = boundary_points.size();
     const u32 nb = static_cast<u32>(n_boundary_points);
@@ -1780,6 +1790,14 @@ public:
     const u32 b_offset = static_cast<u32>(A.pts.size()) - nb;
     for (std::size_t i = nb; i < B.pts.size(); ++i) add_point(B.pts[i]);
     auto b_index = [&](u32 v) { return v < nb ? v : v + b_offset; };
+    {
+      std::size_t alive = 0; // the union's tetrahedra
+      for (const Mesher* M : {&A, &B}) alive += static_cast<std::size_t>(std::count(M->talive.begin(), M->talive.end(), std::uint8_t(1)));
+      alive += alive / 8 + 1024;
+      tets.reserve(tets.size() + alive);
+      talive.reserve(talive.size() + alive);
+      m_tnext.reserve(m_tnext.size() + alive);
+    }
     for (std::size_t t = 0; t < A.tets.size(); ++t)
       if (A.talive[t]) add_tet(A.tets[t][0], A.tets[t][1], A.tets[t][2], A.tets[t][3]);
     for (std::size_t t = 0; t < B.tets.size(); ++t)
