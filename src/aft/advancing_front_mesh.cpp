@@ -62,7 +62,7 @@ std::string Aft_statistics::summary() const {
   s << "swaps 2-3 " << swaps_2_3 << ", 3-2 " << swaps_3_2 << ", 4-4 " << swaps_4_4 << ", 5-6 " << swaps_5_6
     << ", 6-8/7-10 " << swaps_6_8_7_10 << ", smoothing moves " << smoothing_moves << ", max-min optimised points "
     << optimised_points << ", inserted points " << inserted_points << " (cavities refused by the wedge bound "
-    << insert_cavities_refused_by_wedge << ")\n";
+    << insert_cavities_refused_by_wedge << ", apex refinements refused " << insert_refinements_refused << ")\n";
   for (std::size_t i = 0; i < improve_pass_log.size(); ++i) {
     const Improve_pass_record& r = improve_pass_log[i];
     char line[400];

@@ -293,7 +293,10 @@ struct Apex_objective {
 // A trial landing bit for bit on the point the search last moved from (the -step trial right after
 // a +step move, and the like) reuses that point's value instead of evaluating f again: f is a pure
 // function of its arguments, so the search takes the same steps (speed, same result).
-void pattern_search(const Apex_objective& f, double q[3], double& fq, double& step, double end_step) {
+// With `centre` (the fast search's refinement, session 13): a trial farther than `reach` from it
+// (L1, in the frame's units) is not taken, so the search ends within that distance of it.
+void pattern_search(const Apex_objective& f, double q[3], double& fq, double& step, double end_step,
+                    const double* centre = nullptr, double reach = 0) {
   double from[3] = {0, 0, 0}, f_from = 0;
   bool have_from = false;
   while (step > end_step) {
@@ -302,6 +305,8 @@ void pattern_search(const Apex_objective& f, double q[3], double& fq, double& st
       for (double sign : {1.0, -1.0}) {
         double r[3] = {q[0], q[1], q[2]};
         r[axis] += sign * step;
+        if (centre && std::abs(r[0] - centre[0]) + std::abs(r[1] - centre[1]) + std::abs(r[2] - centre[2]) > reach)
+          continue;
         const bool known = have_from && r[0] == from[0] && r[1] == from[1] && r[2] == from[2];
         const double fr = known ? f_from : f(r, fq); // only "fr > fq" is asked
         if (fr > fq) {
@@ -316,11 +321,11 @@ void pattern_search(const Apex_objective& f, double q[3], double& fq, double& st
     if (!moved) step *= 0.5;
   }
 }
-} // namespace
 
-double internal::best_apex(const Point_3& a, const Point_3& b, const Point_3& c, Point_3* apex, Apex_search search) {
+// The objective of best_apex for face (a, b, c); false when the face is degenerate (no frame).
+// Frame: origin the centroid, t1 along the longest edge, n the normal, t2 = n x t1; unit L = longest edge.
+bool apex_objective(const Point_3& a, const Point_3& b, const Point_3& c, Apex_objective& f) {
   const D3 A{a.x(), a.y(), a.z()}, B{b.x(), b.y(), b.z()}, C{c.x(), c.y(), c.z()};
-  // Frame: origin the centroid, t1 along the longest edge, n the normal, t2 = n x t1; unit L = longest edge.
   const D3 e[3] = {B - A, C - B, A - C};
   int k = 0;
   for (int i = 1; i < 3; ++i)
@@ -328,12 +333,8 @@ double internal::best_apex(const Point_3& a, const Point_3& b, const Point_3& c,
   const double L = len3(e[k]);
   D3 n = cross3(B - A, C - A);
   const double nl = len3(n);
-  if (!(L > 0) || !(nl > 0)) {
-    if (apex) *apex = a;
-    return 0.0;
-  }
+  if (!(L > 0) || !(nl > 0)) return false;
   n = {n.x / nl, n.y / nl, n.z / nl};
-  Apex_objective f;
   f.A = A, f.B = B, f.C = C, f.L = L, f.n = n;
   f.t1 = {e[k].x / L, e[k].y / L, e[k].z / L};
   f.t2 = cross3(n, f.t1);
@@ -342,38 +343,87 @@ double internal::best_apex(const Point_3& a, const Point_3& b, const Point_3& c,
   const double l3 = len3(f.n3);
   f.n3_ok = l3 > 0;
   if (f.n3_ok) f.n3 = {f.n3.x / l3, f.n3.y / l3, f.n3.z / l3};
-  static constexpr double starts[][3] = {{0, 0, 0.8}, {0, 0, 0.3}, {0, 0, 1.5}, {0.5, 0, 0.5}, {-0.5, 0, 0.5},
-                                         {0, 0.5, 0.5}, {0, -0.5, 0.5}, {0, 0, 0.05}};
-  // thorough: every start searched down to a step of 1e-4 of the edge. fast: every start to
-  // 1/64 of the edge, then only the best one on to 1e-4 (the starts that lose at the coarse
-  // steps nearly always lose at the end; about a third of the evaluations).
-  const bool fast = search == Apex_search::fast;
-  const double coarse_end = fast ? 1.0 / 64 : 1e-4;
-  constexpr int refined = 4; // fast: starts searched on to 1e-4 (400 random triangles: 1 -> mean gap 0.94 deg, 4 -> 0.21)
-  struct Run {
-    double fq, step, q[3];
-  };
-  Run runs[8];
-  for (int i = 0; i < 8; ++i) {
-    Run& r = runs[i];
-    r.q[0] = starts[i][0], r.q[1] = starts[i][1], r.q[2] = starts[i][2];
-    r.fq = f(r.q), r.step = 0.25;
-    pattern_search(f, r.q, r.fq, r.step, coarse_end);
-  }
-  if (fast) {
-    // the `refined` best at the coarse end (ties: the earlier start), searched on to 1e-4
-    int order[8] = {0, 1, 2, 3, 4, 5, 6, 7};
-    std::stable_sort(order, order + 8, [&](int x, int y) { return runs[x].fq > runs[y].fq; });
-    for (int j = 0; j < refined; ++j) pattern_search(f, runs[order[j]].q, runs[order[j]].fq, runs[order[j]].step, 1e-4);
-    for (int j = refined; j < 8; ++j) runs[order[j]].fq = -3;
-  }
+  return true;
+}
+constexpr double apex_starts[8][3] = {{0, 0, 0.8}, {0, 0, 0.3}, {0, 0, 1.5}, {0.5, 0, 0.5}, {-0.5, 0, 0.5},
+                                      {0, 0.5, 0.5}, {0, -0.5, 0.5}, {0, 0, 0.05}};
+// The best of the runs (ties: the earlier start): its apex, and its min dihedral (atan2) or 0.
+double apex_of_runs(const Apex_objective& f, const double q[][3], const double* fq, int n, Point_3* apex) {
   double best = -2, best_q[3] = {0, 0, 0.8};
-  for (const Run& r : runs)
-    if (r.fq > best) best = r.fq, best_q[0] = r.q[0], best_q[1] = r.q[1], best_q[2] = r.q[2];
+  for (int i = 0; i < n; ++i)
+    if (fq[i] > best) best = fq[i], best_q[0] = q[i][0], best_q[1] = q[i][1], best_q[2] = q[i][2];
   const D3 d = f.at(best_q);
   if (apex) *apex = Point_3(d.x, d.y, d.z);
-  const D3 p[4] = {A, B, C, d};
+  const D3 p[4] = {f.A, f.B, f.C, d};
   return best > -1 ? min_dihedral_atan2(p) : 0.0;
+}
+} // namespace
+
+void internal::apex_search_coarse(const Point_3& a, const Point_3& b, const Point_3& c, Apex_search_state& s) {
+  Apex_objective f;
+  s.degenerate = !apex_objective(a, b, c, f);
+  s.refined = false;
+  if (s.degenerate) return;
+  for (int i = 0; i < 8; ++i) {
+    double* q = s.q[i];
+    q[0] = apex_starts[i][0], q[1] = apex_starts[i][1], q[2] = apex_starts[i][2];
+    s.fq[i] = f(q), s.step[i] = 0.25;
+    pattern_search(f, q, s.fq[i], s.step[i], 1.0 / 64);
+  }
+  // the apex_refined_runs best at the coarse end (ties: the earlier start) are searched on
+  int order[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+  std::stable_sort(order, order + 8, [&](int x, int y) { return s.fq[x] > s.fq[y]; });
+  for (int j = 0; j < apex_refined_runs; ++j) {
+    s.run[j] = order[j];
+    const D3 d = f.at(s.q[order[j]]);
+    s.start[j] = Point_3(d.x, d.y, d.z);
+  }
+  s.reach = apex_refine_reach * f.L;
+}
+
+double internal::apex_search_refine(const Point_3& a, const Point_3& b, const Point_3& c, Apex_search_state& s,
+                                    Point_3* apex) {
+  s.refined = true;
+  Apex_objective f;
+  if (s.degenerate || !apex_objective(a, b, c, f)) {
+    if (apex) *apex = a;
+    return 0.0;
+  }
+  double q[apex_refined_runs][3], fq[apex_refined_runs];
+  int by_start[apex_refined_runs]; // the refined runs in start order (the ties of apex_of_runs)
+  for (int j = 0; j < apex_refined_runs; ++j) by_start[j] = s.run[j];
+  std::sort(by_start, by_start + apex_refined_runs);
+  for (int j = 0; j < apex_refined_runs; ++j) {
+    const int i = by_start[j];
+    const double centre[3] = {s.q[i][0], s.q[i][1], s.q[i][2]};
+    q[j][0] = centre[0], q[j][1] = centre[1], q[j][2] = centre[2];
+    fq[j] = s.fq[i];
+    double step = s.step[i];
+    pattern_search(f, q[j], fq[j], step, 1e-4, centre, apex_refine_reach);
+  }
+  return apex_of_runs(f, q, fq, apex_refined_runs, apex);
+}
+
+double internal::best_apex(const Point_3& a, const Point_3& b, const Point_3& c, Point_3* apex, Apex_search search) {
+  if (search == Apex_search::fast) {
+    Apex_search_state s;
+    apex_search_coarse(a, b, c, s);
+    return apex_search_refine(a, b, c, s, apex);
+  }
+  // thorough: every start searched down to a step of 1e-4 of the edge.
+  Apex_objective f;
+  if (!apex_objective(a, b, c, f)) {
+    if (apex) *apex = a;
+    return 0.0;
+  }
+  double q[8][3], fq[8];
+  for (int i = 0; i < 8; ++i) {
+    q[i][0] = apex_starts[i][0], q[i][1] = apex_starts[i][1], q[i][2] = apex_starts[i][2];
+    fq[i] = f(q[i]);
+    double step = 0.25;
+    pattern_search(f, q[i], fq[i], step, 1e-4);
+  }
+  return apex_of_runs(f, q, fq, 8, apex);
 }
 
 double face_dihedral_bound_deg(const Point_3& a, const Point_3& b, const Point_3& c) {

@@ -234,6 +234,7 @@ void add_counts(Aft_statistics& st, const Aft_statistics& s) {
   st.optimised_points += s.optimised_points;
   st.inserted_points += s.inserted_points;
   st.insert_cavities_refused_by_wedge += s.insert_cavities_refused_by_wedge;
+  st.insert_refinements_refused += s.insert_refinements_refused;
 }
 
 // Pass i of the sub-meshes run side by side as one record: operations, tries and CPU summed; mesh

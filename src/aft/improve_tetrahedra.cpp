@@ -116,11 +116,13 @@ private:
   std::vector<std::uint64_t> m_vstamp;
   std::uint64_t m_clock = 1, m_swap_since = 0, m_smooth_since = 0, m_insert_since = 0;
   int m_pass = 0; // the pass run() is in (the insertion's threshold depends on it)
-  // best_apex per oriented face, with the coordinates it was computed for (boundary faces of
-  // slivers come back every pass unchanged).
+  // The fast apex search per oriented face, with the coordinates it was run for (boundary faces of
+  // slivers come back every pass unchanged): its first step always, the apex once refined.
   struct Apex_entry {
     std::array<double, 9> xyz;
+    Apex_search_state search;
     Point_3 apex;
+    bool set = false;
   };
   std::map<std::array<u32, 3>, Apex_entry> m_apex_cache;
   // Scratch storage reused across calls (no allocation per trial).
@@ -188,15 +190,22 @@ private:
     m_vstamp[v] = now;
     for (u32 w : nbrs) m_vstamp[w] = now;
   }
-  Point_3 cached_best_apex(u32 a, u32 b, u32 c) {
+  // The entry of face (a, b, c) with the search's first step done for its current coordinates.
+  Apex_entry& apex_entry(u32 a, u32 b, u32 c) {
     const std::array<double, 9> xyz{m_P[a].x(), m_P[a].y(), m_P[a].z(), m_P[b].x(), m_P[b].y(),
                                     m_P[b].z(), m_P[c].x(), m_P[c].y(), m_P[c].z()};
-    auto it = m_apex_cache.find({a, b, c});
-    if (it != m_apex_cache.end() && it->second.xyz == xyz) return it->second.apex;
-    Point_3 p;
-    best_apex(m_P[a], m_P[b], m_P[c], &p, Apex_search::fast);
-    m_apex_cache[{a, b, c}] = Apex_entry{xyz, p};
-    return p;
+    Apex_entry& e = m_apex_cache[{a, b, c}];
+    if (!e.set || e.xyz != xyz) {
+      e.set = true;
+      e.xyz = xyz;
+      apex_search_coarse(m_P[a], m_P[b], m_P[c], e.search);
+    }
+    return e;
+  }
+  // best_apex(a, b, c, fast), refined from the entry's first step when not done yet.
+  const Point_3& refined_apex(u32 a, u32 b, u32 c, Apex_entry& e) {
+    if (!e.search.refined) apex_search_refine(m_P[a], m_P[b], m_P[c], e.search, &e.apex);
+    return e.apex;
   }
 
   // quality() from the largest dihedral cosine mc = dihedral_max_cos(a, b, c, d).
@@ -456,6 +465,9 @@ private:
     std::vector<std::array<u32, 3>> once; // its faces seen once, the cavity on their positive side
     double old_min = 180;
     bool usable = false;
+    // The unit normals of `once` for apex_refinement_refused, made on its first use (planes_made).
+    std::vector<Vector_3> normals;
+    bool planes_made = false;
   };
   std::vector<std::pair<std::uint64_t, double>> m_edge_angles;
   std::vector<std::uint64_t> m_small_edges;
@@ -468,6 +480,7 @@ private:
   // pass, not refused for certain when `certain` says so); then its faces seen once.
   void prepare_cavity(Cavity& c, bool certain) {
     c.usable = false;
+    c.planes_made = false;
     c.old_min = 180;
     for (u32 o : c.tets) {
       if (m_touched[o]) return;
@@ -495,6 +508,11 @@ private:
       i = j;
     }
     c.usable = true;
+  }
+
+  // The refinement can return a point usable for cavity c (internal::apex_refinement_refused).
+  bool may_hold(Cavity& c, const Apex_search_state& s) {
+    return !apex_refinement_refused(m_P, c.once, s, c.normals, c.planes_made);
   }
 
   // Sliver removal by point insertion: for a tetrahedron whose min dihedral is below
@@ -555,7 +573,13 @@ private:
         else prepare_cavity(c1, !cav[0].usable);
         if (!cav[0].usable && !cav[1].usable) continue; // refused whatever the apex: no search
 
-        const Point_3 p = cached_best_apex(a, b, c);
+        Apex_entry& entry = apex_entry(a, b, c);
+        if (m_prm.improve_insert_refine_refusal && !entry.search.refined && !entry.search.degenerate &&
+            !(cav[0].usable && may_hold(cav[0], entry.search)) && !(cav[1].usable && may_hold(cav[1], entry.search))) {
+          ++m_st.insert_refinements_refused;
+          continue; // no apex the refinement can return makes a star of a usable cavity
+        }
+        const Point_3 p = refined_apex(a, b, c, entry);
         for (int variant = 0; variant < 2; ++variant) {
           const Cavity& cv = cav[variant];
           if (!cv.usable) continue;
@@ -787,6 +811,44 @@ bool cavity_wedge_refuses(const std::vector<Point_3>& points, const std::vector<
     if (sum < limit) return true;
   }
   return false;
+}
+
+// Refusal before the apex search's refinement (session 13; speed, the same decisions): the apex
+// lies within `reach` of one of the refined runs' starts (Apex_search_state). A star needs the apex
+// strictly on the positive side of every face of `once`, so when each start's ball of that radius
+// lies on the negative side of one of them, no apex the refinement can return is usable. The ball is
+// on the negative side when its point farthest along the face's unit normal is (exact orientation).
+// The normal (cross product of two edges) is certain in direction to ~1e-9 rad for a face whose
+// |u x v| is above 1e-6 |u| |v| (the others are not used), which the radius' margin (1e-6
+// relative) covers; the rounding of the far point (a few ulps of its coordinates) is covered by the
+// absolute term.
+bool apex_refinement_refused(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& once,
+                             const Apex_search_state& s, std::vector<Vector_3>& normals, bool& made) {
+  if (s.degenerate || s.refined) return false;
+  if (!made) {
+    made = true;
+    normals.clear();
+    for (const auto& fc : once) {
+      const Vector_3 u = points[fc[1]] - points[fc[0]], v = points[fc[2]] - points[fc[0]];
+      const Vector_3 n = CGAL::cross_product(u, v);
+      const double n2 = n.squared_length(), uv2 = u.squared_length() * v.squared_length();
+      normals.push_back(n2 > 1e-12 * uv2 && n2 > 0 ? n / std::sqrt(n2) : Vector_3(0, 0, 0));
+    }
+  }
+  for (const Point_3& centre : s.start) {
+    const double r =
+        s.reach * (1 + 1e-6) + 1e-12 * (1 + std::max({std::abs(centre.x()), std::abs(centre.y()), std::abs(centre.z())}));
+    bool outside = false;
+    for (std::size_t i = 0; i < once.size() && !outside; ++i) {
+      const Vector_3& n = normals[i];
+      if (n == Vector_3(0, 0, 0)) continue;
+      const auto& fc = once[i];
+      const Point_3 far = centre + r * n; // the ball's point farthest on the positive side
+      outside = CGAL::orientation(points[fc[0]], points[fc[1]], points[fc[2]], far) == CGAL::NEGATIVE;
+    }
+    if (!outside) return false;
+  }
+  return true;
 }
 
 double improve_tetrahedra(std::vector<Point_3>& points, std::vector<Tet>& tets, const std::vector<std::uint8_t>& movable,

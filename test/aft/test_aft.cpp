@@ -378,14 +378,147 @@ TEST_CASE("aft: the largest dihedral cosine is the one min_dihedral and dihedral
   }
 }
 
+// Session 13: the fast apex search in two steps; the refinement ends within `reach` of where one of
+// its runs started, and the insertion refuses a face's refinement when every start's ball lies
+// beyond a face of each usable cavity. Speed only: the same mesh with the refusal off.
+TEST_CASE("aft: the apex search's two steps give the fast apex, within reach of a start", "[aft][random]") {
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double farthest = 0; // the largest distance of an apex to its nearest start, in reaches
+  for (int i = 0; i < 400; ++i) {
+    const Point_3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng));
+    const double t = 0.5 * (u(rng) + 1);
+    // every fourth one a needle or cap: the third point near an edge
+    const Point_3 c = (i % 4 == 0) ? Point_3(a.x() + t * (b.x() - a.x()) + 1e-3 * u(rng), a.y() + t * (b.y() - a.y()) + 1e-3 * u(rng),
+                                             a.z() + t * (b.z() - a.z()) + 1e-3 * u(rng))
+                                   : Point_3(u(rng), u(rng), u(rng));
+    internal::Apex_search_state s;
+    internal::apex_search_coarse(a, b, c, s);
+    REQUIRE_FALSE(s.degenerate);
+    const double L = std::sqrt(std::max({CGAL::squared_distance(a, b), CGAL::squared_distance(b, c), CGAL::squared_distance(c, a)}));
+    CHECK(s.reach == internal::apex_refine_reach * L);
+    Point_3 two_steps, fast;
+    const double v2 = internal::apex_search_refine(a, b, c, s, &two_steps);
+    const double v1 = internal::best_apex(a, b, c, &fast, internal::Apex_search::fast);
+    CHECK(v1 == v2);
+    CHECK(two_steps == fast);
+    double nearest = 1e300;
+    for (const Point_3& st : s.start) nearest = std::min(nearest, std::sqrt(CGAL::squared_distance(st, fast)));
+    CHECK(nearest <= s.reach * (1 + 1e-9));
+    farthest = std::max(farthest, nearest / s.reach);
+  }
+  std::printf("apex search in two steps: the apex at most %.3g reaches from its nearest start\n", farthest);
+
+  // The insertion with and without the refusal: the same mesh; the refusal is used.
+  const auto y = volume::make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24);
+  Aft_statistics on, off;
+  Aft_parameters p_off;
+  p_off.improve_insert_refine_refusal = false;
+  const auto m_on = advancing_front_mesh(y.mesh, {}, &on);
+  const auto m_off = advancing_front_mesh(y.mesh, p_off, &off);
+  CHECK(on.insert_refinements_refused > 0);
+  CHECK(off.insert_refinements_refused == 0);
+  CHECK(on.inserted_points > 0);
+  CHECK(on.inserted_points == off.inserted_points);
+  REQUIRE(m_on.tetrahedra == m_off.tetrahedra);
+  REQUIRE(m_on.points.size() == m_off.points.size());
+  CHECK(std::memcmp(m_on.points.data(), m_off.points.data(), m_on.points.size() * sizeof(m_on.points[0])) == 0);
+
+  // On the front's mesh: where the refusal holds for a sliver's face and a cavity (the sliver and
+  // its face neighbours, or every tetrahedron around the face's points), the refined apex and 12
+  // random points of each start's ball are each outside one of the cavity's faces seen once.
+  Aft_parameters p0;
+  p0.improve_passes = 0;
+  const auto front = advancing_front_mesh(y.mesh, p0, nullptr);
+  std::vector<Point_3> P;
+  for (const auto& p : front.points) P.emplace_back(p[0], p[1], p[2]);
+  const std::vector<internal::Tet> T(front.tetrahedra.begin(), front.tetrahedra.end());
+  std::vector<std::vector<std::uint32_t>> around(P.size());
+  for (std::uint32_t t = 0; t < T.size(); ++t)
+    for (auto v : T[t]) around[v].push_back(t);
+  static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
+  std::mt19937 rng2(7);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::size_t refused = 0, kept = 0, probed = 0, inside = 0;
+  auto once_of = [&](std::vector<std::uint32_t> cavity) {
+    std::sort(cavity.begin(), cavity.end());
+    cavity.erase(std::unique(cavity.begin(), cavity.end()), cavity.end());
+    std::map<std::array<std::uint32_t, 3>, std::pair<int, std::array<std::uint32_t, 3>>> faces;
+    for (auto o : cavity)
+      for (const auto& f : inward) {
+        const std::array<std::uint32_t, 3> fc{T[o][f[0]], T[o][f[1]], T[o][f[2]]};
+        auto key = fc;
+        std::sort(key.begin(), key.end());
+        ++faces[key].first;
+        faces[key].second = fc;
+      }
+    std::vector<std::array<std::uint32_t, 3>> once;
+    for (const auto& [key, e] : faces)
+      if (e.first == 1) once.push_back(e.second);
+    return once;
+  };
+  auto outside_one = [&](const std::vector<std::array<std::uint32_t, 3>>& once, const Point_3& p) {
+    for (const auto& fc : once)
+      if (CGAL::orientation(P[fc[0]], P[fc[1]], P[fc[2]], p) != CGAL::POSITIVE) return true;
+    return false;
+  };
+  for (std::uint32_t t = 0; t < T.size(); ++t) {
+    if (min_dihedral_deg(P[T[t][0]], P[T[t][1]], P[T[t][2]], P[T[t][3]]) >= 10) continue;
+    std::vector<std::uint32_t> c0{t};
+    for (const auto& f : inward)
+      for (auto o : around[T[t][f[0]]])
+        if (o != t && std::count(T[o].begin(), T[o].end(), T[t][f[1]]) && std::count(T[o].begin(), T[o].end(), T[t][f[2]]))
+          c0.push_back(o);
+    const auto once0 = once_of(c0);
+    for (const auto& f : inward) {
+      const std::uint32_t a = T[t][f[0]], b = T[t][f[1]], c = T[t][f[2]];
+      std::vector<std::uint32_t> c1;
+      for (auto w : {a, b, c}) c1.insert(c1.end(), around[w].begin(), around[w].end());
+      for (const auto& once : {once0, once_of(c1)}) {
+        internal::Apex_search_state s;
+        internal::apex_search_coarse(P[a], P[b], P[c], s);
+        std::vector<Vector_3> normals;
+        bool made = false;
+        if (!internal::apex_refinement_refused(P, once, s, normals, made)) {
+          ++kept;
+          continue;
+        }
+        ++refused;
+        std::vector<Point_3> tries;
+        for (const Point_3& st : s.start)
+          for (int i = 0; i < 12; ++i) {
+            const Vector_3 dir(gauss(rng2), gauss(rng2), gauss(rng2));
+            // radius^(1/3) spread, a third of them on the sphere itself
+            const double r = s.reach * (i % 3 == 0 ? 1.0 : std::cbrt(u01(rng2)));
+            tries.push_back(st + (r / std::sqrt(dir.squared_length())) * dir);
+          }
+        Point_3 apex;
+        internal::apex_search_refine(P[a], P[b], P[c], s, &apex);
+        tries.push_back(apex);
+        for (const auto& p : tries) {
+          ++probed;
+          inside += !outside_one(once, p);
+        }
+      }
+    }
+  }
+  INFO("refused " << refused << ", kept " << kept << ", points probed " << probed);
+  CHECK(refused > 0);
+  CHECK(kept > 0);
+  CHECK(inside == 0);
+}
+
 TEST_CASE("aft: the fast best-apex search follows the thorough one", "[aft][random]") {
   // The fast search refines only the 4 starts that lead at 1/64 of the edge, with the same step
-  // sequence as the thorough one: its result is one of the thorough search's per-start results,
-  // so never better, and on random triangles (needles and caps included) close to it.
+  // sequence as the thorough one, each within half the edge of where it starts (session 13): its
+  // result is one of the thorough search's per-start results (never better) unless a run reached
+  // that distance and stopped at another local maximum, and on random triangles (needles and caps
+  // included) close to it.
   std::mt19937 rng(12345);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   double worst_gap = 0, sum_gap = 0;
-  int n = 0, equal = 0;
+  int n = 0, equal = 0, better = 0;
   for (int i = 0; i < 400; ++i) {
     const Point_3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng));
     // every fourth one a needle or cap: the third point near an edge
@@ -396,7 +529,7 @@ TEST_CASE("aft: the fast best-apex search follows the thorough one", "[aft][rand
     Point_3 pf, pt;
     const double fast = internal::best_apex(a, b, c, &pf, internal::Apex_search::fast);
     const double thorough = internal::best_apex(a, b, c, &pt, internal::Apex_search::thorough);
-    CHECK(fast <= thorough + 1e-9);
+    better += fast > thorough + 1e-9;
     CHECK(min_dihedral_deg(a, b, c, pf) == Approx(fast));
     const double gap = thorough - fast;
     worst_gap = std::max(worst_gap, gap);
@@ -404,9 +537,11 @@ TEST_CASE("aft: the fast best-apex search follows the thorough one", "[aft][rand
     equal += pf == pt;
     ++n;
   }
-  std::printf("best_apex fast vs thorough on %d random triangles: same apex %d, mean gap %.3g deg, worst gap %.3g deg\n", n,
-              equal, sum_gap / n, worst_gap);
-  CHECK(sum_gap / n < 0.3); // measured 0.21 deg (worst 5.2 deg)
+  std::printf("best_apex fast vs thorough on %d random triangles: same apex %d, mean gap %.3g deg, worst gap %.3g deg, "
+              "fast better %d\n", n, equal, sum_gap / n, worst_gap, better);
+  // measured 0.261 deg (worst 5.6 deg), 1 better; 0.213 (same apex 307 of 400) without the reach
+  CHECK(sum_gap / n < 0.3);
+  CHECK(better <= 4);
 }
 
 TEST_CASE("aft: the same input and options give the same mesh bit for bit", "[aft]") {

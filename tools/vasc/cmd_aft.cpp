@@ -58,6 +58,7 @@ struct Bench_options {
   double region_margin = -1;           // slab half-width / size (default: the library's)
   int improve_pieces = 0;              // aft with two regions: pieces of the improvement (0: the library's)
   bool no_region_stalls = false;       // aft with two regions: stalls left to the seam (session 9's rule)
+  bool no_insert_refine_refusal = false; // aft: every apex search refined (the same mesh; speed comparison)
 };
 
 cgal_vasc::Labelled_surface<> bench_surface(const Bench_options& o) {
@@ -151,6 +152,7 @@ void run_bench(const Bench_options& o) {
   if (o.region_margin > 0) prm.region_margin_rel = o.region_margin;
   if (o.improve_pieces > 0) prm.improve_pieces = o.improve_pieces;
   if (o.no_region_stalls) prm.region_stalls = false;
+  if (o.no_insert_refine_refusal) prm.improve_insert_refine_refusal = false;
   if (o.optimise_below >= 0) prm.improve_optimise_below_deg = o.optimise_below;
   if (o.insert_below >= 0) prm.improve_insert_below_deg = o.insert_below;
   if (o.insert_later_below >= 0) prm.improve_insert_later_below_deg = o.insert_later_below;
@@ -352,6 +354,7 @@ void setup_bench_aft(CLI::App& app) {
   app.add_option("--aft-regions", o->regions, "aft: 1 = serial front; 2 = two regions advanced independently, then the seam (doc/aft.md, session 9)");
   app.add_option("--threads", o->threads, "aft with --aft-regions 2: regions run at once (0 = automatic, 1 = one after the other: the same mesh)");
   app.add_option("--region-margin", o->region_margin, "aft with --aft-regions 2: half-width of the slab between the regions, relative to the size");
+  app.add_flag("--no-insert-refine-refusal", o->no_insert_refine_refusal, "aft: the sliver insertion refines every apex search (no refusal after the coarse step; the same mesh, slower)");
   app.add_flag("--no-region-stalls", o->no_region_stalls, "aft with --aft-regions 2: a region leaves its stalls to the seam (no retreat, no star fill in the regions; session 9's rule)");
   app.add_option("--improve-pieces", o->improve_pieces, "aft with --aft-regions 2: pieces of the improvement along the longest axis (2..250; default the library's, 8)");
   app.add_option("--repeat", o->repeat, "Runs of each mesher; the fastest (wall and CPU seconds separately) is reported");

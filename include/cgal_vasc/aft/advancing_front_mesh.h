@@ -129,6 +129,10 @@ struct Aft_parameters {
   /// search, a cavity whose tetrahedra's dihedral angles at one edge add up to less than twice its
   /// worst quality (no star can beat it there; doc/aft.md, session 11).
   bool improve_insert_wedge_refusal = true;
+  /// Speed only, the same mesh either way (tested): the sliver insertion stops a face's apex search
+  /// after its coarse step when no apex its refinement can return (within a known distance of the
+  /// refined runs' starts) is on the positive side of every face of a usable cavity (session 13).
+  bool improve_insert_refine_refusal = true;
   /// Interior points whose worst incident tetrahedron has a minimum dihedral angle (degrees) below
   /// this are tried by the smoothing pass (Laplacian step, then the max-min search); 0 = the swap
   /// target + 10 (improve_target_dihedral_deg + 10, the behaviour before session 10). 30 measured
@@ -203,6 +207,8 @@ struct Aft_statistics {
   std::size_t optimised_points = 0;    ///< interior points moved by the max-min dihedral search
   std::size_t inserted_points = 0;     ///< sliver removal: points inserted at a face's best apex
   std::size_t insert_cavities_refused_by_wedge = 0; ///< sliver removal: cavities refused before the apex search
+  /// sliver removal: apex searches stopped before their refinement, no apex it can return being usable
+  std::size_t insert_refinements_refused = 0;
   std::vector<Improve_pass_record> improve_pass_log; ///< the front's mesh, then one entry per pass run
   double min_dihedral_before_improve_deg = 0, min_dihedral_deg = 0, max_dihedral_deg = 0;
   double seconds_input_check = 0, seconds_front = 0, seconds_improve = 0, seconds_total = 0;

@@ -61,12 +61,34 @@ std::array<double, 6> dihedrals(const Point_3& a, const Point_3& b, const Point_
 
 /// \brief How hard best_apex searches: `thorough` runs the pattern search of all 8 starts down to a
 /// step of 1e-4 of the longest edge (face_dihedral_bound_deg); `fast` runs them to 1/64 and only
-/// the 4 best there on to 1e-4 (the improvement's sliver insertion). The fast result is one of the
-/// thorough search's per-start results (same step sequence), so never better than it.
+/// the apex_refined_runs (4) best there on to 1e-4, each within apex_refine_reach times the longest
+/// edge (L1, in the face's frame) of where it starts (session 13; the improvement's sliver insertion).
 enum class Apex_search { thorough, fast };
 /// \brief face_dihedral_bound_deg with the apex that reaches it (on the side of the normal (b - a) x (c - a)).
 double best_apex(const Point_3& a, const Point_3& b, const Point_3& c, Point_3* apex,
                  Apex_search search = Apex_search::thorough);
+/// \brief The fast search's refined runs, and how far (L1 in the face's frame, in longest edges) a
+/// refined run may go from where it starts: 400 random triangles' mean gap to the thorough search
+/// 0.21 deg with 4 runs (1 run: 0.94), 0.26 with the reach. The reach 1/2 (session 13: on the
+/// capped aorta ~100 K some refined runs end dozens of edges away; 1/8 moved the tests' small
+/// capped Y's minimum from 1.15 to 0.97 deg, 1/2 and 2 keep it).
+constexpr int apex_refined_runs = 4;
+constexpr double apex_refine_reach = 1.0 / 2;
+/// \brief The fast search in two steps (session 13): apex_search_coarse runs the 8 starts to 1/64
+/// and records where the refined runs start (`start`, world coordinates); apex_search_refine runs
+/// them on and returns what best_apex(fast) returns (the same apex, bit for bit). The apex lies
+/// within `reach` (world distance) of one of the `start` points, so a caller that needs the apex in
+/// a region can refuse it for certain before refining (the insertion's cavities).
+struct Apex_search_state {
+  double q[8][3], fq[8], step[8];
+  int run[apex_refined_runs];
+  Point_3 start[apex_refined_runs];
+  double reach = 0;
+  bool degenerate = true, refined = false;
+};
+void apex_search_coarse(const Point_3& a, const Point_3& b, const Point_3& c, Apex_search_state& state);
+double apex_search_refine(const Point_3& a, const Point_3& b, const Point_3& c, Apex_search_state& state,
+                          Point_3* apex);
 
 /// \brief Exact test: do triangles (points[t1]) and (points[t2]) intersect anywhere except in the
 /// vertices and edges they share (by index)? Shared-vertex rules in doc/aft.md.
@@ -96,6 +118,14 @@ bool cavity_wedge_refuses(const std::vector<Point_3>& points, const std::vector<
                           const std::vector<u32>& cavity, double old_min_deg,
                           std::vector<std::pair<std::uint64_t, double>>& scratch_angles,
                           std::vector<std::uint64_t>& scratch_edges);
+
+/// \brief The sliver insertion's refusal before an apex search's refinement (session 13): true when
+/// each of the state's refined-run starts has its ball of radius `reach` on the negative side of one
+/// of `once` (oriented with the cavity on their positive side), so that no apex the refinement can
+/// return makes a star of positive tetrahedra over those faces. False for a refined or degenerate
+/// state. `normals` (the faces' unit normals) is made when `made` is false, then reused.
+bool apex_refinement_refused(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& once,
+                             const Apex_search_state& state, std::vector<Vector_3>& normals, bool& made);
 
 /// \brief improve_tetrahedra by regions (regions = 2; src/aft/improve_regions.cpp, doc/aft.md): the
 /// tetrahedra below and above a cut across the two-region plane's axis (improvement_work_cut; or
