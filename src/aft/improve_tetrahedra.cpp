@@ -639,7 +639,9 @@ private:
     for (u32 v = 0; v < m_P.size(); ++v) {
       if (!m_movable[v] || m_csr.begin(v) == m_csr.end(v) || m_vstamp[v] <= since) continue;
       double old_min = 180;
-      for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) old_min = std::min(old_min, m_q[*it]);
+      std::size_t worst = 0; // its position in v's list: tried first (most refusals come from it)
+      for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it)
+        if (m_q[*it] < old_min) old_min = m_q[*it], worst = static_cast<std::size_t>(it - m_csr.begin(v));
       if (old_min >= smooth_below) continue;
       ++tries;
       nbrs.clear();
@@ -659,13 +661,14 @@ private:
         const Point_3 trial = old + step * (target - old);
         m_P[v] = trial;
         bool ok = true;
-        trial_q.clear();
-        for (const u32* it = m_csr.begin(v); it != m_csr.end(v) && ok; ++it) {
-          // Quality first (cheap, and a refusal usually comes from it), then exact positivity.
-          double q;
-          if (at_most(m_T[*it], floor, q)) ok = false;
-          else trial_q.push_back(q);
-        }
+        // Quality first (cheap, and a refusal usually comes from it), the worst tetrahedron first
+        // (session 13; the same decision in any order), then exact positivity.
+        const u32* const b = m_csr.begin(v);
+        const std::size_t n = static_cast<std::size_t>(m_csr.end(v) - b);
+        trial_q.resize(n);
+        if (at_most(m_T[b[worst]], floor, trial_q[worst])) ok = false;
+        for (std::size_t i = 0; i < n && ok; ++i)
+          if (i != worst && at_most(m_T[b[i]], floor, trial_q[i])) ok = false;
         for (const u32* it = m_csr.begin(v); it != m_csr.end(v) && ok; ++it)
           if (!positive(m_T[*it])) ok = false;
         if (ok) {
@@ -693,16 +696,35 @@ private:
   // of them is not positive (exact). Fills trial qualities in m_trial.
   // (Stops at the first tetrahedron not better than `floor`: the trial cannot be accepted.)
   // (A refused trial returns a value <= the floor, not necessarily the minimum.)
-  double incident_min(u32 v, const Floor& floor) {
-    double mn = 180;
-    m_trial.clear();
-    for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) {
-      double q;
-      if (at_most(m_T[*it], floor, q)) return floor.deg;
-      m_trial.push_back(q);
+  // `first`: the position in v's CSR list of the tetrahedron tried first (session 13: the worst one
+  // at the current position, which refuses most trials; the decision, "some tetrahedron <= floor",
+  // and the minimum do not depend on the order: the same results). m_trial is in CSR order.
+  double incident_min(u32 v, const Floor& floor, std::size_t first = 0) {
+    const u32* const b = m_csr.begin(v);
+    const std::size_t n = static_cast<std::size_t>(m_csr.end(v) - b);
+    m_trial.resize(n);
+    double q;
+    if (first < n) {
+      if (at_most(m_T[b[first]], floor, q)) return floor.deg;
+      m_trial[first] = q;
+    }
+    double mn = first < n ? q : 180;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i == first) continue;
+      if (at_most(m_T[b[i]], floor, q)) return floor.deg;
+      m_trial[i] = q;
       mn = std::min(mn, q);
     }
     return mn;
+  }
+  // The position in v's CSR list of its worst tetrahedron by the kept qualities (the first of equals).
+  std::size_t worst_incident(u32 v) const {
+    const u32* const b = m_csr.begin(v);
+    const std::size_t n = static_cast<std::size_t>(m_csr.end(v) - b);
+    std::size_t w = 0;
+    for (std::size_t i = 1; i < n; ++i)
+      if (m_q[b[i]] < m_q[b[w]]) w = i;
+    return w;
   }
   bool all_positive(u32 v) const {
     for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it)
@@ -726,6 +748,7 @@ private:
     double step = 0.1 * shortest;
     bool improved = false;
     Floor floor(cur + 1e-12);
+    std::size_t worst = worst_incident(v); // tried first by every trial
     for (int halvings = 0, iter = 0; halvings < 6 && iter < 40; ++iter) {
       bool moved = false;
       for (int axis = 0; axis < 3 && !moved; ++axis)
@@ -733,12 +756,13 @@ private:
           double c[3] = {pos.x(), pos.y(), pos.z()};
           c[axis] += sign * step;
           m_P[v] = Point_3(c[0], c[1], c[2]);
-          const double q = incident_min(v, floor);
+          const double q = incident_min(v, floor, worst);
           if (q > cur + 1e-12 && all_positive(v)) {
             cur = q;
             floor = Floor(cur + 1e-12);
             pos = m_P[v];
             std::swap(m_trial, m_best_trial); // the qualities at pos (complete: not refused)
+            worst = static_cast<std::size_t>(std::min_element(m_best_trial.begin(), m_best_trial.end()) - m_best_trial.begin());
             moved = improved = true;
             break;
           }
