@@ -15,6 +15,8 @@
 #include <CGAL/boost/graph/generators.h>
 #include <CGAL/boost/graph/helpers.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace cgal_vasc::volume {
@@ -253,8 +255,41 @@ Labelled_surface<> make_capped_y_bifurcation(double radius, double daughter_radi
     labels[f] = label;
   }
   result.collect_garbage();
+  // A canonical numbering (session 13): the corefinement numbers the union's points and faces in
+  // the order it meets the intersections, which follows the memory layout (ties broken by address),
+  // so the same call gave other numberings in other processes (e.g. the test binary started by
+  // another path) and the meshers other meshes. Points sorted by coordinates, faces by their points
+  // (each face from its smallest point on: the orientation is kept). The geometry is the same.
   Labelled_surface<> out;
-  out.mesh = std::move(result);
+  {
+    std::vector<Surface_mesh::Vertex_index> order(result.vertices().begin(), result.vertices().end());
+    std::sort(order.begin(), order.end(), [&](Surface_mesh::Vertex_index u, Surface_mesh::Vertex_index v) {
+      return result.point(u) < result.point(v);
+    });
+    std::vector<std::uint32_t> rank(result.number_of_vertices());
+    for (std::size_t i = 0; i < order.size(); ++i) rank[order[i].idx()] = static_cast<std::uint32_t>(i);
+    std::vector<std::pair<std::array<std::uint32_t, 3>, int>> faces_sorted;
+    faces_sorted.reserve(result.number_of_faces());
+    for (auto f : result.faces()) {
+      std::array<std::uint32_t, 3> t{};
+      int k = 0;
+      for (auto v : CGAL::vertices_around_face(result.halfedge(f), result)) t[k++] = rank[v.idx()];
+      std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+      faces_sorted.push_back({t, labels[f]});
+    }
+    std::sort(faces_sorted.begin(), faces_sorted.end());
+    Surface_mesh& m = out.mesh;
+    std::vector<Surface_mesh::Vertex_index> vid;
+    vid.reserve(order.size());
+    for (auto v : order) vid.push_back(m.add_vertex(result.point(v)));
+    auto out_labels = face_labels(m, 0);
+    for (const auto& [t, label] : faces_sorted) {
+      const auto f = m.add_face(vid[t[0]], vid[t[1]], vid[t[2]]);
+      if (f == Surface_mesh::null_face())
+        throw Algorithm_failure("make_capped_y_bifurcation: the union is not a 2-manifold surface");
+      out_labels[f] = label;
+    }
+  }
   out.names = {{1, "wall"}, {2, "inlet"}, {3, "outlet_1"}, {4, "outlet_2"}};
   return out;
 }
