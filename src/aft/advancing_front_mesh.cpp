@@ -98,8 +98,8 @@ std::string Aft_statistics::summary() const {
   }
   if (region_tetrahedra + seam_tetrahedra > 0) {
     char line[300];
-    std::snprintf(line, sizeof line, "two regions: plane %c = %.3f, cpu of the fronts below / above %.3f / %.3f s, merge %.3f s wall, serial seam cpu %.3f s\n",
-                  "xyz"[std::max(0, region_split_axis)], region_split,
+    std::snprintf(line, sizeof line, "two regions: plane %c = %.3f (%.1f %% of the volume below, placed in %.4f s), cpu of the fronts below / above %.3f / %.3f s, merge %.3f s wall, serial seam cpu %.3f s\n",
+                  "xyz"[std::max(0, region_split_axis)], region_split, 100 * region_volume_below, seconds_region_plane,
                   cpu_seconds_region_below, cpu_seconds_region_above, seconds_merge, cpu_seconds_seam_rest);
     s << line;
     std::snprintf(line, sizeof line,
@@ -1883,8 +1883,17 @@ void mesh_two_regions(Mesher& merged, const std::vector<Point_3>& bpts, const st
   int axis = 0;
   double split = 0;
   internal::region_plane(bpts, axis, split);
+  double total_volume = 0;
+  if (prm.region_split_rule == Region_split::volume_median) split = internal::volume_median_split(bpts, bfaces, axis, &total_volume);
+  else {
+    double top = -std::numeric_limits<double>::infinity();
+    for (const Point_3& p : bpts) top = std::max(top, p[axis]);
+    total_volume = internal::volume_below(bpts, bfaces, axis, top);
+  }
   st.region_split_axis = axis;
   st.region_split = split;
+  st.region_volume_below = total_volume > 0 ? internal::volume_below(bpts, bfaces, axis, split) / total_volume : 0;
+  st.seconds_region_plane = clock.seconds();
   double h = prm.size_mm > 0 ? prm.size_mm : mean_edge;
   if (prm.size_field) {
     h = 0;
@@ -1966,6 +1975,76 @@ void region_plane(const std::vector<Point_3>& points, int& axis, double& split) 
   const std::size_t mid = xs.size() / 2;
   std::nth_element(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(mid), xs.end());
   split = xs[mid];
+}
+
+double volume_below(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& faces, int axis,
+                    double s) {
+  if (faces.empty()) return 0;
+  // The cones' apex O: on the plane, near the surface (its other coordinates the first point's).
+  double O[3] = {points[faces[0][0]].x(), points[faces[0][0]].y(), points[faces[0][0]].z()};
+  O[axis] = s;
+  double v = 0;
+  for (const auto& f : faces) {
+    double P[3][3], d[3];
+    int below = 0;
+    for (int i = 0; i < 3; ++i) {
+      const Point_3& p = points[f[i]];
+      for (int k = 0; k < 3; ++k) P[i][k] = p[k] - O[k];
+      d[i] = P[i][axis]; // signed distance to the plane
+      below += d[i] <= 0;
+    }
+    if (below == 0) continue;
+    // The triangle's part on the side x <= s: its corners there and the crossings of its edges.
+    double Q[4][3];
+    int n = 0;
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3;
+      if (d[i] <= 0) {
+        for (int k = 0; k < 3; ++k) Q[n][k] = P[i][k];
+        ++n;
+      }
+      if ((d[i] < 0 && d[j] > 0) || (d[i] > 0 && d[j] < 0)) {
+        const double t = d[i] / (d[i] - d[j]);
+        for (int k = 0; k < 3; ++k) Q[n][k] = P[i][k] + t * (P[j][k] - P[i][k]);
+        Q[n][axis] = 0; // on the plane exactly
+        ++n;
+      }
+    }
+    // Fan from Q[0]: the cones over its triangles from O (the origin of the shifted coordinates).
+    for (int i = 1; i + 1 < n; ++i) {
+      const double *a = Q[0], *b = Q[i], *c = Q[i + 1];
+      v += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+    }
+  }
+  return v / 6;
+}
+
+double volume_median_split(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& faces, int axis,
+                           double* total_volume) {
+  if (faces.empty()) throw Invalid_input("advancing_front_mesh: the volume-median plane needs a surface (no faces)");
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& f : faces)
+    for (const u32 i : f) {
+      lo = std::min(lo, points[i][axis]);
+      hi = std::max(hi, points[i][axis]);
+    }
+  const double total = volume_below(points, faces, axis, hi);
+  if (!(total > 0) || !std::isfinite(total) || !(hi > lo)) {
+    std::ostringstream m;
+    m << "advancing_front_mesh: the volume-median plane (region_split_rule volume_median) needs a positive enclosed "
+         "volume; the surface encloses "
+      << total << " (open, inward oriented or flat?)";
+    throw Invalid_input(m.str());
+  }
+  if (total_volume) *total_volume = total;
+  // volume_below is nondecreasing: keep volume_below(lo) < total / 2 <= volume_below(hi).
+  const double width = volume_median_tolerance_rel * (hi - lo);
+  for (int it = 0; it < 100 && hi - lo > width; ++it) {
+    const double mid = lo + (hi - lo) / 2;
+    if (2 * volume_below(points, faces, axis, mid) < total) lo = mid;
+    else hi = mid;
+  }
+  return lo + (hi - lo) / 2;
 }
 
 int run_side_by_side(const Aft_parameters& parameters, const std::function<void()>& first,

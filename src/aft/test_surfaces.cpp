@@ -101,8 +101,11 @@ Surface_mesh make_icosphere(double radius, int subdivisions, const Point_3& cent
 }
 
 namespace {
+// Rings of n points at ring spacing ~0.866 x the edge 2 pi r / n; `staggered` offsets every other
+// ring by half a step (else the rings' points share their angles: the wall's quads are planar when
+// the radius is linear in z).
 Surface_mesh capped_cylinder_impl(double r, double length, int n, const Point_3& base,
-                                  const std::function<double(double, double)>& radius_of) {
+                                  const std::function<double(double, double)>& radius_of, bool staggered = true) {
   const double h = 2 * pi * r / n;
   const int n_rings = std::max(2, static_cast<int>(std::round(length / (h * 0.866))) + 1);
   std::vector<Point_3> pts;
@@ -114,7 +117,7 @@ Surface_mesh capped_cylinder_impl(double r, double length, int n, const Point_3&
     const double z = length * k / (n_rings - 1);
     std::vector<std::size_t> ring;
     std::vector<double> ang;
-    const double offset = (k % 2) * pi / n;
+    const double offset = staggered ? (k % 2) * pi / n : 0.0;
     for (int i = 0; i < n; ++i) {
       const double a = offset + 2 * pi * i / n;
       const double rr = radius_of(a, z);
@@ -173,6 +176,13 @@ Surface_mesh capped_cylinder_impl(double r, double length, int n, const Point_3&
 Surface_mesh make_capped_cylinder(double r, double length, int n, const Point_3& base) {
   if (!(r > 0) || !(length > 0) || n < 6) throw Invalid_input("make_capped_cylinder: bad radius, length or n_around");
   return capped_cylinder_impl(r, length, n, base, [r](double, double) { return r; });
+}
+
+Surface_mesh make_capped_cone_frustum(double r0, double r1, double length, int n, const Point_3& base) {
+  if (!(r0 > 0) || !(r1 > 0) || !(length > 0) || n < 6)
+    throw Invalid_input("make_capped_cone_frustum: bad radii, length or n_around");
+  return capped_cylinder_impl(
+      r0, length, n, base, [=](double, double z) { return r0 + (r1 - r0) * z / length; }, false);
 }
 
 void append_surface(Surface_mesh& into, const Surface_mesh& from) {

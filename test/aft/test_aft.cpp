@@ -653,16 +653,19 @@ TEST_CASE("aft: two regions give valid meshes, the same bit for bit on 1 and 2 t
     cases.push_back({"capped Y", volume::make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24).mesh});
     cases.push_back({"random blob", make_random_surface(Random_surface_kind::blob, 7, 1)});
   }
-  for (const Case& c : cases) {
-    INFO(c.name);
+  for (const Case& c : cases)
+  for (const Region_split rule : {Region_split::boundary_median, Region_split::volume_median}) {
+    INFO(c.name << (rule == Region_split::volume_median ? ", volume median" : ", boundary median"));
     Aft_parameters prm;
     prm.regions = 2;
+    prm.region_split_rule = rule;
     prm.threads = 1;
     Aft_statistics s1, s2;
     const auto a = advancing_front_mesh(c.mesh, prm, &s1);
     prm.threads = 2;
     const auto b = advancing_front_mesh(c.mesh, prm, &s2);
     INFO(s1.summary());
+    if (rule == Region_split::volume_median) CHECK(s1.region_volume_below == Approx(0.5).margin(1e-6));
     require_valid(c.mesh, a);
     CHECK(s1.threads_used == 1);
     CHECK(s2.threads_used == 2);
@@ -696,6 +699,78 @@ TEST_CASE("aft: two regions give valid meshes, the same bit for bit on 1 and 2 t
   bad.region_margin_rel = 2.5;
   bad.threads = -1;
   CHECK_THROWS_AS(advancing_front_mesh(s, bad), Invalid_input);
+}
+
+// Session 13: Region_split::volume_median puts the regions' plane where the enclosed volume halves.
+// The phantom is an exact frustum of a regular 24-gon pyramid along z (radius 3 at z = 0, 1.5 at
+// z = 20): its volume below z = s is c ((r0 + k s)^3 - r0^3) / (3 k), k = (r1 - r0) / L, c = (n / 2)
+// sin(2 pi / n), so the median is s* = (cbrt((r0^3 + r1^3) / 2) - r0) / k = 6.98 (the boundary
+// points' median lies elsewhere: the wider end has more cap points). volume_below matches the
+// formula to rounding, the bisection finds s* within its stated tolerance, the mesher cuts there,
+// the mesh passes the judge and is the same on 1 and 2 threads; a surface enclosing no positive
+// volume is refused.
+TEST_CASE("aft: the volume-median plane halves the enclosed volume of a cone frustum (analytic)", "[aft][regions]") {
+  const double r0 = 3, r1 = 1.5, L = 20, n = 24, pi = 3.14159265358979323846;
+  const Surface_mesh cone = make_capped_cone_frustum(r0, r1, L, static_cast<int>(n));
+  std::vector<Point_3> P(cone.points().begin(), cone.points().end());
+  std::vector<std::array<internal::u32, 3>> F;
+  for (auto f : cone.faces()) {
+    std::array<internal::u32, 3> t{};
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(cone.halfedge(f), cone)) t[k++] = static_cast<internal::u32>(v.idx());
+    F.push_back(t);
+  }
+  const double k = (r1 - r0) / L, c = n / 2 * std::sin(2 * pi / n);
+  auto analytic_below = [&](double s) { return c * (std::pow(r0 + k * s, 3) - std::pow(r0, 3)) / (3 * k); };
+  const double total = analytic_below(L);
+  CHECK(enclosed_volume(cone) == Approx(total).epsilon(1e-12));
+  CHECK(internal::volume_below(P, F, 2, L) == Approx(total).epsilon(1e-12));
+  CHECK(internal::volume_below(P, F, 2, L + 5) == Approx(total).epsilon(1e-12));
+  CHECK(internal::volume_below(P, F, 2, -1) == 0);
+  for (const double s : {0.37, 5.0, 6.98, 13.3, 19.9})
+    CHECK(internal::volume_below(P, F, 2, s) == Approx(analytic_below(s)).epsilon(1e-11));
+  const double median = (std::cbrt((r0 * r0 * r0 + r1 * r1 * r1) / 2) - r0) / k;
+  double v = 0;
+  const double s_vol = internal::volume_median_split(P, F, 2, &v);
+  CHECK(v == Approx(total).epsilon(1e-12));
+  CHECK(std::abs(s_vol - median) < 2 * internal::volume_median_tolerance_rel * L);
+  CHECK(2 * analytic_below(s_vol) / total == Approx(1).margin(1e-8));
+  int axis = -1;
+  double s_bnd = 0;
+  internal::region_plane(P, axis, s_bnd);
+  REQUIRE(axis == 2);
+  INFO("boundary median " << s_bnd << ", volume median " << median);
+  CHECK(std::abs(s_bnd - median) > 0.5);
+  // The mesher cuts there, on 1 and 2 threads the same mesh, valid.
+  Aft_parameters prm;
+  prm.regions = 2;
+  prm.region_split_rule = Region_split::volume_median;
+  prm.threads = 1;
+  Aft_statistics s1, s2;
+  const auto a = advancing_front_mesh(cone, prm, &s1);
+  prm.threads = 2;
+  const auto b = advancing_front_mesh(cone, prm, &s2);
+  INFO(s1.summary());
+  require_valid(cone, a);
+  CHECK(s1.region_split_axis == 2);
+  CHECK(s1.region_split == s_vol);
+  CHECK(s1.region_volume_below == Approx(0.5).margin(1e-8));
+  CHECK(s1.region_tetrahedra > 0);
+  REQUIRE(a.tetrahedra == b.tetrahedra);
+  REQUIRE(std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(a.points[0])) == 0);
+  // The boundary-median rule cuts elsewhere (the rule is taken) and reports its volume share.
+  prm.region_split_rule = Region_split::boundary_median;
+  Aft_statistics s3;
+  require_valid(cone, advancing_front_mesh(cone, prm, &s3));
+  CHECK(s3.region_split == s_bnd);
+  CHECK(s3.region_volume_below == Approx(analytic_below(s_bnd) / total).margin(1e-9));
+  // Degenerate input: no faces, the faces inward (negative volume), a flat pair of triangles.
+  CHECK_THROWS_AS(internal::volume_median_split(P, {}, 2), Invalid_input);
+  std::vector<std::array<internal::u32, 3>> inward = F;
+  for (auto& t : inward) std::swap(t[1], t[2]);
+  CHECK_THROWS_AS(internal::volume_median_split(P, inward, 2), Invalid_input);
+  const std::vector<std::array<internal::u32, 3>> flat = {F[0], {F[0][0], F[0][2], F[0][1]}};
+  CHECK_THROWS_AS(internal::volume_median_split(P, flat, 2), Invalid_input);
 }
 
 // Session 11: verify_tiling in two halves (the two-region path) gives the serial answer, on a valid

@@ -59,6 +59,7 @@ struct Bench_options {
   int improve_pieces = 0;              // aft with two regions: pieces of the improvement (0: the library's)
   bool no_region_stalls = false;       // aft with two regions: stalls left to the seam (session 9's rule)
   bool no_insert_refine_refusal = false; // aft: every apex search refined (the same mesh; speed comparison)
+  std::string region_split;            // aft with two regions: "boundary" / "volume" median plane ("": the library's)
 };
 
 cgal_vasc::Labelled_surface<> bench_surface(const Bench_options& o) {
@@ -153,6 +154,8 @@ void run_bench(const Bench_options& o) {
   if (o.improve_pieces > 0) prm.improve_pieces = o.improve_pieces;
   if (o.no_region_stalls) prm.region_stalls = false;
   if (o.no_insert_refine_refusal) prm.improve_insert_refine_refusal = false;
+  if (!o.region_split.empty())
+    prm.region_split_rule = o.region_split == "volume" ? aft::Region_split::volume_median : aft::Region_split::boundary_median;
   if (o.optimise_below >= 0) prm.improve_optimise_below_deg = o.optimise_below;
   if (o.insert_below >= 0) prm.improve_insert_below_deg = o.insert_below;
   if (o.insert_later_below >= 0) prm.improve_insert_later_below_deg = o.insert_later_below;
@@ -356,6 +359,9 @@ void setup_bench_aft(CLI::App& app) {
   app.add_option("--region-margin", o->region_margin, "aft with --aft-regions 2: half-width of the slab between the regions, relative to the size");
   app.add_flag("--no-insert-refine-refusal", o->no_insert_refine_refusal, "aft: the sliver insertion refines every apex search (no refusal after the coarse step; the same mesh, slower)");
   app.add_flag("--no-region-stalls", o->no_region_stalls, "aft with --aft-regions 2: a region leaves its stalls to the seam (no retreat, no star fill in the regions; session 9's rule)");
+  app.add_option("--region-split", o->region_split,
+                 "aft with --aft-regions 2: the regions' plane through the median of the boundary points (boundary) or of the enclosed volume (volume); default the library's")
+      ->check(CLI::IsMember({"boundary", "volume"}));
   app.add_option("--improve-pieces", o->improve_pieces, "aft with --aft-regions 2: pieces of the improvement along the longest axis (2..250; default the library's, 8)");
   app.add_option("--repeat", o->repeat, "Runs of each mesher; the fastest (wall and CPU seconds separately) is reported");
   app.callback([o] { run_bench(*o); });

@@ -217,6 +217,7 @@ struct Volume_cli {
   int improve_passes = 4;
   bool no_tetgen_cavity_fill = false;
   int aft_regions = 1, aft_threads = 0;
+  std::string aft_region_split; // "boundary" / "volume" ("": the library's default)
   // common
   double time_limit = 600.0;
   bool in_process = false;
@@ -345,6 +346,8 @@ void volume_command(const Volume_cli& o) {
     ap.improve_passes = o.improve_passes;
     ap.regions = o.aft_regions;
     ap.threads = o.aft_threads;
+    if (!o.aft_region_split.empty())
+      ap.region_split_rule = o.aft_region_split == "volume" ? aft::Region_split::volume_median : aft::Region_split::boundary_median;
     ap.check_input = false; // done above
     // Last resort for a cavity neither our star fill nor the retreats could fill (TetGen -pY on the
     // cavity, its result verified exactly by the mesher): the same default as `vasc bench aft`.
@@ -514,6 +517,9 @@ void setup_volume(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--threads", o->aft_threads, "aft with --aft-regions 2: regions run at once (0 = automatic, 1 = one after the other)")
       ->capture_default_str();
+  app.add_option("--aft-region-split", o->aft_region_split,
+                 "aft with --aft-regions 2: the regions' plane through the median of the boundary points (boundary) or of the enclosed volume (volume); default the library's")
+      ->check(CLI::IsMember({"boundary", "volume"}));
   // output
   app.add_flag("--ascii", o->ascii, "write ASCII (.vtu, .msh 4.1) instead of binary");
   app.add_option("--msh-version", o->msh_version, "Gmsh format: 41 or 22")->capture_default_str();

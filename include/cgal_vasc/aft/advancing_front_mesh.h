@@ -37,6 +37,13 @@ namespace cgal_vasc::aft {
 /// \brief Target edge length in mm at a point (issue 8's background grid plugs in here).
 using Size_function = std::function<double(const Point_3&)>;
 
+/// \brief Where the two-region path (Aft_parameters::regions = 2) puts its plane across the longest
+/// axis of the boundary's bounding box (doc/aft.md, "Parallel path: two regions"; session 13).
+enum class Region_split {
+  boundary_median, ///< through the median of the boundary points along the axis (sessions 9-12)
+  volume_median    ///< where the enclosed volume below the plane is half the total (bisection, session 13)
+};
+
 /// \brief A closed cavity left by the front: points (the cavity's boundary points come first, in
 /// the numbering of `faces`) and its faces oriented into the cavity.
 struct Cavity {
@@ -160,6 +167,9 @@ struct Aft_parameters {
   /// 1.5 since session 13 (2.5 before): the seam is smaller (aorta ~100 K: 8 298 instead of
   /// 13 663 tetrahedra, seam CPU 0.12 -> 0.05 s; 1.36 M: 0.31 -> 0.16 s), the regions do the rest.
   double region_margin_rel = 1.5;
+  /// regions = 2 (session 13): the rule placing the regions' plane along the axis (Region_split).
+  /// The improvement by regions takes the plane's axis only (it cuts where its own work halves).
+  Region_split region_split_rule = Region_split::boundary_median;
   /// How many regions run at once (0 = min(regions, hardware threads); 1 = one after the other).
   /// With threads > 1 the size field must be safe to call from several threads.
   int threads = 0;
@@ -224,6 +234,9 @@ struct Aft_statistics {
   double cpu_seconds_region_below = 0, cpu_seconds_region_above = 0, seconds_merge = 0;
   int region_split_axis = -1; ///< the regions' plane (axis 0/1/2, coordinate)
   double region_split = 0;
+  /// regions = 2 (session 13): the share of the enclosed volume below the regions' plane (either
+  /// rule) and the wall seconds of placing the plane.
+  double region_volume_below = 0, seconds_region_plane = 0;
   /// Thread CPU seconds of the serial seam.
   double cpu_seconds_seam_rest = 0;
   /// regions = 2 (session 12): the faces the regions left to the seam (summed over both), by

@@ -19,6 +19,15 @@ Surface_mesh make_icosphere(double radius_mm, int subdivisions, const Point_3& c
 Surface_mesh make_capped_cylinder(double radius_mm, double length_mm, int n_around,
                                   const Point_3& base = Point_3(0, 0, 0));
 
+/// \brief Frustum of a regular n-gon pyramid along z from 0 (circumradius r0) to `length_mm`
+/// (circumradius r1), exactly: the wall's rings (ring spacing from r0 as make_capped_cylinder's)
+/// share their angles, so the wall's triangles lie in the frustum's n planar faces, and the caps are
+/// the two n-gons triangulated by concentric rings. Cross-sections are similar n-gons of area
+/// (n / 2) r(z)^2 sin(2 pi / n) with r linear in z: the volume below any z is analytic (session 13's
+/// volume-median test). Labels as make_capped_cylinder's.
+Surface_mesh make_capped_cone_frustum(double r0_mm, double r1_mm, double length_mm, int n_around,
+                                      const Point_3& base = Point_3(0, 0, 0));
+
 /// \brief Several disjoint closed surfaces in one mesh (face labels kept).
 void append_surface(Surface_mesh& into, const Surface_mesh& from);
 

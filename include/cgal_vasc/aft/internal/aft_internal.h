@@ -165,6 +165,29 @@ double improvement_work_cut(const Aft_parameters& parameters, const std::vector<
 /// input: axis 0, split 0.
 void region_plane(const std::vector<Point_3>& points, int& axis, double& split);
 
+/// \brief The volume enclosed by the closed, outward-oriented triangles `faces` (indices into
+/// `points`) on the side x <= s of the plane x = s (x = coordinate `axis`; session 13): every
+/// triangle clipped to that side (a point with x == s counts as on it), each clipped polygon's
+/// signed cone volume from an apex on the plane summed (the cap on the plane adds nothing: its cone
+/// is flat). Exact up to rounding: the apex is the first face's first point moved onto the plane,
+/// so the cones are no larger than the surface's extent. s at or beyond (finite) the largest coordinate gives the
+/// enclosed volume (Polygon_mesh_processing::volume's up to rounding); nondecreasing in s for a
+/// surface bounding a solid.
+double volume_below(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& faces, int axis,
+                    double s);
+
+/// \brief Region_split::volume_median's plane (session 13): the coordinate s along `axis` where
+/// volume_below(s) is half the enclosed volume, by bisection on [min, max] of the faces' points
+/// along the axis until the bracket is at most `volume_median_tolerance_rel` x (max - min) wide
+/// (about 30 evaluations of volume_below, each O(faces)); returns the bracket's middle, so within
+/// that tolerance of the exact median of the computed volume function. Deterministic (a function of
+/// the input alone). Throws Invalid_input when there are no faces or the enclosed volume is not a
+/// positive finite number (an open, inward-oriented or degenerate surface). `*total_volume` gets
+/// the enclosed volume when given.
+constexpr double volume_median_tolerance_rel = 1e-9;
+double volume_median_split(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& faces, int axis,
+                           double* total_volume = nullptr);
+
 /// \brief The two-region path's runner (the regions' fronts and their improvement): with
 /// `parameters.threads` resolved (0 = min(2, hardware threads)) to 2 or more, `first` runs on a second
 /// thread while `second` runs on this one; otherwise `first`, then `second`. An exception of either
