@@ -1923,19 +1923,9 @@ void mesh_two_regions(Mesher& merged, const std::vector<Point_3>& bpts, const st
   const std::size_t n_region = merged.tets.size();
   st.seam_front_faces = merged.front_size();
   for (const Aft_statistics* r : {&sa, &sb}) {
-    st.tetrahedra_by_front += r->tetrahedra_by_front;
-    st.postponed_faces += r->postponed_faces;
-    st.retreats += r->retreats;
-    st.tetrahedra_removed_by_retreat += r->tetrahedra_removed_by_retreat;
-    st.star_fills += r->star_fills;
-    st.tetrahedra_by_star_fill += r->tetrahedra_by_star_fill;
+    internal::add_counts(st, *r);
     st.region_retreats += r->retreats;
     st.region_star_fills += r->star_fills;
-    st.region_left_outside += r->region_left_outside;
-    st.region_left_candidate += r->region_left_candidate;
-    st.region_left_margin += r->region_left_margin;
-    st.region_left_stalled += r->region_left_stalled;
-    for (std::size_t k = 0; k < st.refusals.size(); ++k) st.refusals[k] += r->refusals[k];
   }
   // The seam on this thread; meanwhile the other thread frees the regions' meshers (at 1.36 M
   // ~0.3 s of serial wall before, session 12: the free lists and the page faults of their heaps).

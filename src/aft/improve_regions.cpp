@@ -224,19 +224,6 @@ void merge(std::vector<Point_3>& P, std::vector<Tet>& T, std::vector<std::uint8_
   movable.swap(nm);
 }
 
-void add_counts(Aft_statistics& st, const Aft_statistics& s) {
-  st.swaps_2_3 += s.swaps_2_3;
-  st.swaps_3_2 += s.swaps_3_2;
-  st.swaps_4_4 += s.swaps_4_4;
-  st.swaps_5_6 += s.swaps_5_6;
-  st.swaps_6_8_7_10 += s.swaps_6_8_7_10;
-  st.smoothing_moves += s.smoothing_moves;
-  st.optimised_points += s.optimised_points;
-  st.inserted_points += s.inserted_points;
-  st.insert_cavities_refused_by_wedge += s.insert_cavities_refused_by_wedge;
-  st.insert_refinements_refused += s.insert_refinements_refused;
-}
-
 // Pass i of the sub-meshes run side by side as one record: operations, tries and CPU summed; mesh
 // figures from each sub-mesh's record after its pass i (its last when it stopped earlier) and the
 // figures of the rest, which the phase does not change: min of the minima, slivers summed, mean
@@ -334,6 +321,32 @@ std::size_t improve_labelled(const Aft_parameters& prm, Aft_statistics& st, std:
 }
 
 } // namespace
+
+void add_counts(Aft_statistics& st, const Aft_statistics& s) {
+  // The front's (a region's mesher)
+  st.tetrahedra_by_front += s.tetrahedra_by_front;
+  st.postponed_faces += s.postponed_faces;
+  st.retreats += s.retreats;
+  st.tetrahedra_removed_by_retreat += s.tetrahedra_removed_by_retreat;
+  st.star_fills += s.star_fills;
+  st.tetrahedra_by_star_fill += s.tetrahedra_by_star_fill;
+  st.region_left_outside += s.region_left_outside;
+  st.region_left_candidate += s.region_left_candidate;
+  st.region_left_margin += s.region_left_margin;
+  st.region_left_stalled += s.region_left_stalled;
+  for (std::size_t k = 0; k < st.refusals.size(); ++k) st.refusals[k] += s.refusals[k];
+  // The improvement's (a sub-mesh's)
+  st.swaps_2_3 += s.swaps_2_3;
+  st.swaps_3_2 += s.swaps_3_2;
+  st.swaps_4_4 += s.swaps_4_4;
+  st.swaps_5_6 += s.swaps_5_6;
+  st.swaps_6_8_7_10 += s.swaps_6_8_7_10;
+  st.smoothing_moves += s.smoothing_moves;
+  st.optimised_points += s.optimised_points;
+  st.inserted_points += s.inserted_points;
+  st.insert_cavities_refused_by_wedge += s.insert_cavities_refused_by_wedge;
+  st.insert_refinements_refused += s.insert_refinements_refused;
+}
 
 std::uint64_t improvement_work(double quality, bool fixed_point, double target_deg) {
   return 1 + (quality < target_deg ? improvement_work_target : 0) +

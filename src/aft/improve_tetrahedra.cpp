@@ -633,7 +633,6 @@ private:
     m_smooth_since = m_clock;
     std::size_t moves = 0;
     std::vector<u32> nbrs;
-    std::vector<double> trial_q;
     const double smooth_below = m_prm.improve_smooth_below_deg > 0 ? m_prm.improve_smooth_below_deg
                                                                    : m_prm.improve_target_dihedral_deg + 10;
     for (u32 v = 0; v < m_P.size(); ++v) {
@@ -660,21 +659,13 @@ private:
       for (double step : {1.0, 0.5, 0.25}) {
         const Point_3 trial = old + step * (target - old);
         m_P[v] = trial;
-        bool ok = true;
-        // Quality first (cheap, and a refusal usually comes from it), the worst tetrahedron first
-        // (session 13; the same decision in any order), then exact positivity.
-        const u32* const b = m_csr.begin(v);
-        const std::size_t n = static_cast<std::size_t>(m_csr.end(v) - b);
-        trial_q.resize(n);
-        if (at_most(m_T[b[worst]], floor, trial_q[worst])) ok = false;
-        for (std::size_t i = 0; i < n && ok; ++i)
-          if (i != worst && at_most(m_T[b[i]], floor, trial_q[i])) ok = false;
-        for (const u32* it = m_csr.begin(v); it != m_csr.end(v) && ok; ++it)
-          if (!positive(m_T[*it])) ok = false;
-        if (ok) {
+        // Quality first (cheap, and a refusal usually comes from it; the worst tetrahedron first,
+        // session 13), then exact positivity. Every quality is above the floor exactly when
+        // incident_min is (it returns the floor on a refusal).
+        if (incident_min(v, floor, worst) > floor.deg && all_positive(v)) {
           moved = true;
           std::size_t k = 0;
-          for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) m_q[*it] = trial_q[k++];
+          for (const u32* it = m_csr.begin(v); it != m_csr.end(v); ++it) m_q[*it] = m_trial[k++];
           break;
         }
       }

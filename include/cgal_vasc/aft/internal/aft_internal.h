@@ -94,6 +94,11 @@ double apex_search_refine(const Point_3& a, const Point_3& b, const Point_3& c, 
 /// vertices and edges they share (by index)? Shared-vertex rules in doc/aft.md.
 bool triangles_conflict(const std::vector<Point_3>& points, const u32* t1, const u32* t2);
 
+/// \brief Adds the counts of a part's statistics (a region's front, a sub-mesh's improvement:
+/// tetrahedra made, retreats, fills, refusals, what a region left to the seam, swaps, moves,
+/// insertions) to `st`. Figures that are not counts (times, minima, logs) are left alone.
+void add_counts(Aft_statistics& st, const Aft_statistics& part);
+
 /// \brief Empty string when `tets` tile the region bounded by `boundary` (outward faces): every
 /// tetrahedron positive (exact), every face paired with an opposite one or equal to exactly one
 /// boundary face, every boundary face used once. Otherwise the first problem found. With
