@@ -62,6 +62,33 @@ Aft_parameters stall_with_garbage_filler(int& calls) {
   return prm;
 }
 
+// Two meshes equal bit for bit (tetrahedra and point coordinates).
+void require_same_mesh(const volume::Volume_mesh& a, const volume::Volume_mesh& b) {
+  REQUIRE(a.tetrahedra == b.tetrahedra);
+  REQUIRE(a.points.size() == b.points.size());
+  CHECK(std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(a.points[0])) == 0);
+}
+
+// The front's mesh of a surface (no improvement): its points, tetrahedra and the tetrahedra around
+// each point.
+struct Front_mesh {
+  std::vector<Point_3> P;
+  std::vector<internal::Tet> T;
+  std::vector<std::vector<std::uint32_t>> around;
+};
+Front_mesh front_mesh(const Surface_mesh& surface) {
+  Aft_parameters p0;
+  p0.improve_passes = 0;
+  const auto front = advancing_front_mesh(surface, p0, nullptr);
+  Front_mesh m;
+  for (const auto& p : front.points) m.P.emplace_back(p[0], p[1], p[2]);
+  m.T.assign(front.tetrahedra.begin(), front.tetrahedra.end());
+  m.around.resize(m.P.size());
+  for (std::uint32_t t = 0; t < m.T.size(); ++t)
+    for (auto v : m.T[t]) m.around[v].push_back(t);
+  return m;
+}
+
 // The judge: exact positivity + face pairing (a rigorous tiling certificate), boundary faces equal to
 // the input triangles with their labels, volume sum equal to the enclosed volume.
 void require_valid(const Surface_mesh& surface, const volume::Volume_mesh& vm) {
@@ -242,19 +269,12 @@ TEST_CASE("aft: the insertion's wedge refusal is certain and changes no mesh", "
   CHECK(off.insert_cavities_refused_by_wedge == 0);
   CHECK(on.inserted_points > 0);
   CHECK(on.inserted_points == off.inserted_points);
-  REQUIRE(m_on.tetrahedra == m_off.tetrahedra);
-  REQUIRE(m_on.points.size() == m_off.points.size());
-  CHECK(std::memcmp(m_on.points.data(), m_off.points.data(), m_on.points.size() * sizeof(m_on.points[0])) == 0);
+  require_same_mesh(m_on, m_off);
 
-  Aft_parameters p0;
-  p0.improve_passes = 0;
-  const auto front = advancing_front_mesh(y.mesh, p0, nullptr);
-  std::vector<Point_3> P;
-  for (const auto& p : front.points) P.emplace_back(p[0], p[1], p[2]);
-  const std::vector<internal::Tet> T(front.tetrahedra.begin(), front.tetrahedra.end());
-  std::vector<std::vector<std::uint32_t>> around(P.size());
-  for (std::uint32_t t = 0; t < T.size(); ++t)
-    for (auto v : T[t]) around[v].push_back(t);
+  const Front_mesh fm = front_mesh(y.mesh);
+  const std::vector<Point_3>& P = fm.P;
+  const std::vector<internal::Tet>& T = fm.T;
+  const std::vector<std::vector<std::uint32_t>>& around = fm.around;
   auto q = [&](const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) { return min_dihedral_deg(a, b, c, d); };
   static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
   std::vector<std::pair<std::uint64_t, double>> s1;
@@ -439,22 +459,15 @@ TEST_CASE("aft: the apex search's two steps give the fast apex, within reach of 
   CHECK(off.insert_refinements_refused == 0);
   CHECK(on.inserted_points > 0);
   CHECK(on.inserted_points == off.inserted_points);
-  REQUIRE(m_on.tetrahedra == m_off.tetrahedra);
-  REQUIRE(m_on.points.size() == m_off.points.size());
-  CHECK(std::memcmp(m_on.points.data(), m_off.points.data(), m_on.points.size() * sizeof(m_on.points[0])) == 0);
+  require_same_mesh(m_on, m_off);
 
   // On the front's mesh: where the refusal holds for a sliver's face and a cavity (the sliver and
   // its face neighbours, or every tetrahedron around the face's points), the refined apex and 12
   // random points of each start's ball are each outside one of the cavity's faces seen once.
-  Aft_parameters p0;
-  p0.improve_passes = 0;
-  const auto front = advancing_front_mesh(y.mesh, p0, nullptr);
-  std::vector<Point_3> P;
-  for (const auto& p : front.points) P.emplace_back(p[0], p[1], p[2]);
-  const std::vector<internal::Tet> T(front.tetrahedra.begin(), front.tetrahedra.end());
-  std::vector<std::vector<std::uint32_t>> around(P.size());
-  for (std::uint32_t t = 0; t < T.size(); ++t)
-    for (auto v : T[t]) around[v].push_back(t);
+  const Front_mesh fm = front_mesh(y.mesh);
+  const std::vector<Point_3>& P = fm.P;
+  const std::vector<internal::Tet>& T = fm.T;
+  const std::vector<std::vector<std::uint32_t>>& around = fm.around;
   static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
   std::mt19937 rng2(7);
   std::normal_distribution<double> gauss(0.0, 1.0);
