@@ -69,6 +69,20 @@ void require_same_mesh(const volume::Volume_mesh& a, const volume::Volume_mesh& 
   CHECK(std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(a.points[0])) == 0);
 }
 
+// A speed-only switch of the insertion: with it off (`off_parameters`) the mesh is the same bit for
+// bit, its counter is used with it on and zero with it off, and the insertion ran in both alike.
+void require_switch_keeps_mesh(const Surface_mesh& surface, const Aft_parameters& off_parameters,
+                               std::size_t Aft_statistics::*counter) {
+  Aft_statistics on, off;
+  const auto m_on = advancing_front_mesh(surface, {}, &on);
+  const auto m_off = advancing_front_mesh(surface, off_parameters, &off);
+  CHECK(on.*counter > 0);
+  CHECK(off.*counter == 0);
+  CHECK(on.inserted_points > 0);
+  CHECK(on.inserted_points == off.inserted_points);
+  require_same_mesh(m_on, m_off);
+}
+
 // The front's mesh of a surface (no improvement): its points, tetrahedra and the tetrahedra around
 // each point.
 struct Front_mesh {
@@ -260,16 +274,9 @@ TEST_CASE("aft: later insertion passes target only the tetrahedra below the late
 // cavity's box) makes a star of positive tetrahedra that beats the cavity.
 TEST_CASE("aft: the insertion's wedge refusal is certain and changes no mesh", "[aft]") {
   const auto y = volume::make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24);
-  Aft_statistics on, off;
   Aft_parameters p_off;
   p_off.improve_insert_wedge_refusal = false;
-  const auto m_on = advancing_front_mesh(y.mesh, {}, &on);
-  const auto m_off = advancing_front_mesh(y.mesh, p_off, &off);
-  CHECK(on.insert_cavities_refused_by_wedge > 0);
-  CHECK(off.insert_cavities_refused_by_wedge == 0);
-  CHECK(on.inserted_points > 0);
-  CHECK(on.inserted_points == off.inserted_points);
-  require_same_mesh(m_on, m_off);
+  require_switch_keeps_mesh(y.mesh, p_off, &Aft_statistics::insert_cavities_refused_by_wedge);
 
   const Front_mesh fm = front_mesh(y.mesh);
   const std::vector<Point_3>& P = fm.P;
@@ -450,16 +457,9 @@ TEST_CASE("aft: the apex search's two steps give the fast apex, within reach of 
 
   // The insertion with and without the refusal: the same mesh; the refusal is used.
   const auto y = volume::make_capped_y_bifurcation(1.0, 0.8, 5.0, 30.0, 24);
-  Aft_statistics on, off;
   Aft_parameters p_off;
   p_off.improve_insert_refine_refusal = false;
-  const auto m_on = advancing_front_mesh(y.mesh, {}, &on);
-  const auto m_off = advancing_front_mesh(y.mesh, p_off, &off);
-  CHECK(on.insert_refinements_refused > 0);
-  CHECK(off.insert_refinements_refused == 0);
-  CHECK(on.inserted_points > 0);
-  CHECK(on.inserted_points == off.inserted_points);
-  require_same_mesh(m_on, m_off);
+  require_switch_keeps_mesh(y.mesh, p_off, &Aft_statistics::insert_refinements_refused);
 
   // On the front's mesh: where the refusal holds for a sliver's face and a cavity (the sliver and
   // its face neighbours, or every tetrahedron around the face's points), the refined apex and 12
