@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -117,7 +118,6 @@ std::string Aft_statistics::summary() const {
 
 namespace {
 
-using internal::Arena_allocator;
 using internal::Huge_arena;
 using internal::Huge_vector;
 using internal::Tet;
@@ -261,20 +261,56 @@ protected:
   int m_n[3] = {1, 1, 1};
 };
 
+// One cell of a grid: an array of entries carved from its grid's Huge_arena (16 bytes: pointer,
+// size, capacity; the arena is the grid's, not the cell's, so the cells' header array is half that
+// of a std::vector with an allocator (32 bytes) and a scan's header loads touch half the lines).
+// push_back / pop_back / back as std::vector's (the same entries in the same order); the capacity
+// doubles from 2 and fills the arena's block (its size classes fit 24 x 2^n and 32 x 2^n bytes).
+// The memory goes back with the arena (the grid's), so a cell needs no destructor.
+template <class Entry>
+class Arena_cell {
+public:
+  std::size_t size() const { return m_size; }
+  bool empty() const { return m_size == 0; }
+  const Entry* data() const { return m_data; }
+  const Entry* begin() const { return m_data; }
+  const Entry* end() const { return m_data + m_size; }
+  Entry& operator[](std::size_t i) { return m_data[i]; }
+  const Entry& operator[](std::size_t i) const { return m_data[i]; }
+  Entry& back() { return m_data[m_size - 1]; }
+  void pop_back() { --m_size; }
+  void push_back(const Entry& e, Huge_arena& arena) {
+    if (m_size == m_cap) grow(arena);
+    m_data[m_size++] = e;
+  }
+
+private:
+  void grow(Huge_arena& arena) {
+    const u32 cap = m_cap == 0 ? 2 : 2 * m_cap;
+    Entry* d = static_cast<Entry*>(arena.allocate(cap * sizeof(Entry)));
+    if (m_size > 0) std::memcpy(static_cast<void*>(d), m_data, m_size * sizeof(Entry));
+    if (m_cap > 0) arena.deallocate(m_data, m_cap * sizeof(Entry));
+    m_data = d;
+    m_cap = cap;
+  }
+  Entry* m_data = nullptr;
+  u32 m_size = 0, m_cap = 0;
+};
+
 // Uniform grid whose cells are contiguous arrays of entries, updated eagerly (an entry is removed
 // from the cells it was inserted in, with the same box), so scans see live entries only.
 template <class Entry>
 class Grid : public Grid_index {
 public:
   void init(const Point_3& lo, const Point_3& hi, double cell, std::size_t max_cells) {
-    m_cells.assign(init_index(lo, hi, cell, max_cells), Cell(Arena_allocator<Entry>(&m_arena)));
+    m_cells.assign(init_index(lo, hi, cell, max_cells), Cell());
   }
   void insert(const double* lo, const double* hi, const Entry& e) {
     int a[3], b[3];
     range(lo, hi, a, b);
     for (int z = a[2]; z <= b[2]; ++z)
       for (int y = a[1]; y <= b[1]; ++y)
-        for (int x = a[0]; x <= b[0]; ++x) m_cells[index(x, y, z)].push_back(e);
+        for (int x = a[0]; x <= b[0]; ++x) m_cells[index(x, y, z)].push_back(e, m_arena);
   }
   // `lo`, `hi` must be the box the entry was inserted with.
   void erase(const double* lo, const double* hi, u32 id) {
@@ -301,7 +337,7 @@ public:
 
 private:
   std::size_t prefetch(const int* a, const int* b) const { return prefetch_cells(m_cells, a, b); }
-  using Cell = std::vector<Entry, Arena_allocator<Entry>>;
+  using Cell = Arena_cell<Entry>;
   Huge_arena m_arena; // the cells' arrays (before m_cells: destroyed after them)
   Huge_vector<Cell> m_cells;
 };
@@ -311,7 +347,7 @@ private:
 class Face_grid : public Grid_index {
 public:
   void init(const Point_3& lo, const Point_3& hi, double cell, std::size_t max_cells) {
-    m_cells.assign(init_index(lo, hi, cell, max_cells), Cell(Arena_allocator<Face_entry>(&m_arena)));
+    m_cells.assign(init_index(lo, hi, cell, max_cells), Cell());
   }
   void insert(const Face_box& e, u32 id, const u32* v) {
     int a[3], b[3];
@@ -324,7 +360,7 @@ public:
         for (int x = a[0]; x <= b[0]; ++x) {
           f.q[0] = bin(e.lo[0], 0, x), f.q[3] = bin(e.hi[0], 0, x);
           f.q[6] = static_cast<std::uint8_t>((x > a[0]) | (y > a[1]) << 1 | (z > a[2]) << 2);
-          m_cells[index(x, y, z)].push_back(f);
+          m_cells[index(x, y, z)].push_back(f, m_arena);
         }
       }
     }
@@ -421,7 +457,7 @@ private:
   }
   using Grid_index::range;
   void prefetch(const int* a, const int* b) const { prefetch_cells(m_cells, a, b); }
-  using Cell = std::vector<Face_entry, Arena_allocator<Face_entry>>;
+  using Cell = Arena_cell<Face_entry>;
   Huge_arena m_arena; // the cells' arrays (before m_cells: destroyed after them)
   Huge_vector<Cell> m_cells;
   mutable std::vector<u32> m_hits; // any_once: the overlapping entries of one cell
