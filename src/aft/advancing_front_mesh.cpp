@@ -14,7 +14,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
-#include <cstring>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -118,6 +117,7 @@ std::string Aft_statistics::summary() const {
 
 namespace {
 
+using internal::Arena_cell;
 using internal::Huge_arena;
 using internal::Huge_vector;
 using internal::Tet;
@@ -259,42 +259,6 @@ protected:
   double m_lo[3] = {0, 0, 0};
   double m_inv = 1;
   int m_n[3] = {1, 1, 1};
-};
-
-// One cell of a grid: an array of entries carved from its grid's Huge_arena (16 bytes: pointer,
-// size, capacity; the arena is the grid's, not the cell's, so the cells' header array is half that
-// of a std::vector with an allocator (32 bytes) and a scan's header loads touch half the lines).
-// push_back / pop_back / back as std::vector's (the same entries in the same order); the capacity
-// doubles from 2 and fills the arena's block (its size classes fit 24 x 2^n and 32 x 2^n bytes).
-// The memory goes back with the arena (the grid's), so a cell needs no destructor.
-template <class Entry>
-class Arena_cell {
-public:
-  std::size_t size() const { return m_size; }
-  bool empty() const { return m_size == 0; }
-  const Entry* data() const { return m_data; }
-  const Entry* begin() const { return m_data; }
-  const Entry* end() const { return m_data + m_size; }
-  Entry& operator[](std::size_t i) { return m_data[i]; }
-  const Entry& operator[](std::size_t i) const { return m_data[i]; }
-  Entry& back() { return m_data[m_size - 1]; }
-  void pop_back() { --m_size; }
-  void push_back(const Entry& e, Huge_arena& arena) {
-    if (m_size == m_cap) grow(arena);
-    m_data[m_size++] = e;
-  }
-
-private:
-  void grow(Huge_arena& arena) {
-    const u32 cap = m_cap == 0 ? 2 : 2 * m_cap;
-    Entry* d = static_cast<Entry*>(arena.allocate(cap * sizeof(Entry)));
-    if (m_size > 0) std::memcpy(static_cast<void*>(d), m_data, m_size * sizeof(Entry));
-    if (m_cap > 0) arena.deallocate(m_data, m_cap * sizeof(Entry));
-    m_data = d;
-    m_cap = cap;
-  }
-  Entry* m_data = nullptr;
-  u32 m_size = 0, m_cap = 0;
 };
 
 // Uniform grid whose cells are contiguous arrays of entries, updated eagerly (an entry is removed

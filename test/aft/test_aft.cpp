@@ -1271,3 +1271,47 @@ TEST_CASE("aft: the huge-page arena gives disjoint fitting blocks and reuses rel
   for (std::uint32_t i = 0; i < 1000000; ++i) same = same && v[i] == i && w[i] == 3 * i;
   CHECK(same);
 }
+
+TEST_CASE("aft: grid cells on the arena keep their entries through growth and erases", "[aft]") {
+  // Arena_cell (the grids' cells, session 14): 50 cells of 24-byte entries on one arena, grown in
+  // an interleaved order (a cell's next block is often one another cell released) and erased as
+  // the grids erase (the last entry takes the place of the one leaving); each against a
+  // std::vector doing the same. The same contents in the same order, a 16-byte cell.
+  struct E {
+    std::uint32_t id, x[5];
+  };
+  STATIC_REQUIRE(sizeof(internal::Arena_cell<E>) == 16);
+  internal::Huge_arena arena;
+  std::vector<internal::Arena_cell<E>> cells(50);
+  std::vector<std::vector<E>> model(50);
+  std::mt19937 rng(11);
+  std::uint32_t next = 0;
+  for (int step = 0; step < 200000; ++step) {
+    const std::size_t c = rng() % cells.size();
+    if (model[c].empty() || rng() % 3 != 0) {
+      const E e{next, {next * 3, next * 5, next * 7, next * 11, next * 13}};
+      ++next;
+      cells[c].push_back(e, arena);
+      model[c].push_back(e);
+    } else {
+      const std::size_t k = rng() % model[c].size();
+      cells[c][k] = cells[c].back();
+      cells[c].pop_back();
+      model[c][k] = model[c].back();
+      model[c].pop_back();
+    }
+  }
+  std::size_t bad = 0, total = 0;
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    bad += cells[c].size() != model[c].size();
+    total += model[c].size();
+    for (std::size_t k = 0; k < std::min(cells[c].size(), model[c].size()); ++k)
+      bad += std::memcmp(&cells[c][k], &model[c][k], sizeof(E)) != 0;
+    if (cells[c].size() != model[c].size()) continue;
+    std::size_t n = 0; // the same through the iterators
+    for (const E& e : cells[c]) n += e.id == model[c][static_cast<std::size_t>(&e - cells[c].begin())].id;
+    bad += n != model[c].size();
+  }
+  CHECK(total > 10000);
+  CHECK(bad == 0);
+}

@@ -6,7 +6,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <new>
+#include <type_traits>
 #include <vector>
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -148,6 +150,46 @@ struct Arena_allocator {
   void deallocate(T* p, std::size_t n) noexcept { arena->deallocate(p, n * sizeof(T)); }
   friend bool operator==(const Arena_allocator& x, const Arena_allocator& y) { return x.arena == y.arena; }
   friend bool operator!=(const Arena_allocator& x, const Arena_allocator& y) { return x.arena != y.arena; }
+};
+
+// One cell of a grid: an array of trivially copyable entries carved from its grid's Huge_arena
+// (session 14; 16 bytes: pointer, size, capacity; the arena is passed by the grid, not held by the
+// cell, so the cells' header array is half that of a std::vector with an Arena_allocator (32
+// bytes) and a scan's header loads touch half the lines).
+// push_back / pop_back / back as std::vector's (the same entries in the same order); the capacity
+// doubles from 2 (the arena's size classes fit 24 x 2^n and 32 x 2^n bytes exactly).
+// The memory goes back with the arena (the grid's), so a cell needs no destructor.
+template <class Entry>
+class Arena_cell {
+  static_assert(alignof(Entry) <= 8, "Huge_arena blocks are 8-byte aligned");
+  static_assert(std::is_trivially_copyable<Entry>::value, "entries move by memcpy");
+
+public:
+  std::size_t size() const { return m_size; }
+  bool empty() const { return m_size == 0; }
+  const Entry* data() const { return m_data; }
+  const Entry* begin() const { return m_data; }
+  const Entry* end() const { return m_data + m_size; }
+  Entry& operator[](std::size_t i) { return m_data[i]; }
+  const Entry& operator[](std::size_t i) const { return m_data[i]; }
+  Entry& back() { return m_data[m_size - 1]; }
+  void pop_back() { --m_size; }
+  void push_back(const Entry& e, Huge_arena& arena) {
+    if (m_size == m_cap) grow(arena);
+    m_data[m_size++] = e;
+  }
+
+private:
+  void grow(Huge_arena& arena) {
+    const std::uint32_t cap = m_cap == 0 ? 2 : 2 * m_cap;
+    Entry* d = static_cast<Entry*>(arena.allocate(cap * sizeof(Entry)));
+    if (m_size > 0) std::memcpy(static_cast<void*>(d), m_data, m_size * sizeof(Entry));
+    if (m_cap > 0) arena.deallocate(m_data, m_cap * sizeof(Entry));
+    m_data = d;
+    m_cap = cap;
+  }
+  Entry* m_data = nullptr;
+  std::uint32_t m_size = 0, m_cap = 0;
 };
 
 } // namespace cgal_vasc::aft::internal
