@@ -21,14 +21,21 @@ inline std::uint64_t undirected_edge_key(u32 u, u32 v) {
 
 
 struct Csr {
-  std::vector<u32> start, items;
+  std::vector<u32> start, items, fill;
+  // Set by a pass that changed neither the tetrahedra nor the number of points since the last build
+  // (smoothing moves points only): the next build keeps the arrays, which are what it would make
+  // (session 14, speed: the insertion's build after smoothing was a copy of smoothing's).
+  bool current = false;
   void build(std::size_t n_points, const std::vector<Tet>& tets) {
+    const bool keep = current && start.size() == n_points + 1;
+    current = false;
+    if (keep) return;
     start.assign(n_points + 1, 0);
     for (const Tet& t : tets)
       for (u32 v : t) ++start[v + 1];
     for (std::size_t i = 0; i < n_points; ++i) start[i + 1] += start[i];
     items.resize(start[n_points]);
-    std::vector<u32> fill(start.begin(), start.end() - 1);
+    fill.assign(start.begin(), start.end() - 1);
     for (u32 t = 0; t < tets.size(); ++t)
       for (u32 v : tets[t]) items[fill[v]++] = t;
   }
@@ -680,6 +687,7 @@ private:
       }
     }
     m_st.smoothing_moves += moves;
+    m_csr.current = true; // the tetrahedra and the points' number are the build's
     return moves;
   }
 
