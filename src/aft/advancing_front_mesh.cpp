@@ -62,7 +62,8 @@ std::string Aft_statistics::summary() const {
   s << "swaps 2-3 " << swaps_2_3 << ", 3-2 " << swaps_3_2 << ", 4-4 " << swaps_4_4 << ", 5-6 " << swaps_5_6
     << ", 6-8/7-10 " << swaps_6_8_7_10 << ", smoothing moves " << smoothing_moves << ", max-min optimised points "
     << optimised_points << ", inserted points " << inserted_points << " (cavities refused by the wedge bound "
-    << insert_cavities_refused_by_wedge << ", apex refinements refused " << insert_refinements_refused << ")\n";
+    << insert_cavities_refused_by_wedge << ", apex refinements refused " << insert_refinements_refused
+    << ", by the repair " << repaired_points << " of " << repair_cavities << " cavities)\n";
   for (std::size_t i = 0; i < improve_pass_log.size(); ++i) {
     const Improve_pass_record& r = improve_pass_log[i];
     char line[400];
@@ -2099,6 +2100,8 @@ void check_parameters(const Aft_parameters& p) {
   }
   if (!(p.new_point_factor > 0)) bad("new_point_factor must be > 0");
   if (p.improve_passes < 0) bad("improve_passes must be >= 0");
+  if (!(p.improve_repair_below_deg >= 0 && p.improve_repair_below_deg < 90))
+    bad("improve_repair_below_deg must be in [0, 90) degrees");
   if (p.regions != 1 && p.regions != 2) bad("regions must be 1 (serial) or 2 (two regions, then the seam)");
   if (!(p.region_margin_rel > 0) || !std::isfinite(p.region_margin_rel)) bad("region_margin_rel must be > 0");
   if (p.threads < 0) bad("threads must be >= 0 (0 = automatic)");

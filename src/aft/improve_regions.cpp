@@ -346,6 +346,8 @@ void add_counts(Aft_statistics& st, const Aft_statistics& s) {
   st.inserted_points += s.inserted_points;
   st.insert_cavities_refused_by_wedge += s.insert_cavities_refused_by_wedge;
   st.insert_refinements_refused += s.insert_refinements_refused;
+  st.repair_cavities += s.repair_cavities;
+  st.repaired_points += s.repaired_points;
 }
 
 std::uint64_t improvement_work(double quality, bool fixed_point, double target_deg) {

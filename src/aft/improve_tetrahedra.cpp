@@ -548,7 +548,7 @@ private:
     tries = order.size();
     // The two cavities of a try: [0] the target and its face neighbours (the same for every face of
     // the target), [1] every tetrahedron around the face's vertices (at most 64).
-    Cavity cav[2];
+    Cavity cav[3]; // [2]: the repair's cavities (below)
     std::vector<u32> best_cavity;
     std::vector<std::array<u32, 3>> best_shell;
     std::size_t done = 0;
@@ -607,6 +607,10 @@ private:
           found = true;
         }
       }
+      if (q0 < m_prm.improve_repair_below_deg && repair(T, cav[0].tets, cav[2], best_min, best_p, best_cavity, best_shell)) {
+        found = true;
+        ++m_st.repaired_points;
+      }
       if (!found) continue;
       const u32 np = static_cast<u32>(m_P.size());
       m_P.push_back(best_p);
@@ -633,6 +637,100 @@ private:
     m_q.resize(w);
     m_st.inserted_points += done;
     return done;
+  }
+  // True when every face of `once` sees p strictly positive (exact) with a tetrahedron above the
+  // floor; q is then the smallest of their qualities.
+  bool star_above(const std::vector<std::array<u32, 3>>& once, const Point_3& p, const Floor& floor, double& q) const {
+    q = 180;
+    for (const auto& fc : once) {
+      if (CGAL::orientation(m_P[fc[0]], m_P[fc[1]], m_P[fc[2]], p) != CGAL::POSITIVE) return false;
+      double x;
+      if (at_most(m_P[fc[0]], m_P[fc[1]], m_P[fc[2]], p, floor, x)) return false;
+      q = std::min(q, x);
+    }
+    return true;
+  }
+  // The max-min search of the repair: from pos (a star of `once` above zero, of quality cur), a
+  // pattern search over 14 directions (the axes and the cube's diagonals) maximising the star's
+  // smallest dihedral angle, steps from `step` halved 10 times, at most 200 moves; every accepted
+  // position makes a star of positive tetrahedra (exact).
+  void star_search(const std::vector<std::array<u32, 3>>& once, Point_3& pos, double step, double& cur) const {
+    static constexpr double r = 0.57735026918962573; // 1 / sqrt(3)
+    static constexpr double dirs[14][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},   {0, -1, 0},  {0, 0, 1},
+                                           {0, 0, -1}, {r, r, r},  {r, r, -r},  {r, -r, r},  {r, -r, -r},
+                                           {-r, r, r}, {-r, r, -r}, {-r, -r, r}, {-r, -r, -r}};
+    int last = 0; // the direction of the last move is tried first
+    for (int halvings = 0, moves = 0; halvings < 10 && moves < 200;) {
+      bool moved = false;
+      const Floor floor(cur + 1e-12);
+      for (int d = 0; d < 14 && !moved; ++d) {
+        const int k = (last + d) % 14;
+        const Point_3 trial(pos.x() + step * dirs[k][0], pos.y() + step * dirs[k][1], pos.z() + step * dirs[k][2]);
+        double q;
+        if (star_above(once, trial, floor, q)) {
+          cur = q;
+          pos = trial;
+          moved = true;
+          last = k;
+          ++moves;
+        }
+      }
+      if (!moved) {
+        step *= 0.5;
+        ++halvings;
+      }
+    }
+  }
+  // The repair of a sliver the apexes of its faces could not remove (session 14; doc/aft.md): a
+  // cavity around T is replaced by the star of one new point when that beats both the cavity's
+  // worst tetrahedron and `best_min` (what the face apexes reached). The cavities, at most 64
+  // tetrahedra each: for each edge (u, w) of T, shortest first, every tetrahedron around u or w (the
+  // edge collapsed to the point: where a front point sits micrometres from a wall point, or on a
+  // needle wall face whose best apex, a far spike, lies outside every cavity); every tetrahedron
+  // around each vertex of T; T and its face neighbours (`around`). The point: the centre of the
+  // largest ball in the kernel of the cavity's faces seen once (kernel_centre, an exact linear
+  // program), then star_search from there with the ball's radius as the first step. Boundary points
+  // stay (their boundary faces are faces seen once); an interior point left with no tetrahedron is
+  // dropped after the passes.
+  bool repair(const Tet& T, const std::vector<u32>& around, Cavity& c, double& best_min, Point_3& best_p,
+              std::vector<u32>& best_cavity, std::vector<std::array<u32, 3>>& best_shell) {
+    static constexpr int edge_ends[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+    std::array<std::pair<double, int>, 6> order;
+    for (int e = 0; e < 6; ++e)
+      order[e] = {CGAL::squared_distance(m_P[T[edge_ends[e][0]]], m_P[T[edge_ends[e][1]]]), e};
+    std::sort(order.begin(), order.end());
+    bool found = false;
+    for (int kind = 0; kind < 11; ++kind) {
+      c.tets.clear();
+      if (kind < 10) {
+        const u32 ends[2] = {T[edge_ends[order[kind < 6 ? kind : 0].second][0]],
+                             T[edge_ends[order[kind < 6 ? kind : 0].second][1]]};
+        const int n = kind < 6 ? 2 : 1;
+        const u32* vs = kind < 6 ? ends : &T[kind - 6];
+        for (int i = 0; i < n; ++i)
+          for (const u32* it = m_csr.begin(vs[i]); it != m_csr.end(vs[i]); ++it) c.tets.push_back(*it);
+        std::sort(c.tets.begin(), c.tets.end());
+        c.tets.erase(std::unique(c.tets.begin(), c.tets.end()), c.tets.end());
+      } else {
+        c.tets = around;
+      }
+      if (c.tets.size() > 64) continue;
+      prepare_cavity(c, true);
+      if (!c.usable) continue;
+      ++m_st.repair_cavities;
+      Point_3 pos;
+      double radius, cur;
+      if (!kernel_point(m_P, c.once, pos, radius) || !star_above(c.once, pos, Floor(0), cur)) continue;
+      star_search(c.once, pos, radius, cur);
+      if (cur > std::max(best_min, c.old_min + 1e-9)) {
+        best_min = cur;
+        best_p = pos;
+        best_cavity = c.tets;
+        best_shell = c.once;
+        found = true;
+      }
+    }
+    return found;
   }
   std::size_t smooth_pass(std::size_t& tries) {
     m_csr.build(m_P.size(), m_T);

@@ -51,7 +51,7 @@ struct Bench_options {
   int repeat = 1;
   bool reorient = false, mesh3 = true, tetgen_quality = true;
   int worst = 8;
-  double optimise_below = -1, insert_below = -1, insert_later_below = -1, smooth_below = -1;
+  double optimise_below = -1, insert_below = -1, insert_later_below = -1, smooth_below = -1, repair_below = -1;
   bool only_aft = false;
   bool no_tetgen_cavity_fill = false; // the default of vasc volume --mesher aft: aft::tool_cavity_filler
   int regions = 1, threads = 0;        // aft's two-region path (session 9)
@@ -158,6 +158,7 @@ void run_bench(const Bench_options& o) {
     prm.region_split_rule = o.region_split == "volume" ? aft::Region_split::volume_median : aft::Region_split::boundary_median;
   if (o.optimise_below >= 0) prm.improve_optimise_below_deg = o.optimise_below;
   if (o.insert_below >= 0) prm.improve_insert_below_deg = o.insert_below;
+  if (o.repair_below >= 0) prm.improve_repair_below_deg = o.repair_below;
   if (o.insert_later_below >= 0) prm.improve_insert_later_below_deg = o.insert_later_below;
   if (o.smooth_below >= 0) prm.improve_smooth_below_deg = o.smooth_below;
   const aft::Tool_cavity_filler last_resort = aft::tool_cavity_filler(o.no_tetgen_cavity_fill);
@@ -344,6 +345,8 @@ void setup_bench_aft(CLI::App& app) {
   app.add_option("--optimise-below", o->optimise_below, "aft: max-min smoothing of points whose worst tetrahedron is below this, degrees (default: the library's)");
   app.add_option("--smooth-below", o->smooth_below, "aft: smoothing tries points whose worst tetrahedron is below this, degrees (0: swap target + 10; default: the library's)");
   app.add_option("--insert-below", o->insert_below, "aft: sliver removal by point insertion below this, degrees (0: off; default: the library's)");
+  app.add_option("--repair-below", o->repair_below,
+                 "aft: sliver repair (a target's edge collapsed to a point placed by max-min) below this, degrees (0: off; default: the library's)");
   app.add_option("--insert-later-below", o->insert_later_below, "aft: from the second improvement pass on, insertion targets only below this too, degrees (default: the library's)");
   app.add_flag("--only-aft", o->only_aft, "run our mesher only (no TetGen, no Mesh_3)");
   app.add_flag("--no-tetgen-cavity-fill", o->no_tetgen_cavity_fill, cgal_vasc::aft::tool_cavity_filler_flag_help());

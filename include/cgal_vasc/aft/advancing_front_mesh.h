@@ -140,6 +140,11 @@ struct Aft_parameters {
   /// after its coarse step when no apex its refinement can return (within a known distance of the
   /// refined runs' starts) is on the positive side of every face of a usable cavity (session 13).
   bool improve_insert_refine_refusal = true;
+  /// Insertion targets below this (degrees) that no face apex removes are also tried by the repair
+  /// (session 14): for each of their edges, the tetrahedra around its two points replaced by the
+  /// star of one new point placed by an exact kernel centre and a max-min search (0 = off;
+  /// project choice, measured in doc/aft-log.md session 14).
+  double improve_repair_below_deg = 1.0;
   /// Interior points whose worst incident tetrahedron has a minimum dihedral angle (degrees) below
   /// this are tried by the smoothing pass (Laplacian step, then the max-min search); 0 = the swap
   /// target + 10 (improve_target_dihedral_deg + 10, the behaviour before session 10). 30 measured
@@ -219,6 +224,9 @@ struct Aft_statistics {
   std::size_t insert_cavities_refused_by_wedge = 0; ///< sliver removal: cavities refused before the apex search
   /// sliver removal: apex searches stopped before their refinement, no apex it can return being usable
   std::size_t insert_refinements_refused = 0;
+  /// sliver repair (session 14): cavities around a target's edge tried, points inserted by it
+  /// (also counted in inserted_points)
+  std::size_t repair_cavities = 0, repaired_points = 0;
   std::vector<Improve_pass_record> improve_pass_log; ///< the front's mesh, then one entry per pass run
   double min_dihedral_before_improve_deg = 0, min_dihedral_deg = 0, max_dihedral_deg = 0;
   double seconds_input_check = 0, seconds_front = 0, seconds_improve = 0, seconds_total = 0;

@@ -132,6 +132,21 @@ bool cavity_wedge_refuses(const std::vector<Point_3>& points, const std::vector<
 bool apex_refinement_refused(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& once,
                              const Apex_search_state& state, std::vector<Vector_3>& normals, bool& made);
 
+/// \brief The centre and radius of the largest ball inside the kernel of `once` (faces with the region
+/// on their positive side): maximises r subject to n . (c - a) >= r over the faces' unit normals n
+/// (an exact linear program: CGAL's solver over Gmpzf, on the rounded normals). False when the
+/// kernel has no interior, a face is degenerate or there are fewer than 4 faces. The sliver
+/// insertion's repair (session 14) starts its max-min search there.
+bool kernel_centre(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& once, Point_3& centre,
+                   double& radius);
+
+/// \brief A point inside the kernel of `once` and its distance to the nearest face plane: a pattern
+/// search on that distance (cheap, double) from the faces' points' mean, and kernel_centre when the
+/// search stays outside (session 14: the exact program was most of the repair's cost). False when
+/// neither finds an interior point.
+bool kernel_point(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& once, Point_3& point,
+                  double& depth);
+
 /// \brief improve_tetrahedra by regions (regions = 2; src/aft/improve_regions.cpp, doc/aft.md): the
 /// tetrahedra below and above a cut across the two-region plane's axis (improvement_work_cut; or
 /// improve_pieces pieces) improved at the same time (threads as for the regions), their cut points
