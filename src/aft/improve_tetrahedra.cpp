@@ -13,6 +13,11 @@ namespace cgal_vasc::aft::internal {
 
 namespace {
 constexpr u32 none = 0xffffffffu;
+// The repair's star may have at most this many more slivers (below 10 degrees) than the cavity it
+// replaces (session 14, doc/aft-log.md: with no bound the tests' capped aorta ends with 930 slivers
+// instead of 822 without the repair; with 0-2 the two-region aorta keeps its 0.0116-0.0145 degree
+// tetrahedron; 4: 805, and 1.10 degrees).
+constexpr long repair_sliver_allowance = 4;
 // The face of a tetrahedron opposite vertex k, oriented with the tetrahedron on its positive side.
 constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
 inline std::uint64_t undirected_edge_key(u32 u, u32 v) {
@@ -650,6 +655,14 @@ private:
     }
     return true;
   }
+  // How many more tetrahedra below 10 degrees (slivers) the star of p over the cavity's faces seen
+  // once has than the cavity.
+  long sliver_gain(const Cavity& c, const Point_3& p) const {
+    long n = 0;
+    for (u32 o : c.tets) n -= m_q[o] < 10;
+    for (const auto& fc : c.once) n += quality(m_P[fc[0]], m_P[fc[1]], m_P[fc[2]], p) < 10;
+    return n;
+  }
   // The max-min search of the repair: from pos (a star of `once` above zero, of quality cur), a
   // pattern search over 14 directions (the axes and the cube's diagonals) maximising the star's
   // smallest dihedral angle, steps from `step` halved 10 times, at most 200 moves; every accepted
@@ -683,7 +696,8 @@ private:
   }
   // The repair of a sliver the apexes of its faces could not remove (session 14; doc/aft.md): a
   // cavity around T is replaced by the star of one new point when that beats both the cavity's
-  // worst tetrahedron and `best_min` (what the face apexes reached). The cavities, at most 64
+  // worst tetrahedron and `best_min` (what the face apexes reached) and has at most
+  // repair_sliver_allowance more slivers than the cavity. The cavities, at most 64
   // tetrahedra each: for each edge (u, w) of T, shortest first, every tetrahedron around u or w (the
   // edge collapsed to the point: where a front point sits micrometres from a wall point, or on a
   // needle wall face whose best apex, a far spike, lies outside every cavity); every tetrahedron
@@ -722,7 +736,7 @@ private:
       double radius, cur;
       if (!kernel_point(m_P, c.once, pos, radius) || !star_above(c.once, pos, Floor(0), cur)) continue;
       star_search(c.once, pos, radius, cur);
-      if (cur > std::max(best_min, c.old_min + 1e-9)) {
+      if (cur > std::max(best_min, c.old_min + 1e-9) && sliver_gain(c, pos) <= repair_sliver_allowance) {
         best_min = cur;
         best_p = pos;
         best_cavity = c.tets;

@@ -231,9 +231,30 @@ TEST_CASE("aft: the capped Y-bifurcation meshes, slivers removed", "[aft]") {
     CHECK(st.improve_pass_log[i].slivers <= st.improve_pass_log[i - 1].slivers + 2);
   CHECK(st.improve_pass_log.back().min_dihedral_deg == Approx(st.min_dihedral_deg).epsilon(1e-3));
   // Sliver removal by point insertion runs here (session 8 measured it lifting this surface's minimum
-  // from 0.26 to above 1 degree; with the canonical numbering the worst tetrahedron is one it does
-  // not reach).
+  // from 0.26 to above 1 degree; with the canonical numbering the worst tetrahedron is one no face
+  // apex reaches).
   CHECK(st.inserted_points > 0);
+  // Session 14: the sliver repair (a target's edge or vertex star, or the target and its neighbours,
+  // replaced by the star of one point placed by max-min) lifts it: 1.88 deg serially, 2.02 with two
+  // regions; without the repair 0.263 both ways.
+  CHECK(st.repaired_points > 0);
+  CHECK(st.repair_cavities >= st.repaired_points);
+  CHECK(st.min_dihedral_deg > 1.0);
+  Aft_parameters off;
+  off.improve_repair_below_deg = 0;
+  Aft_statistics so;
+  const auto vo = advancing_front_mesh(y.mesh, off, &so);
+  require_valid(y.mesh, vo);
+  CHECK(so.repaired_points == 0);
+  CHECK(so.repair_cavities == 0);
+  CHECK(so.min_dihedral_deg < 0.5);
+  Aft_parameters two;
+  two.regions = 2;
+  Aft_statistics s2;
+  const auto v2 = advancing_front_mesh(y.mesh, two, &s2);
+  require_valid(y.mesh, v2);
+  CHECK(s2.repaired_points > 0);
+  CHECK(s2.min_dihedral_deg > 1.0);
 }
 
 // Session 12: from the second pass on, the insertion's targets are only those below
@@ -401,6 +422,86 @@ TEST_CASE("aft: the bound a boundary triangle puts on its tetrahedron", "[aft]")
   }
   CHECK(min_dihedral_deg(Point_3(0, 0, 0), Point_3(1, 0, 0), Point_3(0, 1, 0), Point_3(0, 0, 1)) ==
         Approx(54.7356).epsilon(1e-4));
+}
+
+// Session 14: the sliver repair starts its max-min search inside the kernel of a cavity's faces.
+// kernel_centre is the exact centre of the largest inscribed ball; kernel_point is any interior
+// point (a cheap search, then kernel_centre). Known answers: a tetrahedron's incentre and inradius,
+// a box's half width; no point for faces turned outward (the tetrahedron's outer half-spaces do not
+// meet) or for a star-shaped cavity pinched shut.
+TEST_CASE("aft: the repair's kernel point: the inscribed ball of known polytopes, none when the kernel is empty", "[aft]") {
+  // Faces of a polytope oriented with `inside` on their positive side (or outward with flip).
+  const auto oriented = [](const std::vector<Point_3>& P, std::vector<std::array<std::uint32_t, 3>> faces,
+                           const Point_3& inside, bool flip) {
+    for (auto& f : faces) {
+      const bool positive = CGAL::orientation(P[f[0]], P[f[1]], P[f[2]], inside) == CGAL::POSITIVE;
+      if (positive == flip) std::swap(f[1], f[2]);
+    }
+    return faces;
+  };
+  const auto all_positive = [](const std::vector<Point_3>& P, const std::vector<std::array<std::uint32_t, 3>>& faces,
+                               const Point_3& p) {
+    for (const auto& f : faces)
+      if (CGAL::orientation(P[f[0]], P[f[1]], P[f[2]], p) != CGAL::POSITIVE) return false;
+    return true;
+  };
+  SECTION("a tetrahedron: the incentre") {
+    const std::vector<Point_3> P{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    const auto faces = oriented(P, {{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}}, Point_3(0.1, 0.1, 0.1), false);
+    const double r = 1.0 / (3.0 + std::sqrt(3.0)); // 3 V / area
+    Point_3 c;
+    double radius = 0;
+    REQUIRE(internal::kernel_centre(P, faces, c, radius));
+    CHECK(radius == Approx(r).epsilon(1e-12));
+    CHECK(c.x() == Approx(r).epsilon(1e-12));
+    CHECK(c.y() == Approx(r).epsilon(1e-12));
+    CHECK(c.z() == Approx(r).epsilon(1e-12));
+    Point_3 q;
+    double depth = 0;
+    REQUIRE(internal::kernel_point(P, faces, q, depth));
+    CHECK(depth > 0);
+    CHECK(depth <= r * (1 + 1e-9));
+    CHECK(all_positive(P, faces, q));
+    // Turned outward: the four outer half-spaces have no common point.
+    const auto out = oriented(P, {{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}}, Point_3(0.1, 0.1, 0.1), true);
+    CHECK_FALSE(internal::kernel_centre(P, out, c, radius));
+    CHECK_FALSE(internal::kernel_point(P, out, q, depth));
+  }
+  SECTION("a box 4 x 1 x 1: radius 1/2 on its axis") {
+    std::vector<Point_3> P;
+    for (int i = 0; i < 8; ++i) P.emplace_back(i & 1 ? 4.0 : 0.0, i & 2 ? 1.0 : 0.0, i & 4 ? 1.0 : 0.0);
+    const std::vector<std::array<std::uint32_t, 3>> quads[6] = {{{0, 1, 3}, {0, 3, 2}}, {{4, 5, 7}, {4, 7, 6}},
+                                                               {{0, 1, 5}, {0, 5, 4}}, {{2, 3, 7}, {2, 7, 6}},
+                                                               {{0, 2, 6}, {0, 6, 4}}, {{1, 3, 7}, {1, 7, 5}}};
+    std::vector<std::array<std::uint32_t, 3>> tri;
+    for (const auto& q : quads) tri.insert(tri.end(), q.begin(), q.end());
+    const auto faces = oriented(P, tri, Point_3(2, 0.5, 0.5), false);
+    Point_3 c;
+    double radius = 0;
+    REQUIRE(internal::kernel_centre(P, faces, c, radius));
+    CHECK(radius == Approx(0.5).epsilon(1e-12));
+    CHECK(c.y() == Approx(0.5).epsilon(1e-12));
+    CHECK(c.z() == Approx(0.5).epsilon(1e-12));
+    CHECK(c.x() >= 0.5 - 1e-12);
+    CHECK(c.x() <= 3.5 + 1e-12);
+    Point_3 q;
+    double depth = 0;
+    REQUIRE(internal::kernel_point(P, faces, q, depth));
+    CHECK(depth > 0);
+    CHECK(depth <= 0.5 * (1 + 1e-9));
+    CHECK(all_positive(P, faces, q));
+  }
+  SECTION("two tetrahedra sharing an apex only (a pinched cavity): no interior kernel point") {
+    // Tetrahedra (0,1,2,3) and (3,4,5,6), their faces inward: the kernel is the apex 3 alone.
+    const std::vector<Point_3> P{{-1, -1, -1}, {-2, 0, -1}, {-1, 0, -2}, {0, 0, 0}, {1, 1, 1}, {2, 0, 1}, {1, 0, 2}};
+    auto a = oriented(P, {{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}}, Point_3(-1, -0.25, -1), false);
+    const auto b = oriented(P, {{4, 5, 6}, {4, 5, 3}, {4, 6, 3}, {5, 6, 3}}, Point_3(1, 0.25, 1), false);
+    a.insert(a.end(), b.begin(), b.end());
+    Point_3 c, q;
+    double radius = 0, depth = 0;
+    CHECK_FALSE(internal::kernel_centre(P, a, c, radius));
+    CHECK_FALSE(internal::kernel_point(P, a, q, depth));
+  }
 }
 
 TEST_CASE("aft: the largest dihedral cosine is the one min_dihedral and dihedral_min_max take the acos of", "[aft][random]") {
@@ -997,6 +1098,11 @@ TEST_CASE("aft: bad input throws typed exceptions", "[aft][bad-input]") {
   Aft_parameters nan_field;
   nan_field.size_field = [](const Point_3&) { return std::nan(""); };
   CHECK_THROWS_AS(advancing_front_mesh(make_icosphere(1.0, 1), nan_field), Invalid_input);
+  Aft_parameters repair;
+  repair.improve_repair_below_deg = -1;
+  CHECK_THROWS_AS(advancing_front_mesh(make_icosphere(1.0, 1), repair), Invalid_input);
+  repair.improve_repair_below_deg = std::nan("");
+  CHECK_THROWS_AS(advancing_front_mesh(make_icosphere(1.0, 1), repair), Invalid_input);
 }
 
 TEST_CASE("aft: the star fill and the cavity-filler hook are exercised and verified", "[aft]") {
@@ -1143,8 +1249,10 @@ TEST_CASE("real data: the capped VMTK aorta meshes by advancing front (issue 9's
   CHECK(label_counts(vm.boundary_labels) == input_labels);
   CHECK(vm.tetrahedra.size() > 100000);
   // Quality improvement (max-min smoothing, swaps, sliver removal by insertion): TetGen -pq1.414 -Y
-  // on this surface reaches 0.0117 degrees (vasc bench aft --surface ..., doc/aft.md).
-  CHECK(st.min_dihedral_deg > 0.0117);
+  // on this surface reaches 0.0117 degrees (vasc bench aft --surface ..., doc/aft.md). Session 14:
+  // with the sliver repair 0.325 degrees (0.1245 without it).
+  CHECK(st.min_dihedral_deg > 0.2);
+  CHECK(st.repaired_points > 0);
   WARN("capped VMTK aorta by aft: " << st.summary());
 }
 
@@ -1163,7 +1271,10 @@ TEST_CASE("real data: the capped VMTK aorta meshes by two regions and the seam",
   // Most of the volume is meshed by the regions (the seam share was 6.5 % at +-3 h in the session 8
   // estimate; the slab here is +-1.5 h, plus the faces the regions deferred).
   CHECK(st.seam_tetrahedra < st.region_tetrahedra / 4);
-  CHECK(st.min_dihedral_deg > 0.0117); // TetGen -pq1.414 -Y's minimum on this surface
+  // TetGen -pq1.414 -Y's minimum on this surface: 0.0117. Session 14: with the sliver repair 1.10
+  // degrees (0.0145 without it: a flat tetrahedron of four wall points at a cap's rim).
+  CHECK(st.min_dihedral_deg > 0.2);
+  CHECK(st.repaired_points > 0);
   WARN("capped VMTK aorta by aft, two regions: " << st.summary());
   // Session 12: the regions handle their own stalls (the aorta's wall has the spots that stall):
   // star fills and retreats inside each region, bit for bit the same on 1 thread; with
