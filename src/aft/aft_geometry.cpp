@@ -224,117 +224,94 @@ std::string verify_tiling(const std::vector<Point_3>& P, const std::vector<Tet>&
 }
 
 
-bool kernel_point(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& once, Point_3& point,
-                  double& depth) {
-  if (once.size() < 4) return false;
-  // The faces' planes (unit normals, offsets) relative to the faces' points' mean o.
+namespace {
+// The faces' planes for the kernel searches, relative to the faces' points' mean o (conditioning):
+// unit normal (h[0..2]) and offset h[3] = n . (a - o); the longest edge. False for a degenerate face.
+struct Kernel_planes {
   double o[3] = {0, 0, 0}, longest = 0;
+  std::vector<std::array<double, 4>> h;
+};
+bool kernel_planes(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& once, Kernel_planes& k) {
+  if (once.size() < 4) return false;
+  double longest2 = 0;
   for (const auto& f : once)
-    for (int k = 0; k < 3; ++k) {
-      o[0] += points[f[k]].x();
-      o[1] += points[f[k]].y();
-      o[2] += points[f[k]].z();
-      longest = std::max(longest, CGAL::squared_distance(points[f[k]], points[f[(k + 1) % 3]]));
+    for (int i = 0; i < 3; ++i) {
+      k.o[0] += points[f[i]].x();
+      k.o[1] += points[f[i]].y();
+      k.o[2] += points[f[i]].z();
+      longest2 = std::max(longest2, CGAL::squared_distance(points[f[i]], points[f[(i + 1) % 3]]));
     }
-  for (double& x : o) x /= 3.0 * static_cast<double>(once.size());
-  longest = std::sqrt(longest);
-  if (!(longest > 0)) return false;
-  std::vector<std::array<double, 4>> planes;
-  planes.reserve(once.size());
+  for (double& x : k.o) x /= 3.0 * static_cast<double>(once.size());
+  k.longest = std::sqrt(longest2);
+  if (!(k.longest > 0)) return false;
+  k.h.reserve(once.size());
   for (const auto& f : once) {
     const Point_3 &a = points[f[0]], &b = points[f[1]], &c = points[f[2]];
     const Vector_3 n = CGAL::cross_product(b - a, c - a);
     const double len = std::sqrt(n.squared_length());
     if (!(len > 0)) return false;
     const double nx = n.x() / len, ny = n.y() / len, nz = n.z() / len;
-    planes.push_back({nx, ny, nz, nx * (a.x() - o[0]) + ny * (a.y() - o[1]) + nz * (a.z() - o[2])});
+    k.h.push_back({nx, ny, nz, nx * (a.x() - k.o[0]) + ny * (a.y() - k.o[1]) + nz * (a.z() - k.o[2])});
   }
-  const auto depth_at = [&](const double* x) {
-    double g = 1e300;
-    for (const auto& h : planes) g = std::min(g, h[0] * x[0] + h[1] * x[1] + h[2] * x[2] - h[3]);
-    return g;
-  };
-  // A pattern search (the axes and the cube's diagonals, steps from a quarter of the longest edge
-  // halved 12 times) on the smallest signed distance, a concave function: it can stall on a ridge,
-  // and then the exact program decides.
-  static constexpr double r = 0.57735026918962573;
-  static constexpr double dirs[14][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},   {0, -1, 0},  {0, 0, 1},
-                                         {0, 0, -1}, {r, r, r},  {r, r, -r},  {r, -r, r},  {r, -r, -r},
-                                         {-r, r, r}, {-r, r, -r}, {-r, -r, r}, {-r, -r, -r}};
-  double x[3] = {0, 0, 0}, g = depth_at(x), step = 0.25 * longest;
-  int last = 0;
-  for (int halvings = 0, moves = 0; halvings < 12 && moves < 200;) {
-    bool moved = false;
-    for (int d = 0; d < 14 && !moved; ++d) {
-      const int k = (last + d) % 14;
-      const double y[3] = {x[0] + step * dirs[k][0], x[1] + step * dirs[k][1], x[2] + step * dirs[k][2]};
-      const double h = depth_at(y);
-      if (h > g) {
-        g = h;
-        std::copy(y, y + 3, x);
-        moved = true;
-        last = k;
-        ++moves;
-      }
-    }
-    if (!moved) {
-      step *= 0.5;
-      ++halvings;
-    }
-  }
-  if (g > 1e-9 * longest) {
-    point = Point_3(x[0] + o[0], x[1] + o[1], x[2] + o[2]);
-    depth = g;
-    return true;
-  }
-  return kernel_centre(points, once, point, depth);
+  return true;
 }
-
-bool kernel_centre(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& once, Point_3& centre,
-                   double& radius) {
-  if (once.size() < 4) return false;
-  // Coordinates relative to the faces' first points' mean (conditioning); the program is solved
-  // exactly (Gmpzf) on these doubles, so the answer depends on the input only.
-  double o[3] = {0, 0, 0}, longest = 0;
-  for (const auto& f : once)
-    for (int k = 0; k < 3; ++k) {
-      o[0] += points[f[k]].x();
-      o[1] += points[f[k]].y();
-      o[2] += points[f[k]].z();
-      longest = std::max(longest, CGAL::squared_distance(points[f[k]], points[f[(k + 1) % 3]]));
-    }
-  for (double& x : o) x /= 3.0 * static_cast<double>(once.size());
-  longest = std::sqrt(longest);
-  if (!(longest > 0)) return false;
-  // Variables x, y, z (the centre less o) and r: maximise r subject to n . (x - a) >= r, i.e.
-  // -n . x + r <= -n . a, with 0 <= r <= the longest edge.
+// kernel_centre on the planes: variables x, y, z (the centre less o) and r; maximise r subject to
+// n . x - h3 >= r, i.e. -n . x + r <= -h3, with 0 <= r <= the longest edge. Solved exactly (Gmpzf)
+// on these doubles, so the answer depends on the input only.
+bool inscribed_ball(const Kernel_planes& k, Point_3& centre, double& radius) {
   CGAL::Quadratic_program<double> lp(CGAL::SMALLER, false, 0, false, 0);
-  for (std::size_t i = 0; i < once.size(); ++i) {
-    const Point_3 &a = points[once[i][0]], &b = points[once[i][1]], &c = points[once[i][2]];
-    const Vector_3 n = CGAL::cross_product(b - a, c - a);
-    const double len = std::sqrt(n.squared_length());
-    if (!(len > 0)) return false;
-    const double nx = n.x() / len, ny = n.y() / len, nz = n.z() / len;
+  for (std::size_t i = 0; i < k.h.size(); ++i) {
     const int row = static_cast<int>(i);
-    lp.set_a(0, row, -nx);
-    lp.set_a(1, row, -ny);
-    lp.set_a(2, row, -nz);
+    lp.set_a(0, row, -k.h[i][0]);
+    lp.set_a(1, row, -k.h[i][1]);
+    lp.set_a(2, row, -k.h[i][2]);
     lp.set_a(3, row, 1.0);
-    lp.set_b(row, -(nx * (a.x() - o[0]) + ny * (a.y() - o[1]) + nz * (a.z() - o[2])));
+    lp.set_b(row, -k.h[i][3]);
   }
   lp.set_l(3, true, 0.0);
-  lp.set_u(3, true, longest);
+  lp.set_u(3, true, k.longest);
   lp.set_c(3, -1.0);
   const auto solution = CGAL::solve_linear_program(lp, CGAL::Gmpzf());
   if (!solution.is_optimal()) return false;
   double x[4];
-  int k = 0;
-  for (auto it = solution.variable_values_begin(); it != solution.variable_values_end() && k < 4; ++it)
-    x[k++] = CGAL::to_double(*it);
-  if (k != 4 || !(x[3] > 0)) return false;
-  centre = Point_3(x[0] + o[0], x[1] + o[1], x[2] + o[2]);
+  int n = 0;
+  for (auto it = solution.variable_values_begin(); it != solution.variable_values_end() && n < 4; ++it)
+    x[n++] = CGAL::to_double(*it);
+  if (n != 4 || !(x[3] > 0)) return false;
+  centre = Point_3(x[0] + k.o[0], x[1] + k.o[1], x[2] + k.o[2]);
   radius = x[3];
   return true;
+}
+} // namespace
+
+bool kernel_centre(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& once, Point_3& centre,
+                   double& radius) {
+  Kernel_planes k;
+  return kernel_planes(points, once, k) && inscribed_ball(k, centre, radius);
+}
+
+bool kernel_point(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& once, Point_3& point,
+                  double& depth) {
+  Kernel_planes k;
+  if (!kernel_planes(points, once, k)) return false;
+  // The smallest signed distance to the planes, a concave function: the pattern search (steps from
+  // a quarter of the longest edge, halved 12 times) can stall on a ridge, and then the exact
+  // program decides.
+  double x[3] = {0, 0, 0}, g = 1e300;
+  for (const auto& h : k.h) g = std::min(g, -h[3]);
+  pattern_search_14(x, 0.25 * k.longest, 12, [&](const double* y) {
+    double d = 1e300;
+    for (const auto& h : k.h) d = std::min(d, h[0] * y[0] + h[1] * y[1] + h[2] * y[2] - h[3]);
+    if (!(d > g)) return false;
+    g = d;
+    return true;
+  });
+  if (g > 1e-9 * k.longest) {
+    point = Point_3(x[0] + k.o[0], x[1] + k.o[1], x[2] + k.o[2]);
+    depth = g;
+    return true;
+  }
+  return inscribed_ball(k, point, depth);
 }
 
 } // namespace cgal_vasc::aft::internal

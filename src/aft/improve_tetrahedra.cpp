@@ -668,31 +668,16 @@ private:
   // smallest dihedral angle, steps from `step` halved 10 times, at most 200 moves; every accepted
   // position makes a star of positive tetrahedra (exact).
   void star_search(const std::vector<std::array<u32, 3>>& once, Point_3& pos, double step, double& cur) const {
-    static constexpr double r = 0.57735026918962573; // 1 / sqrt(3)
-    static constexpr double dirs[14][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},   {0, -1, 0},  {0, 0, 1},
-                                           {0, 0, -1}, {r, r, r},  {r, r, -r},  {r, -r, r},  {r, -r, -r},
-                                           {-r, r, r}, {-r, r, -r}, {-r, -r, r}, {-r, -r, -r}};
-    int last = 0; // the direction of the last move is tried first
-    for (int halvings = 0, moves = 0; halvings < 10 && moves < 200;) {
-      bool moved = false;
-      const Floor floor(cur + 1e-12);
-      for (int d = 0; d < 14 && !moved; ++d) {
-        const int k = (last + d) % 14;
-        const Point_3 trial(pos.x() + step * dirs[k][0], pos.y() + step * dirs[k][1], pos.z() + step * dirs[k][2]);
-        double q;
-        if (star_above(once, trial, floor, q)) {
-          cur = q;
-          pos = trial;
-          moved = true;
-          last = k;
-          ++moves;
-        }
-      }
-      if (!moved) {
-        step *= 0.5;
-        ++halvings;
-      }
-    }
+    double x[3] = {pos.x(), pos.y(), pos.z()};
+    Floor floor(cur + 1e-12);
+    pattern_search_14(x, step, 10, [&](const double* y) {
+      double q;
+      if (!star_above(once, Point_3(y[0], y[1], y[2]), floor, q)) return false;
+      cur = q;
+      floor = Floor(cur + 1e-12);
+      return true;
+    });
+    pos = Point_3(x[0], x[1], x[2]);
   }
   // The repair of a sliver the apexes of its faces could not remove (session 14; doc/aft.md): a
   // cavity around T is replaced by the star of one new point when that beats both the cavity's

@@ -132,6 +132,39 @@ bool cavity_wedge_refuses(const std::vector<Point_3>& points, const std::vector<
 bool apex_refinement_refused(const std::vector<Point_3>& points, const std::vector<std::array<u32, 3>>& once,
                              const Apex_search_state& state, std::vector<Vector_3>& normals, bool& made);
 
+/// \brief A pattern search over 14 directions (the axes and the cube's diagonals) from x: each
+/// round tries the directions at the current step, the last successful one first, and moves to the
+/// first that `better(y)` accepts (it records the value it compares against); a round with no move
+/// halves the step, up to `halvings` times; at most 200 moves. The sliver repair's searches
+/// (session 14: the kernel point, the star's max-min position).
+template <class Better>
+void pattern_search_14(double x[3], double step, int halvings, Better&& better) {
+  static constexpr double r = 0.57735026918962573; // 1 / sqrt(3)
+  static constexpr double dirs[14][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},   {0, -1, 0},  {0, 0, 1},
+                                         {0, 0, -1}, {r, r, r},  {r, r, -r},  {r, -r, r},  {r, -r, -r},
+                                         {-r, r, r}, {-r, r, -r}, {-r, -r, r}, {-r, -r, -r}};
+  int last = 0;
+  for (int halved = 0, moves = 0; halved < halvings && moves < 200;) {
+    bool moved = false;
+    for (int d = 0; d < 14 && !moved; ++d) {
+      const int k = (last + d) % 14;
+      const double y[3] = {x[0] + step * dirs[k][0], x[1] + step * dirs[k][1], x[2] + step * dirs[k][2]};
+      if (better(static_cast<const double*>(y))) {
+        x[0] = y[0];
+        x[1] = y[1];
+        x[2] = y[2];
+        moved = true;
+        last = k;
+        ++moves;
+      }
+    }
+    if (!moved) {
+      step *= 0.5;
+      ++halved;
+    }
+  }
+}
+
 /// \brief The centre and radius of the largest ball inside the kernel of `once` (faces with the region
 /// on their positive side): maximises r subject to n . (c - a) >= r over the faces' unit normals n
 /// (an exact linear program: CGAL's solver over Gmpzf, on the rounded normals). False when the
