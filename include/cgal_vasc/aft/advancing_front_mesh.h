@@ -140,10 +140,13 @@ struct Aft_parameters {
   /// after its coarse step when no apex its refinement can return (within a known distance of the
   /// refined runs' starts) is on the positive side of every face of a usable cavity (session 13).
   bool improve_insert_refine_refusal = true;
-  /// Insertion targets below this (degrees) that no face apex removes are also tried by the repair
-  /// (session 14): for each of their edges, the tetrahedra around its two points replaced by the
-  /// star of one new point placed by an exact kernel centre and a max-min search (0 = off;
-  /// project choice, measured in doc/aft-log.md session 14).
+  /// Insertion targets below this (degrees) are also tried by the sliver repair (session 14; runs
+  /// inside the insertion, so only when improve_insert_below_deg > 0): the tetrahedra around either
+  /// end of each of their edges, around each of their vertices, or the target with its face
+  /// neighbours, replaced by the star of one new point found inside the cavity's kernel
+  /// (internal::kernel_point) and moved by a max-min search, when that beats the cavity's worst
+  /// tetrahedron and the face apexes (0 = off; project choice: 3 or 10 make more slivers for the
+  /// same minimum on the capped aorta, doc/aft-log.md session 14).
   double improve_repair_below_deg = 1.0;
   /// Interior points whose worst incident tetrahedron has a minimum dihedral angle (degrees) below
   /// this are tried by the smoothing pass (Laplacian step, then the max-min search); 0 = the swap
@@ -224,8 +227,8 @@ struct Aft_statistics {
   std::size_t insert_cavities_refused_by_wedge = 0; ///< sliver removal: cavities refused before the apex search
   /// sliver removal: apex searches stopped before their refinement, no apex it can return being usable
   std::size_t insert_refinements_refused = 0;
-  /// sliver repair (session 14): cavities around a target's edge tried, points inserted by it
-  /// (also counted in inserted_points)
+  /// sliver repair (session 14): cavities tried (around a target's edges' ends, its vertices, the
+  /// target with its neighbours), points inserted by it (also counted in inserted_points)
   std::size_t repair_cavities = 0, repaired_points = 0;
   std::vector<Improve_pass_record> improve_pass_log; ///< the front's mesh, then one entry per pass run
   double min_dihedral_before_improve_deg = 0, min_dihedral_deg = 0, max_dihedral_deg = 0;
