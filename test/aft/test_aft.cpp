@@ -85,6 +85,30 @@ void require_switch_keeps_mesh(const Surface_mesh& surface, const Aft_parameters
 
 // The front's mesh of a surface (no improvement): its points, tetrahedra and the tetrahedra around
 // each point.
+// The face of a tetrahedron opposite vertex k, oriented with the tetrahedron on its positive side
+// (as improve_tetrahedra.cpp numbers them).
+constexpr int tet_inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
+
+// The faces of a cavity (tetrahedra of T, each once) seen once, oriented with the cavity on their
+// positive side: the boundary a star replacing the cavity is built on.
+std::vector<std::array<std::uint32_t, 3>> faces_seen_once(const std::vector<internal::Tet>& T,
+                                                          const std::vector<std::uint32_t>& cavity) {
+  std::map<std::array<std::uint32_t, 3>, std::pair<int, std::array<std::uint32_t, 3>>> faces;
+  for (auto o : cavity)
+    for (const auto& f : tet_inward) {
+      const std::array<std::uint32_t, 3> fc{T[o][f[0]], T[o][f[1]], T[o][f[2]]};
+      auto key = fc;
+      std::sort(key.begin(), key.end());
+      auto& e = faces[key];
+      ++e.first;
+      e.second = fc;
+    }
+  std::vector<std::array<std::uint32_t, 3>> once;
+  for (const auto& [key, e] : faces)
+    if (e.first == 1) once.push_back(e.second);
+  return once;
+}
+
 struct Front_mesh {
   std::vector<Point_3> P;
   std::vector<internal::Tet> T;
@@ -299,12 +323,8 @@ TEST_CASE("aft: the insertion's wedge refusal is certain and changes no mesh", "
   p_off.improve_insert_wedge_refusal = false;
   require_switch_keeps_mesh(y.mesh, p_off, &Aft_statistics::insert_cavities_refused_by_wedge);
 
-  const Front_mesh fm = front_mesh(y.mesh);
-  const std::vector<Point_3>& P = fm.P;
-  const std::vector<internal::Tet>& T = fm.T;
-  const std::vector<std::vector<std::uint32_t>>& around = fm.around;
+  const auto& [P, T, around] = front_mesh(y.mesh);
   auto q = [&](const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) { return min_dihedral_deg(a, b, c, d); };
-  static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
   std::vector<std::pair<std::uint64_t, double>> s1;
   std::vector<std::uint64_t> s2;
   std::mt19937 rng(99);
@@ -319,19 +339,7 @@ TEST_CASE("aft: the insertion's wedge refusal is certain and changes no mesh", "
     for (auto o : cavity) old_min = std::min(old_min, q(P[T[o][0]], P[T[o][1]], P[T[o][2]], P[T[o][3]]));
     if (!internal::cavity_wedge_refuses(P, T, cavity, old_min, s1, s2)) return;
     ++refused;
-    std::map<std::array<std::uint32_t, 3>, std::pair<int, std::array<std::uint32_t, 3>>> faces;
-    for (auto o : cavity)
-      for (const auto& f : inward) {
-        const std::array<std::uint32_t, 3> fc{T[o][f[0]], T[o][f[1]], T[o][f[2]]};
-        auto key = fc;
-        std::sort(key.begin(), key.end());
-        auto& e = faces[key];
-        ++e.first;
-        e.second = fc;
-      }
-    std::vector<std::array<std::uint32_t, 3>> once;
-    for (const auto& [key, e] : faces)
-      if (e.first == 1) once.push_back(e.second);
+    const auto once = faces_seen_once(T, cavity);
     std::vector<Point_3> tries = apexes;
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
     for (auto o : cavity)
@@ -355,12 +363,12 @@ TEST_CASE("aft: the insertion's wedge refusal is certain and changes no mesh", "
     if (q(P[T[t][0]], P[T[t][1]], P[T[t][2]], P[T[t][3]]) >= 10) continue;
     std::vector<std::uint32_t> c0{t};
     apexes.clear();
-    for (const auto& f : inward) {
+    for (const auto& f : tet_inward) {
       Point_3 p;
       internal::best_apex(P[T[t][f[0]]], P[T[t][f[1]]], P[T[t][f[2]]], &p, internal::Apex_search::fast);
       apexes.push_back(p);
     }
-    for (const auto& f : inward) {
+    for (const auto& f : tet_inward) {
       const std::uint32_t a = T[t][f[0]], b = T[t][f[1]], c = T[t][f[2]];
       for (auto o : around[a])
         if (o != t && std::count(T[o].begin(), T[o].end(), b) && std::count(T[o].begin(), T[o].end(), c)) c0.push_back(o);
@@ -565,11 +573,7 @@ TEST_CASE("aft: the apex search's two steps give the fast apex, within reach of 
   // On the front's mesh: where the refusal holds for a sliver's face and a cavity (the sliver and
   // its face neighbours, or every tetrahedron around the face's points), the refined apex and 12
   // random points of each start's ball are each outside one of the cavity's faces seen once.
-  const Front_mesh fm = front_mesh(y.mesh);
-  const std::vector<Point_3>& P = fm.P;
-  const std::vector<internal::Tet>& T = fm.T;
-  const std::vector<std::vector<std::uint32_t>>& around = fm.around;
-  static constexpr int inward[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
+  const auto& [P, T, around] = front_mesh(y.mesh);
   std::mt19937 rng2(7);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
@@ -577,19 +581,7 @@ TEST_CASE("aft: the apex search's two steps give the fast apex, within reach of 
   auto once_of = [&](std::vector<std::uint32_t> cavity) {
     std::sort(cavity.begin(), cavity.end());
     cavity.erase(std::unique(cavity.begin(), cavity.end()), cavity.end());
-    std::map<std::array<std::uint32_t, 3>, std::pair<int, std::array<std::uint32_t, 3>>> faces;
-    for (auto o : cavity)
-      for (const auto& f : inward) {
-        const std::array<std::uint32_t, 3> fc{T[o][f[0]], T[o][f[1]], T[o][f[2]]};
-        auto key = fc;
-        std::sort(key.begin(), key.end());
-        ++faces[key].first;
-        faces[key].second = fc;
-      }
-    std::vector<std::array<std::uint32_t, 3>> once;
-    for (const auto& [key, e] : faces)
-      if (e.first == 1) once.push_back(e.second);
-    return once;
+    return faces_seen_once(T, cavity);
   };
   auto outside_one = [&](const std::vector<std::array<std::uint32_t, 3>>& once, const Point_3& p) {
     for (const auto& fc : once)
@@ -599,12 +591,12 @@ TEST_CASE("aft: the apex search's two steps give the fast apex, within reach of 
   for (std::uint32_t t = 0; t < T.size(); ++t) {
     if (min_dihedral_deg(P[T[t][0]], P[T[t][1]], P[T[t][2]], P[T[t][3]]) >= 10) continue;
     std::vector<std::uint32_t> c0{t};
-    for (const auto& f : inward)
+    for (const auto& f : tet_inward)
       for (auto o : around[T[t][f[0]]])
         if (o != t && std::count(T[o].begin(), T[o].end(), T[t][f[1]]) && std::count(T[o].begin(), T[o].end(), T[t][f[2]]))
           c0.push_back(o);
     const auto once0 = once_of(c0);
-    for (const auto& f : inward) {
+    for (const auto& f : tet_inward) {
       const std::uint32_t a = T[t][f[0]], b = T[t][f[1]], c = T[t][f[2]];
       std::vector<std::uint32_t> c1;
       for (auto w : {a, b, c}) c1.insert(c1.end(), around[w].begin(), around[w].end());
