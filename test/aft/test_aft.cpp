@@ -323,7 +323,10 @@ TEST_CASE("aft: the insertion's wedge refusal is certain and changes no mesh", "
   p_off.improve_insert_wedge_refusal = false;
   require_switch_keeps_mesh(y.mesh, p_off, &Aft_statistics::insert_cavities_refused_by_wedge);
 
-  const auto& [P, T, around] = front_mesh(y.mesh);
+  const Front_mesh fm = front_mesh(y.mesh);
+  const std::vector<Point_3>& P = fm.P;
+  const std::vector<internal::Tet>& T = fm.T;
+  const std::vector<std::vector<std::uint32_t>>& around = fm.around;
   auto q = [&](const Point_3& a, const Point_3& b, const Point_3& c, const Point_3& d) { return min_dihedral_deg(a, b, c, d); };
   std::vector<std::pair<std::uint64_t, double>> s1;
   std::vector<std::uint64_t> s2;
@@ -573,7 +576,10 @@ TEST_CASE("aft: the apex search's two steps give the fast apex, within reach of 
   // On the front's mesh: where the refusal holds for a sliver's face and a cavity (the sliver and
   // its face neighbours, or every tetrahedron around the face's points), the refined apex and 12
   // random points of each start's ball are each outside one of the cavity's faces seen once.
-  const auto& [P, T, around] = front_mesh(y.mesh);
+  const Front_mesh fm = front_mesh(y.mesh);
+  const std::vector<Point_3>& P = fm.P;
+  const std::vector<internal::Tet>& T = fm.T;
+  const std::vector<std::vector<std::uint32_t>>& around = fm.around;
   std::mt19937 rng2(7);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
